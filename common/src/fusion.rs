@@ -1,0 +1,378 @@
+//! The streaming fusion engine: distance, danger and voting fusion on the
+//! 100 Hz tick grid, exactly as the published analysis computed them.
+//!
+//! Per tick the engine takes, for each source, its latest state (or none)
+//! and whether it delivered in that tick, and returns every fusion's danger
+//! and verdict. It keeps only what the published definitions need from the
+//! past (the last delivery instant of the fused distance and two 20-tick
+//! windows), so one step is a few dozen floating-point operations.
+//!
+//! The engine has no notion of staleness or links: deciding which sources
+//! are fresh enough to feed it is the job of [`crate::policy`]. The offline
+//! evaluator and the live wheelchair both call [`FusionEngine::step`]; there
+//! is no other implementation of these fusions.
+
+use serde::{Deserialize, Serialize};
+
+use crate::danger::{Danger, DangerParams, DangerVariant, Kinematics, Verdict};
+#[cfg(test)]
+use crate::source::Source;
+use crate::source::{PerSource, SourceSet};
+use crate::units::{Meters, MetersPerSecond, MetersPerSecond2, TimeNs};
+
+/// Length of the trailing mean applied to the fused dangers (published: 20 ticks).
+pub const SMOOTHING_TICKS: usize = 20;
+
+/// The robots' top speed, the upper clip of every approach speed (m/s).
+pub const MAX_APPROACH_SPEED: f64 = 3.5;
+
+/// What one source contributes to one tick.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SourceInput {
+    /// The source's latest state, or `None` when it has none (never
+    /// delivered, or judged stale by the policy).
+    pub state: Option<Kinematics>,
+    /// Whether the source delivered a new measurement in this tick.
+    pub delivered: bool,
+}
+
+/// Everything the engine needs for one tick.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct TickInput {
+    /// The tick's instant.
+    pub time: TimeNs,
+    /// One input per source.
+    pub sources: PerSource<SourceInput>,
+}
+
+/// Which fusion's output decides.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FusionMethod {
+    /// Mean distance, then kinematics and danger of the mean (the paper's best accuracy).
+    #[default]
+    Distance,
+    /// Mean of the per-source dangers.
+    Danger,
+    /// Majority of the per-source verdicts.
+    Voting,
+}
+
+impl std::str::FromStr for FusionMethod {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "distance" => Ok(FusionMethod::Distance),
+            "danger" => Ok(FusionMethod::Danger),
+            "voting" => Ok(FusionMethod::Voting),
+            _ => Err(format!(
+                "unknown fusion `{s}` (expected distance, danger or voting)"
+            )),
+        }
+    }
+}
+
+/// The engine's output for one tick.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FusedTick {
+    /// Each source's own danger on this tick (unsmoothed, as in the table's rows).
+    pub per_source: PerSource<Danger>,
+    /// Mean of the members' defined distances on this tick.
+    pub fused_distance: Option<Meters>,
+    /// Kinematics of the fused distance (carried forward between deliveries).
+    pub fused_speed: MetersPerSecond,
+    /// Acceleration of the fused distance, with the published sign.
+    pub fused_acceleration: MetersPerSecond2,
+    /// Distance fusion: 20-tick trailing mean of g(fused kinematics).
+    pub distance_fusion: Danger,
+    /// Danger fusion: 20-tick trailing mean of the mean per-source danger.
+    pub danger_fusion: Danger,
+    /// Voting fusion: CROSS when a majority of the members vote safe.
+    pub voting: Verdict,
+    /// Members with a state on this tick.
+    pub defined: SourceSet,
+}
+
+impl FusedTick {
+    /// The danger a method reports (voting has none: `Unknown`).
+    pub fn danger_of(&self, m: FusionMethod) -> Danger {
+        match m {
+            FusionMethod::Distance => self.distance_fusion,
+            FusionMethod::Danger => self.danger_fusion,
+            FusionMethod::Voting => Danger::Unknown,
+        }
+    }
+
+    /// The verdict a method reports.
+    pub fn verdict_of(&self, m: FusionMethod, p: &DangerParams) -> Verdict {
+        match m {
+            FusionMethod::Voting => self.voting,
+            _ => p.verdict(self.danger_of(m)),
+        }
+    }
+}
+
+/// A trailing mean over a fixed number of ticks; a window holding any
+/// undefined value is undefined, as pandas' `rolling(n).mean()` is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct TrailingMean {
+    values: [f64; SMOOTHING_TICKS],
+    next: usize,
+    /// Ticks since the last undefined value entered (saturating).
+    defined_run: usize,
+}
+
+impl TrailingMean {
+    const fn new() -> Self {
+        TrailingMean {
+            values: [0.0; SMOOTHING_TICKS],
+            next: 0,
+            defined_run: 0,
+        }
+    }
+
+    fn push(&mut self, v: Danger) -> Danger {
+        match v {
+            Danger::Level(x) if !x.is_nan() => {
+                self.values[self.next] = x;
+                self.defined_run = (self.defined_run + 1).min(SMOOTHING_TICKS);
+            }
+            _ => {
+                self.values[self.next] = f64::NAN;
+                self.defined_run = 0;
+            }
+        }
+        self.next = (self.next + 1) % SMOOTHING_TICKS;
+        if self.defined_run < SMOOTHING_TICKS {
+            return Danger::Unknown;
+        }
+        // Summed afresh each tick (20 additions) rather than kept as a running
+        // sum, so that no rounding error accumulates over a long run.
+        Danger::Level(self.values.iter().sum::<f64>() / SMOOTHING_TICKS as f64)
+    }
+}
+
+/// Fused distance kinematics: state at the last delivery instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct FusedKinematics {
+    last: Option<(TimeNs, f64, f64)>,
+    speed: f64,
+    acceleration: f64,
+}
+
+/// Configuration of one engine.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FusionConfig {
+    /// Danger function parameters.
+    pub params: DangerParams,
+    /// Danger function variant (published for reproduction, guarded live).
+    pub variant: DangerVariant,
+    /// Which sources this engine fuses; the others are ignored.
+    pub members: SourceSet,
+}
+
+/// The streaming fusion engine. `Clone` is cheap (a few hundred bytes), which
+/// is how a tick is tentatively computed and later revised.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FusionEngine {
+    cfg: FusionConfig,
+    kin: FusedKinematics,
+    distance_window: TrailingMean,
+    danger_window: TrailingMean,
+}
+
+impl FusionEngine {
+    /// A fresh engine with empty history.
+    pub fn new(cfg: FusionConfig) -> Self {
+        FusionEngine {
+            cfg,
+            kin: FusedKinematics {
+                last: None,
+                speed: 0.0,
+                acceleration: 0.0,
+            },
+            distance_window: TrailingMean::new(),
+            danger_window: TrailingMean::new(),
+        }
+    }
+
+    /// The engine's configuration.
+    pub fn config(&self) -> &FusionConfig {
+        &self.cfg
+    }
+
+    /// Advances by one tick.
+    pub fn step(&mut self, input: &TickInput) -> FusedTick {
+        let p = self.cfg.params;
+        let members = self.cfg.members;
+        let mut per_source = PerSource([Danger::Unknown; 3]);
+        let mut defined = SourceSet::EMPTY;
+        let mut delivered = false;
+        let (mut d_sum, mut g_sum, mut g_n, mut safe_votes) = (0.0, 0.0, 0usize, 0usize);
+        for s in members.iter() {
+            let inp = input.sources[s];
+            delivered |= inp.delivered && inp.state.is_some();
+            let Some(k) = inp.state else { continue };
+            defined = defined.with(s);
+            d_sum += k.distance.0;
+            let g = p.danger(self.cfg.variant, &k);
+            per_source[s] = g;
+            if let Danger::Level(x) = g {
+                g_sum += x;
+                g_n += 1;
+            }
+            if p.verdict(g) == Verdict::Cross {
+                safe_votes += 1;
+            }
+        }
+
+        let fused_distance = (!defined.is_empty()).then(|| d_sum / defined.len() as f64);
+        if let (true, Some(d)) = (delivered, fused_distance) {
+            self.update_fused_kinematics(input.time, d);
+        }
+        let g_f = match fused_distance {
+            Some(d) => p.danger(
+                self.cfg.variant,
+                &Kinematics {
+                    distance: Meters(d),
+                    speed: MetersPerSecond(self.kin.speed),
+                    acceleration: MetersPerSecond2(self.kin.acceleration),
+                },
+            ),
+            None => Danger::Unknown,
+        };
+        let g_d = if g_n == 0 {
+            Danger::Unknown
+        } else {
+            Danger::Level(g_sum / g_n as f64)
+        };
+        let voting = if members.len() > 0 && safe_votes > members.len() / 2 {
+            Verdict::Cross
+        } else {
+            Verdict::Wait
+        };
+        FusedTick {
+            per_source,
+            fused_distance: fused_distance.map(Meters),
+            fused_speed: MetersPerSecond(self.kin.speed),
+            fused_acceleration: MetersPerSecond2(self.kin.acceleration),
+            distance_fusion: self.distance_window.push(g_f),
+            danger_fusion: self.danger_window.push(g_d),
+            voting,
+            defined,
+        }
+    }
+
+    /// Published: speed `-(Δd)/(Δt)` between consecutive delivery instants,
+    /// clipped to [0, 3.5]; acceleration `-(Δv)/(Δt)` (the published code's
+    /// sign); both 0 at the first instant, carried forward until the next.
+    fn update_fused_kinematics(&mut self, t: TimeNs, d: f64) {
+        let (speed, acceleration) = match self.kin.last {
+            None => (0.0, 0.0),
+            Some((t0, d0, v0)) => {
+                let dt = t.since(t0).0;
+                if dt <= 0.0 {
+                    // Two deliveries on one instant: the later one replaces
+                    // the distance; the rates stay as they were.
+                    self.kin.last = Some((t0, d, v0));
+                    return;
+                }
+                let v = (-(d - d0) / dt).clamp(0.0, MAX_APPROACH_SPEED);
+                (v, -(v - v0) / dt)
+            }
+        };
+        self.kin.last = Some((t, d, speed));
+        self.kin.speed = speed;
+        self.kin.acceleration = acceleration;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn engine(members: SourceSet) -> FusionEngine {
+        FusionEngine::new(FusionConfig {
+            params: DangerParams::default(),
+            variant: DangerVariant::Published,
+            members,
+        })
+    }
+
+    fn state(d: f64) -> Option<Kinematics> {
+        Some(Kinematics {
+            distance: Meters(d),
+            speed: MetersPerSecond(0.6),
+            acceleration: MetersPerSecond2(0.0),
+        })
+    }
+
+    #[test]
+    fn smoothing_needs_twenty_defined_ticks() {
+        let mut e = engine(SourceSet::ALL);
+        let mut input = TickInput::default();
+        input.sources[Source::Range] = SourceInput {
+            state: state(2.0),
+            delivered: true,
+        };
+        for i in 0..19 {
+            input.time = TimeNs(i * 10_000_000);
+            let out = e.step(&input);
+            assert_eq!(out.danger_fusion, Danger::Unknown, "tick {i}");
+            input.sources[Source::Range].delivered = false;
+        }
+        input.time = TimeNs(19 * 10_000_000);
+        let out = e.step(&input);
+        let g = DangerParams::default()
+            .published(&state(2.0).unwrap())
+            .level()
+            .unwrap();
+        assert!((out.danger_fusion.level().unwrap() - g).abs() < 1e-12);
+        // One undefined tick makes the next twenty windows undefined.
+        input.sources[Source::Range].state = None;
+        assert_eq!(e.step(&input).danger_fusion, Danger::Unknown);
+    }
+
+    #[test]
+    fn fused_speed_is_clipped_and_acceleration_negated() {
+        let mut e = engine(SourceSet::only(Source::Range));
+        let mut input = TickInput::default();
+        let mut feed = |t_ms: i64, d: f64| {
+            input.time = TimeNs(t_ms * 1_000_000);
+            input.sources[Source::Range] = SourceInput {
+                state: state(d),
+                delivered: true,
+            };
+            e.step(&input)
+        };
+        let a = feed(0, 3.0);
+        assert_eq!((a.fused_speed.0, a.fused_acceleration.0), (0.0, 0.0));
+        let b = feed(100, 2.9); // closing at 1 m/s
+        assert!((b.fused_speed.0 - 1.0).abs() < 1e-9);
+        assert!(
+            (b.fused_acceleration.0 + 10.0).abs() < 1e-6,
+            "published sign: -(Δv)/Δt"
+        );
+        let c = feed(200, 1.0); // 19 m/s: clipped
+        assert_eq!(c.fused_speed.0, MAX_APPROACH_SPEED);
+        let d = feed(300, 1.5); // backing away: clipped to 0
+        assert_eq!(d.fused_speed.0, 0.0);
+    }
+
+    #[test]
+    fn voting_is_a_majority_of_members_and_undefined_votes_wait() {
+        let mut e = engine(SourceSet::ALL);
+        let mut input = TickInput::default();
+        let far = Some(Kinematics {
+            distance: Meters(5.0),
+            speed: MetersPerSecond(0.0),
+            acceleration: MetersPerSecond2(0.0),
+        });
+        input.sources[Source::Range].state = far;
+        assert_eq!(e.step(&input).voting, Verdict::Wait, "1 of 3");
+        input.sources[Source::DroneCamera].state = far;
+        assert_eq!(e.step(&input).voting, Verdict::Cross, "2 of 3");
+        let mut single = engine(SourceSet::only(Source::Range));
+        assert_eq!(single.step(&input).voting, Verdict::Cross, "1 of 1");
+    }
+}

@@ -1,0 +1,22 @@
+//! Everything the wheelchair, the drone and sim-bridge share.
+//!
+//! The **decision core** — [`danger`], [`kinematics`], [`fusion`],
+//! [`policy`] and [`metrics`] — is pure: no I/O, no clock reads, no Zenoh,
+//! no OpenCV. Given the same inputs it gives the same answers, offline on a
+//! recording or live on a robot. Around it: [`dataset`] (the published CSV
+//! table), [`evaluate`] (the paper's table recomputed), and the I/O pieces
+//! the binaries wire together.
+
+#![warn(missing_docs)]
+
+pub mod danger;
+pub mod dataset;
+pub mod evaluate;
+pub mod fusion;
+pub mod metrics;
+pub mod source;
+pub mod units;
+
+pub use danger::{Danger, DangerParams, DangerVariant, Kinematics, Verdict};
+pub use source::{PerSource, Source, SourceSet};
+pub use units::{Meters, MetersPerSecond, MetersPerSecond2, Seconds, Tick, TimeNs};

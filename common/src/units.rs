@@ -1,0 +1,118 @@
+//! Physical quantities with their units in the type.
+//!
+//! The decision core passes distances, speeds, accelerations and times
+//! between many functions; wrapping each `f64` in a named type makes a
+//! swapped argument a compile error instead of a wrong verdict. These are
+//! plain newtypes: no checking happens here (validation is the job of the
+//! wire decoder and the recording loader).
+
+use serde::{Deserialize, Serialize};
+
+macro_rules! quantity {
+    ($(#[$doc:meta])* $name:ident, $unit:literal) => {
+        $(#[$doc])*
+        #[derive(Debug, Clone, Copy, PartialEq, PartialOrd, Default, Serialize, Deserialize)]
+        #[serde(transparent)]
+        pub struct $name(pub f64);
+
+        impl $name {
+            /// The raw value, in
+            #[doc = $unit]
+            pub const fn get(self) -> f64 {
+                self.0
+            }
+            /// True when the value is neither NaN nor infinite.
+            pub fn is_finite(self) -> bool {
+                self.0.is_finite()
+            }
+        }
+
+        impl std::fmt::Display for $name {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                write!(f, "{:.3} {}", self.0, $unit)
+            }
+        }
+    };
+}
+
+quantity!(
+    /// A distance in metres (between the wheelchair and the car).
+    Meters, "m"
+);
+quantity!(
+    /// An approach speed in metres per second, positive when closing.
+    MetersPerSecond, "m/s"
+);
+quantity!(
+    /// An acceleration in metres per second squared.
+    MetersPerSecond2, "m/s^2"
+);
+quantity!(
+    /// A duration or a time offset in seconds.
+    Seconds, "s"
+);
+
+/// A point in time: nanoseconds since the UNIX epoch on the robots' shared
+/// (PTP/NTP-synchronised) clock, or since the start of a recording.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default, Serialize, Deserialize,
+)]
+#[serde(transparent)]
+pub struct TimeNs(pub i64);
+
+impl TimeNs {
+    /// From seconds, rounded to the nearest nanosecond.
+    pub fn from_secs(s: f64) -> Self {
+        TimeNs((s * 1e9).round() as i64)
+    }
+    /// As seconds.
+    pub fn as_secs(self) -> f64 {
+        self.0 as f64 * 1e-9
+    }
+    /// `self - earlier`, in seconds.
+    pub fn since(self, earlier: TimeNs) -> Seconds {
+        Seconds((self.0 - earlier.0) as f64 * 1e-9)
+    }
+}
+
+/// Length of one decision tick: the published pipeline resamples to 100 Hz.
+pub const TICK_NS: i64 = 10_000_000;
+
+/// Index of a 10 ms tick on the shared grid (tick `n` covers `((n-1)·10 ms, n·10 ms]`).
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default, Serialize, Deserialize,
+)]
+#[serde(transparent)]
+pub struct Tick(pub i64);
+
+impl Tick {
+    /// The tick a sample stamped `t` belongs to: stamps are rounded *up* to
+    /// the next 10 ms boundary, as the published resampling did, so a sample
+    /// is never used before the instant it was taken.
+    pub fn containing(t: TimeNs) -> Tick {
+        Tick(t.0.div_euclid(TICK_NS) + i64::from(t.0.rem_euclid(TICK_NS) != 0))
+    }
+    /// The end instant of this tick (the moment its decision refers to).
+    pub fn time(self) -> TimeNs {
+        TimeNs(self.0 * TICK_NS)
+    }
+    /// The tick `n` ticks later.
+    pub fn plus(self, n: i64) -> Tick {
+        Tick(self.0 + n)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stamps_round_up_to_the_next_tick() {
+        assert_eq!(Tick::containing(TimeNs(0)), Tick(0));
+        assert_eq!(Tick::containing(TimeNs(1)), Tick(1));
+        assert_eq!(Tick::containing(TimeNs(TICK_NS)), Tick(1));
+        assert_eq!(Tick::containing(TimeNs(TICK_NS + 1)), Tick(2));
+        assert_eq!(Tick::containing(TimeNs(-1)), Tick(0));
+        assert_eq!(Tick(7).time(), TimeNs(70_000_000));
+    }
+}
