@@ -14,8 +14,11 @@ pub mod dataset;
 pub mod evaluate;
 pub mod fusion;
 pub mod metrics;
+pub mod scenario;
 pub mod source;
 pub mod units;
+#[cfg(feature = "vision")]
+pub mod vision;
 
 pub use danger::{Danger, DangerParams, DangerVariant, Kinematics, Verdict};
 pub use source::{PerSource, Source, SourceSet};
