@@ -13,6 +13,7 @@ pub mod danger;
 pub mod dataset;
 pub mod evaluate;
 pub mod fusion;
+pub mod kinematics;
 pub mod metrics;
 pub mod scenario;
 pub mod source;
