@@ -15,6 +15,7 @@ pub mod evaluate;
 pub mod fusion;
 pub mod kinematics;
 pub mod metrics;
+pub mod policy;
 pub mod scenario;
 pub mod source;
 pub mod units;

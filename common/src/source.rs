@@ -130,7 +130,7 @@ impl std::fmt::Display for SourceSet {
 }
 
 /// One value per source.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub struct PerSource<T>(pub [T; 3]);
 
 impl<T> std::ops::Index<Source> for PerSource<T> {
