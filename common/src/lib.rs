@@ -13,12 +13,14 @@ pub mod danger;
 pub mod dataset;
 pub mod evaluate;
 pub mod fusion;
+pub mod keys;
 pub mod kinematics;
 pub mod metrics;
 pub mod policy;
 pub mod scenario;
 pub mod source;
 pub mod units;
+pub mod wire;
 #[cfg(feature = "vision")]
 pub mod vision;
 
