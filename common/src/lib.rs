@@ -11,12 +11,14 @@
 
 pub mod danger;
 pub mod dataset;
+pub mod dataset_write;
 pub mod evaluate;
 pub mod fusion;
 pub mod keys;
 pub mod kinematics;
 pub mod metrics;
 pub mod policy;
+pub mod record;
 pub mod scenario;
 pub mod source;
 pub mod units;

@@ -310,8 +310,24 @@ pub struct Decider {
     counters: DeciderCounters,
 }
 
-/// What one event produced: decisions to publish, in tick order.
+/// Decisions to publish, in tick order.
 pub type Decisions = Vec<Decision>;
+
+/// What one measurement produced.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outcome {
+    /// Decisions to publish, in tick order (possibly none).
+    pub decisions: Decisions,
+    /// Why the measurement was refused, if it was.
+    pub rejected: Option<Rejection>,
+}
+
+impl Outcome {
+    /// The refusal as a `Result`, for tests.
+    pub fn result(&self) -> Result<(), Rejection> {
+        self.rejected.map_or(Ok(()), Err)
+    }
+}
 
 impl Decider {
     /// A decider with no history. The configuration must have been validated
@@ -387,21 +403,21 @@ impl Decider {
         out
     }
 
-    /// Takes one measurement. Returns the decisions it caused (the revised
-    /// decision of its tick, after any earlier ticks it had to close), or the
-    /// reason it was refused.
-    pub fn on_measurement(&mut self, m: &Measurement, now: TimeNs) -> Result<Decisions, Rejection> {
-        let mut out = self.on_clock(now);
+    /// Takes one measurement. Returns the decisions it caused — those of
+    /// ticks the clock closed first, then the revised decision of its own
+    /// tick — and, when it was refused, why.
+    pub fn on_measurement(&mut self, m: &Measurement, now: TimeNs) -> Outcome {
+        let mut decisions = self.on_clock(now);
         match self.accept(m, now) {
             Ok(tick) => {
                 if Some(tick) > self.current {
                     let before = self.current;
-                    out.extend(self.advance_to(tick.plus(-1)));
+                    decisions.extend(self.advance_to(tick.plus(-1)));
                     self.record_delivery(m, tick);
-                    out.extend(self.advance_to(tick));
+                    decisions.extend(self.advance_to(tick));
                     // `advance_to` declined (a clock jump restarted the grid).
                     if self.current == before {
-                        out.extend(self.revise());
+                        decisions.extend(self.revise());
                     }
                 } else {
                     let t = self.current.unwrap_or(tick);
@@ -409,14 +425,20 @@ impl Decider {
                         self.counters.late += 1;
                     }
                     self.record_delivery(m, t);
-                    out.extend(self.revise());
+                    decisions.extend(self.revise());
                 }
                 self.counters.accepted[m.source] += 1;
-                Ok(out)
+                Outcome {
+                    decisions,
+                    rejected: None,
+                }
             }
             Err(r) => {
                 self.counters.rejected[m.source][r.index()] += 1;
-                Err(r)
+                Outcome {
+                    decisions,
+                    rejected: Some(r),
+                }
             }
         }
     }
@@ -629,7 +651,9 @@ mod tests {
                     if s == Source::DroneCamera && t > drone_until_ms {
                         continue;
                     }
-                    out.extend(d.on_measurement(&m(s, seq, t, 5.0), ms(t)).unwrap());
+                    let o = d.on_measurement(&m(s, seq, t, 5.0), ms(t));
+                    assert_eq!(o.rejected, None);
+                    out.extend(o.decisions);
                 }
             }
         }
@@ -690,22 +714,22 @@ mod tests {
         let mut d = Decider::new(PolicyConfig::default());
         d.on_clock(ms(100));
         let ok = m(Source::Range, 5, 100, 3.0);
-        assert!(d.on_measurement(&ok, ms(100)).is_ok());
+        assert!(d.on_measurement(&ok, ms(100)).result().is_ok());
         let mut nan = m(Source::Range, 6, 101, f64::NAN);
-        assert_eq!(d.on_measurement(&nan, ms(101)), Err(Rejection::BadValue));
+        assert_eq!(d.on_measurement(&nan, ms(101)).result(), Err(Rejection::BadValue));
         nan.distance = Meters(-1.0);
-        assert_eq!(d.on_measurement(&nan, ms(101)), Err(Rejection::BadValue));
-        assert_eq!(d.on_measurement(&ok, ms(102)), Err(Rejection::Duplicate));
+        assert_eq!(d.on_measurement(&nan, ms(101)).result(), Err(Rejection::BadValue));
+        assert_eq!(d.on_measurement(&ok, ms(102)).result(), Err(Rejection::Duplicate));
         assert_eq!(
-            d.on_measurement(&m(Source::Range, 4, 99, 3.0), ms(102)),
+            d.on_measurement(&m(Source::Range, 4, 99, 3.0), ms(102)).result(),
             Err(Rejection::OutOfOrder)
         );
         assert_eq!(
-            d.on_measurement(&m(Source::Range, 9, 5000, 3.0), ms(102)),
+            d.on_measurement(&m(Source::Range, 9, 5000, 3.0), ms(102)).result(),
             Err(Rejection::FromTheFuture)
         );
         assert_eq!(
-            d.on_measurement(&m(Source::DroneCamera, 1, -50, 3.0), ms(102)),
+            d.on_measurement(&m(Source::DroneCamera, 1, -50, 3.0), ms(102)).result(),
             Err(Rejection::Stale)
         );
         let c = d.counters();
