@@ -42,8 +42,9 @@
 //!   [`RangeSensorModel::body_offset_m`] less than the tracker's centre to
 //!   centre distance (the recorded run shows 0.03–0.2 m).
 //! * Cameras ([`CameraModel`]): 30 Hz, 120° field of view, they see the car
-//!   only up to a range (wheelchair 2.0 m, drone 1.5 m, as in the recorded
-//!   run), miss a detection with a probability, and measure by triangle
+//!   only up to a true distance (wheelchair 1.5 m, drone 1.1 m: where they
+//!   first detected the car in the recorded run, by the tracker; the cameras
+//!   themselves reported about 1.9 m and 1.5 m there), miss a detection with a probability, and measure by triangle
 //!   similarity `d = W·f / w_px` (W = 0.24 m, f = 1400 px): the box width
 //!   gets a per-frame Gaussian jitter in pixels, and the camera has a
 //!   per-run scale error (wrong assumed width / focal length), drawn once.
@@ -187,13 +188,14 @@ pub struct CameraModel {
 }
 
 impl CameraModel {
-    /// The wheelchair camera: sees the car up to 2.0 m, 3 % scale error,
-    /// 1.5 px box jitter, misses 10 % of frames.
+    /// The wheelchair camera: sees the car up to 1.5 m (the recorded run's
+    /// first detection was at a tracker distance of 1.47 m, reported as
+    /// 1.87 m), 3 % scale error, 1.5 px box jitter, misses 10 % of frames.
     pub fn wheelchair() -> Self {
         CameraModel {
             rate_hz: 30.0,
             fov_deg: 120.0,
-            max_range_m: 2.0,
+            max_range_m: 1.5,
             miss_probability: 0.1,
             scale_sigma: 0.03,
             jitter_px: 1.5,
@@ -202,11 +204,12 @@ impl CameraModel {
         }
     }
 
-    /// The drone camera: sees the car up to 1.5 m, 5 % scale error,
-    /// 2.5 px box jitter, misses 30 % of frames.
+    /// The drone camera: sees the car up to 1.1 m (the recorded run's first
+    /// detection was at a tracker distance of about 1.11 m), 5 % scale
+    /// error, 2.5 px box jitter, misses 30 % of frames.
     pub fn drone() -> Self {
         CameraModel {
-            max_range_m: 1.5,
+            max_range_m: 1.1,
             miss_probability: 0.3,
             scale_sigma: 0.05,
             jitter_px: 2.5,
