@@ -166,12 +166,7 @@ mod tests {
     fn fit_is_the_least_squares_minimum() {
         let pairs = [(100.0, 3.1), (50.0, 7.0), (200.0, 1.4)];
         let fit = fit_focal_length(&pairs, 0.24).unwrap();
-        let sse = |f: f64| -> f64 {
-            pairs
-                .iter()
-                .map(|&(w, d)| (d - 0.24 * f / w).powi(2))
-                .sum()
-        };
+        let sse = |f: f64| -> f64 { pairs.iter().map(|&(w, d)| (d - 0.24 * f / w).powi(2)).sum() };
         assert!(sse(fit.focal_px) <= sse(fit.focal_px + 0.5));
         assert!(sse(fit.focal_px) <= sse(fit.focal_px - 0.5));
         assert!((fit.rms_residual_m - (sse(fit.focal_px) / 3.0).sqrt()).abs() < 1e-12);

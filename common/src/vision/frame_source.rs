@@ -104,10 +104,7 @@ pub fn decode_jpeg(bytes: &[u8]) -> Result<Mat> {
     let m = imgcodecs::imdecode(&buf, imgcodecs::IMREAD_COLOR)
         .context("OpenCV failed to decode the JPEG payload")?;
     if m.empty() {
-        bail!(
-            "payload of {} bytes is not a decodable image",
-            bytes.len()
-        );
+        bail!("payload of {} bytes is not a decodable image", bytes.len());
     }
     Ok(m)
 }
@@ -230,7 +227,10 @@ impl VideoFileSource {
         } else if fallback_fps.is_finite() && fallback_fps > 0.0 {
             fallback_fps
         } else {
-            bail!("video {} has no frame rate and the fallback {fallback_fps} is not positive", path.display());
+            bail!(
+                "video {} has no frame rate and the fallback {fallback_fps} is not positive",
+                path.display()
+            );
         };
         Ok(VideoFileSource {
             cap,
@@ -417,8 +417,8 @@ impl FrameSource for EncodedFrameSource {
             }
             Err(mpsc::RecvTimeoutError::Disconnected) => return Ok(FrameResult::End),
         };
-        let image = decode_jpeg(&ef.jpeg)
-            .with_context(|| format!("in-memory frame {}", self.index))?;
+        let image =
+            decode_jpeg(&ef.jpeg).with_context(|| format!("in-memory frame {}", self.index))?;
         let index = self.index;
         self.index += 1;
         Ok(FrameResult::Frame(Frame {

@@ -182,7 +182,11 @@ fn refine_width(frame: &Mat, mask: &Mat, rect: Rect) -> Result<Option<(f64, f64)
     let step = frame.mat_step().get(0).copied().unwrap_or(0);
     let px = |x: i32, y: i32| -> [f64; 3] {
         let o = y as usize * step + x as usize * 3;
-        [f64::from(data[o]), f64::from(data[o + 1]), f64::from(data[o + 2])]
+        [
+            f64::from(data[o]),
+            f64::from(data[o + 1]),
+            f64::from(data[o + 2]),
+        ]
     };
     // Interior colour: mask pixels of the central half of the box.
     let (ix0, ix1) = (rect.x + rect.width / 4, rect.x + 3 * rect.width / 4);
@@ -215,20 +219,21 @@ fn refine_width(frame: &Mat, mask: &Mat, rect: Rect) -> Result<Option<(f64, f64)
         let m = (p[0] + p[1] + p[2]) / 3.0;
         ((p[0] - m) * chroma[0] + (p[1] - m) * chroma[1] + (p[2] - m) * chroma[2]) / norm2
     };
-    // Window: the box plus 2 px, baseline from the 2 columns beyond each side.
-    let (w0, w1) = (rect.x - 2, rect.x + rect.width + 2);
-    if w0 - 2 < 0 || w1 + 2 > cols || iy1 > rows {
+    // Window: the box plus a margin (a third of its width, at least 6 px)
+    // so that edges blurred or under-thresholded (fog) still fall inside;
+    // baseline from the 2 columns beyond each side.
+    let margin = (rect.width / 3).max(6);
+    let w0 = (rect.x - margin).max(2);
+    let w1 = (rect.x + rect.width + margin).min(cols - 2);
+    if w1 - w0 < rect.width || iy1 > rows {
         return Ok(None);
     }
     let mut widths = Vec::with_capacity((iy1 - iy0) as usize);
-    let mut moment = 0.0;
-    let mut mass = 0.0;
+    let (mut moment, mut mass, mut ends) = (0.0, 0.0, 0.0);
     for y in iy0..iy1.max(iy0 + 1) {
-        let base = (proj(px(w0 - 2, y))
-            + proj(px(w0 - 1, y))
-            + proj(px(w1, y))
-            + proj(px(w1 + 1, y)))
-            / 4.0;
+        let base =
+            (proj(px(w0 - 2, y)) + proj(px(w0 - 1, y)) + proj(px(w1, y)) + proj(px(w1 + 1, y)))
+                / 4.0;
         let scale = 1.0 - base;
         if scale < 0.3 {
             continue;
@@ -239,6 +244,9 @@ fn refine_width(frame: &Mat, mask: &Mat, rect: Rect) -> Result<Option<(f64, f64)
             row += v;
             moment += v * f64::from(x);
             mass += v;
+            if x == w0 || x == w1 - 1 {
+                ends += v.abs();
+            }
         }
         widths.push(row);
     }
@@ -247,10 +255,12 @@ fn refine_width(frame: &Mat, mask: &Mat, rect: Rect) -> Result<Option<(f64, f64)
     }
     widths.sort_by(f64::total_cmp);
     let w = widths[widths.len() / 2];
-    // A refinement that moves the edges by more than a pixel or two means the
-    // profile saw something else (another coloured object): keep the mask box.
-    if !(w.is_finite() && (w - f64::from(rect.width)).abs() <= 2.0 + 0.05 * f64::from(rect.width))
-    {
+    // The profile must have fallen back to the baseline at both ends of the
+    // window (else something else coloured touches the blob), and the width
+    // must be plausible for the mask's box: otherwise keep the mask box.
+    let end_level = ends / (2.0 * widths.len() as f64);
+    let rw = f64::from(rect.width);
+    if !(w.is_finite() && end_level < 0.2 && w >= 0.5 * rw && w <= f64::from(w1 - w0)) {
         return Ok(None);
     }
     let cx = moment / mass;

@@ -155,11 +155,7 @@ impl VisionPipeline {
 
     /// Short description of the source and detector, for logs.
     pub fn describe(&self) -> String {
-        format!(
-            "{} -> {}",
-            self.source.describe(),
-            self.detector.describe()
-        )
+        format!("{} -> {}", self.source.describe(), self.detector.describe())
     }
 }
 

@@ -93,7 +93,11 @@ impl CameraModel {
     fn check(&self) -> Result<()> {
         let ok = |v: f64| v.is_finite() && v > 0.0;
         if self.width < 16 || self.height < 16 || self.width > 8192 || self.height > 8192 {
-            bail!("camera size {}x{} outside 16..=8192", self.width, self.height);
+            bail!(
+                "camera size {}x{} outside 16..=8192",
+                self.width,
+                self.height
+            );
         }
         if !ok(self.fx) || !ok(self.fy) || !ok(self.mount_height_m) {
             bail!("camera focal lengths and mount height must be positive");
@@ -215,7 +219,11 @@ impl Renderer {
                     let x = (u as f64 - cam.cx) * z / cam.fx;
                     let (ti, tj) = ((x / 0.5).floor() as i64, (z / 0.5).floor() as i64);
                     let tile = hash64(seed ^ (ti as u64).wrapping_mul(31) ^ (tj as u64) << 20);
-                    let base = if (ti + tj).rem_euclid(2) == 0 { 118.0 } else { 92.0 };
+                    let base = if (ti + tj).rem_euclid(2) == 0 {
+                        118.0
+                    } else {
+                        92.0
+                    };
                     let var = (unit(tile) - 0.5) * 14.0;
                     let g = base + var + fine;
                     [g - 8.0, g, g + 8.0]
@@ -231,12 +239,8 @@ impl Renderer {
                 }
             }
         }
-        let mut m = Mat::new_rows_cols_with_default(
-            h as i32,
-            w as i32,
-            core::CV_8UC3,
-            Scalar::all(0.0),
-        )?;
+        let mut m =
+            Mat::new_rows_cols_with_default(h as i32, w as i32, core::CV_8UC3, Scalar::all(0.0))?;
         m.data_bytes_mut()?.copy_from_slice(&buf);
         Ok(m)
     }
@@ -263,23 +267,43 @@ impl Renderer {
         let mut faces = Vec::new();
         if yt > 0.0 {
             faces.push((
-                vec![p(xl, yt, z0)?, p(xr, yt, z0)?, p(xr, yt, z1)?, p(xl, yt, z1)?],
+                vec![
+                    p(xl, yt, z0)?,
+                    p(xr, yt, z0)?,
+                    p(xr, yt, z1)?,
+                    p(xl, yt, z1)?,
+                ],
                 body_top,
             ));
         }
         if xl > 0.0 {
             faces.push((
-                vec![p(xl, yt, z0)?, p(xl, yt, z1)?, p(xl, yb, z1)?, p(xl, yb, z0)?],
+                vec![
+                    p(xl, yt, z0)?,
+                    p(xl, yt, z1)?,
+                    p(xl, yb, z1)?,
+                    p(xl, yb, z0)?,
+                ],
                 body_side,
             ));
         } else if xr < 0.0 {
             faces.push((
-                vec![p(xr, yt, z0)?, p(xr, yt, z1)?, p(xr, yb, z1)?, p(xr, yb, z0)?],
+                vec![
+                    p(xr, yt, z0)?,
+                    p(xr, yt, z1)?,
+                    p(xr, yb, z1)?,
+                    p(xr, yb, z0)?,
+                ],
                 body_side,
             ));
         }
         faces.push((
-            vec![p(xl, yt, z0)?, p(xr, yt, z0)?, p(xr, yb, z0)?, p(xl, yb, z0)?],
+            vec![
+                p(xl, yt, z0)?,
+                p(xr, yt, z0)?,
+                p(xr, yb, z0)?,
+                p(xl, yb, z0)?,
+            ],
             Scalar::new(mb, mg, mr, 0.0),
         ));
         Ok(faces)
@@ -319,7 +343,7 @@ impl Renderer {
         )?;
         let s = f64::from(SUPERSAMPLE);
         let k = f64::from(1 << SHIFT);
-        for (poly, colour) in &faces {
+        for (poly, colour) in &faces[..faces.len() - 1] {
             let pts: Vector<Point> = poly
                 .iter()
                 .map(|&(x, y)| {
@@ -354,6 +378,15 @@ impl Renderer {
         )?;
         let mut dst = Mat::roi_mut(&mut frame, rect)?;
         small.copy_to(&mut dst)?;
+        drop(dst);
+        // The front face is an axis-aligned rectangle (the camera looks
+        // along +Z): blend it with its exact per-pixel area coverage, so its
+        // width in the image is exact to the sub-pixel.
+        if let Some((front, colour)) = faces.last() {
+            let (u0, u1) = (front[0].0, front[1].0);
+            let (v0, v1) = (front[0].1, front[2].1);
+            blend_rect(&mut frame, (u0, u1), (v0, v1), colour)?;
+        }
         Ok(frame)
     }
 
@@ -378,9 +411,57 @@ impl Renderer {
             false,
         )?;
         let mut out = Mat::default();
-        core::add(&clean, &self.noise, &mut out, &core::no_array(), core::CV_8UC3)?;
+        core::add(
+            &clean,
+            &self.noise,
+            &mut out,
+            &core::no_array(),
+            core::CV_8UC3,
+        )?;
         Ok(out)
     }
+}
+
+/// Overlap of pixel `i` (covering `[i-0.5, i+0.5]`) with `[a, b]`.
+fn coverage(i: i32, a: f64, b: f64) -> f64 {
+    let (p0, p1) = (f64::from(i) - 0.5, f64::from(i) + 0.5);
+    (p1.min(b) - p0.max(a)).clamp(0.0, 1.0)
+}
+
+/// Paint the rectangle `[u0, u1] x [v0, v1]` (continuous image
+/// coordinates) in `colour`, blending edge pixels by their covered area.
+fn blend_rect(
+    frame: &mut Mat,
+    (u0, u1): (f64, f64),
+    (v0, v1): (f64, f64),
+    colour: &Scalar,
+) -> Result<()> {
+    let (w, h) = (frame.cols(), frame.rows());
+    let x0 = ((u0 - 0.5).floor() as i64).clamp(0, i64::from(w)) as i32;
+    let x1 = ((u1 + 1.5).ceil() as i64).clamp(0, i64::from(w)) as i32;
+    let y0 = ((v0 - 0.5).floor() as i64).clamp(0, i64::from(h)) as i32;
+    let y1 = ((v1 + 1.5).ceil() as i64).clamp(0, i64::from(h)) as i32;
+    let step = frame.mat_step().get(0).copied().unwrap_or(0);
+    let data = frame.data_bytes_mut()?;
+    let c = [colour[0], colour[1], colour[2]];
+    for y in y0..y1 {
+        let cy = coverage(y, v0, v1);
+        if cy <= 0.0 {
+            continue;
+        }
+        for x in x0..x1 {
+            let a = cy * coverage(x, u0, u1);
+            if a <= 0.0 {
+                continue;
+            }
+            let o = y as usize * step + x as usize * 3;
+            for k in 0..3 {
+                let v = f64::from(data[o + k]) * (1.0 - a) + c[k] * a;
+                data[o + k] = v.round().clamp(0.0, 255.0) as u8;
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Container and codec a [`VideoSink`] ended up writing.
