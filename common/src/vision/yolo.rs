@@ -383,7 +383,7 @@ pub fn nms(dets: &[Detection], iou_threshold: f32) -> Result<Vec<Detection>> {
             .collect();
         let scores: Vector<f32> = group.iter().map(|d| d.confidence).collect();
         let mut idx = Vector::<i32>::new();
-        dnn::nms_boxes_f64(&boxes, &scores, f32::MIN, iou_threshold, &mut idx, 1.0, 0)?;
+        dnn::nms_boxes_f64(&boxes, &scores, 0.0, iou_threshold, &mut idx, 1.0, 0)?;
         for i in idx.iter() {
             if let Some(d) = usize::try_from(i).ok().and_then(|i| group.get(i)) {
                 kept.push(**d);
