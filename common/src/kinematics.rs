@@ -216,7 +216,10 @@ mod tests {
         let b = e.push(ms(105), Meters(2.2)).unwrap();
         assert_eq!(a.distance, Meters(2.0));
         assert!((b.distance.0 - 2.1).abs() < 1e-12);
-        assert_eq!(b.speed.0, MAX_APPROACH_SPEED, "9 m/s from 3.0 to 2.1 m, clipped");
+        assert_eq!(
+            b.speed.0, MAX_APPROACH_SPEED,
+            "9 m/s from 3.0 to 2.1 m, clipped"
+        );
         let c = e.push(ms(200), Meters(2.0)).unwrap();
         assert!((c.speed.0 - 1.0).abs() < 1e-9, "from the merged 2.1 m");
     }
@@ -226,7 +229,10 @@ mod tests {
         let mut e = est(1);
         e.push(ms(0), Meters(1.0)).unwrap();
         assert_eq!(e.push(ms(100), Meters(2.0)).unwrap().speed.0, 0.0);
-        assert_eq!(e.push(ms(150), Meters(f64::NAN)), Err(SampleError::BadDistance));
+        assert_eq!(
+            e.push(ms(150), Meters(f64::NAN)),
+            Err(SampleError::BadDistance)
+        );
         assert_eq!(e.push(ms(150), Meters(-1.0)), Err(SampleError::BadDistance));
         assert_eq!(e.push(ms(50), Meters(1.0)), Err(SampleError::OutOfOrder));
     }

@@ -19,12 +19,16 @@ pub mod kinematics;
 pub mod metrics;
 pub mod policy;
 pub mod record;
+pub mod replay_streams;
 pub mod scenario;
+pub mod score;
+#[cfg(feature = "net")]
+pub mod session;
 pub mod source;
 pub mod units;
-pub mod wire;
 #[cfg(feature = "vision")]
 pub mod vision;
+pub mod wire;
 
 pub use danger::{Danger, DangerParams, DangerVariant, Kinematics, Verdict};
 pub use source::{PerSource, Source, SourceSet};

@@ -151,9 +151,14 @@ impl Mode {
     }
     /// From a wire code.
     pub fn from_code(c: u8) -> Option<Mode> {
-        [Mode::Full, Mode::SingleSensor, Mode::LocalFusion, Mode::NoFreshSource]
-            .get(c as usize)
-            .copied()
+        [
+            Mode::Full,
+            Mode::SingleSensor,
+            Mode::LocalFusion,
+            Mode::NoFreshSource,
+        ]
+        .get(c as usize)
+        .copied()
     }
 }
 
@@ -387,9 +392,8 @@ impl Decider {
     /// period before `now` and that has none yet. Call it from a timer, and
     /// before every other event with the same `now`.
     pub fn on_clock(&mut self, now: TimeNs) -> Decisions {
-        let target = Tick(
-            (now.0 - i64::from(self.cfg.tick_grace_ms) * 1_000_000).div_euclid(TICK_NS),
-        );
+        let target =
+            Tick((now.0 - i64::from(self.cfg.tick_grace_ms) * 1_000_000).div_euclid(TICK_NS));
         self.advance_to(target)
     }
 
@@ -445,9 +449,9 @@ impl Decider {
 
     /// Validates a measurement and returns the tick it belongs to.
     fn accept(&mut self, m: &Measurement, now: TimeNs) -> Result<Tick, Rejection> {
-        let finite_rates = m
-            .kinematics
-            .is_none_or(|k| k.speed.is_finite() && k.acceleration.is_finite() && k.distance.is_finite());
+        let finite_rates = m.kinematics.is_none_or(|k| {
+            k.speed.is_finite() && k.acceleration.is_finite() && k.distance.is_finite()
+        });
         if !(m.distance.is_finite() && m.distance.0 >= 0.0 && finite_rates) {
             return Err(Rejection::BadValue);
         }
@@ -501,7 +505,11 @@ impl Decider {
         }
         if target.0 - current.0 > i64::from(self.cfg.max_catchup_ticks) {
             self.counters.clock_jumps += 1;
-            tracing::warn!(from = current.0, to = target.0, "clock gap: fusion history restarted");
+            tracing::warn!(
+                from = current.0,
+                to = target.0,
+                "clock gap: fusion history restarted"
+            );
             self.pending = Self::fresh_state(&self.cfg);
             self.current = Some(target);
             self.committed = self.pending.clone();
@@ -517,8 +525,12 @@ impl Decider {
     }
 
     fn revise(&mut self) -> Decisions {
-        let Some(t) = self.current else { return Vec::new() };
-        let revision = self.last.map_or(0, |d| if d.tick == t { d.revision + 1 } else { 0 });
+        let Some(t) = self.current else {
+            return Vec::new();
+        };
+        let revision = self
+            .last
+            .map_or(0, |d| if d.tick == t { d.revision + 1 } else { 0 });
         vec![self.compute(t, revision)]
     }
 
@@ -553,7 +565,12 @@ impl Decider {
         let p = &self.cfg.danger;
         let method = self.cfg.fusion;
         let (mode, danger, raw, used) = if drone_ok {
-            (Mode::Full, full.danger_of(method), full.verdict_of(method, p), full.defined)
+            (
+                Mode::Full,
+                full.danger_of(method),
+                full.verdict_of(method, p),
+                full.defined,
+            )
         } else {
             match self.cfg.degraded {
                 Degraded::Single { source } if fresh.contains(source) => {
@@ -566,7 +583,12 @@ impl Decider {
                     local.verdict_of(method, p),
                     local.defined,
                 ),
-                _ => (Mode::NoFreshSource, Danger::Unknown, Verdict::Wait, SourceSet::EMPTY),
+                _ => (
+                    Mode::NoFreshSource,
+                    Danger::Unknown,
+                    Verdict::Wait,
+                    SourceSet::EMPTY,
+                ),
             }
         };
         if raw == Verdict::Wait {
@@ -676,7 +698,10 @@ mod tests {
         let mut d = Decider::new(PolicyConfig::default());
         let ticks = last_per_tick(&run(&mut d, 1000, 1000));
         assert_eq!(ticks[0].verdict, Verdict::Wait);
-        assert!(ticks.windows(2).all(|w| w[1].tick.0 == w[0].tick.0 + 1), "every tick decided");
+        assert!(
+            ticks.windows(2).all(|w| w[1].tick.0 == w[0].tick.0 + 1),
+            "every tick decided"
+        );
         let last = ticks.last().unwrap();
         assert_eq!((last.mode, last.verdict), (Mode::Full, Verdict::Cross));
         assert_eq!(last.sources(), SourceSet::ALL);
@@ -687,7 +712,10 @@ mod tests {
         let mut d = Decider::new(PolicyConfig::default());
         let ticks = last_per_tick(&run(&mut d, 1000, 480));
         let first_single = ticks.iter().find(|x| x.mode == Mode::SingleSensor).unwrap();
-        assert!(first_single.time.0 <= ms(480 + 100 + 10).0, "{first_single:?}");
+        assert!(
+            first_single.time.0 <= ms(480 + 100 + 10).0,
+            "{first_single:?}"
+        );
         for x in ticks.iter().filter(|x| x.time.0 > ms(480 + 100).0) {
             assert!(x.used[Source::DroneCamera].is_none(), "{x:?}");
             assert_eq!(x.mode, Mode::SingleSensor);
@@ -716,27 +744,42 @@ mod tests {
         let ok = m(Source::Range, 5, 100, 3.0);
         assert!(d.on_measurement(&ok, ms(100)).result().is_ok());
         let mut nan = m(Source::Range, 6, 101, f64::NAN);
-        assert_eq!(d.on_measurement(&nan, ms(101)).result(), Err(Rejection::BadValue));
-        nan.distance = Meters(-1.0);
-        assert_eq!(d.on_measurement(&nan, ms(101)).result(), Err(Rejection::BadValue));
-        assert_eq!(d.on_measurement(&ok, ms(102)).result(), Err(Rejection::Duplicate));
         assert_eq!(
-            d.on_measurement(&m(Source::Range, 4, 99, 3.0), ms(102)).result(),
+            d.on_measurement(&nan, ms(101)).result(),
+            Err(Rejection::BadValue)
+        );
+        nan.distance = Meters(-1.0);
+        assert_eq!(
+            d.on_measurement(&nan, ms(101)).result(),
+            Err(Rejection::BadValue)
+        );
+        assert_eq!(
+            d.on_measurement(&ok, ms(102)).result(),
+            Err(Rejection::Duplicate)
+        );
+        assert_eq!(
+            d.on_measurement(&m(Source::Range, 4, 99, 3.0), ms(102))
+                .result(),
             Err(Rejection::OutOfOrder)
         );
         assert_eq!(
-            d.on_measurement(&m(Source::Range, 9, 5000, 3.0), ms(102)).result(),
+            d.on_measurement(&m(Source::Range, 9, 5000, 3.0), ms(102))
+                .result(),
             Err(Rejection::FromTheFuture)
         );
         assert_eq!(
-            d.on_measurement(&m(Source::DroneCamera, 1, -50, 3.0), ms(102)).result(),
+            d.on_measurement(&m(Source::DroneCamera, 1, -50, 3.0), ms(102))
+                .result(),
             Err(Rejection::Stale)
         );
         let c = d.counters();
         assert_eq!(c.rejected(Source::Range, Rejection::BadValue), 2);
         assert_eq!(c.rejected(Source::Range, Rejection::Duplicate), 1);
         assert_eq!(c.accepted[Source::Range], 1);
-        assert_eq!(d.last_decision().unwrap().used[Source::Range].unwrap().seq, 5);
+        assert_eq!(
+            d.last_decision().unwrap().used[Source::Range].unwrap().seq,
+            5
+        );
     }
 
     #[test]

@@ -101,7 +101,10 @@ impl DecodeError {
     }
     /// Position in [`DecodeError::ALL`].
     pub fn index(self) -> usize {
-        DecodeError::ALL.iter().position(|e| *e == self).unwrap_or(0)
+        DecodeError::ALL
+            .iter()
+            .position(|e| *e == self)
+            .unwrap_or(0)
     }
 }
 
@@ -122,7 +125,8 @@ pub fn decode<M: Message>(bytes: &[u8]) -> Result<M, DecodeError> {
         [_] => Err(DecodeError::Malformed),
         [_, k, ..] if *k != M::KIND as u8 => Err(DecodeError::WrongKind),
         [_, _, body @ ..] => {
-            let (m, rest) = postcard::take_from_bytes::<M>(body).map_err(|_| DecodeError::Malformed)?;
+            let (m, rest) =
+                postcard::take_from_bytes::<M>(body).map_err(|_| DecodeError::Malformed)?;
             if !rest.is_empty() {
                 return Err(DecodeError::TrailingBytes);
             }
@@ -401,7 +405,10 @@ mod tests {
         assert_eq!(decode::<DistanceEstimate>(&[]), Err(DecodeError::Empty));
         let mut v = good.clone();
         v[0] = 9;
-        assert_eq!(decode::<DistanceEstimate>(&v), Err(DecodeError::WrongVersion));
+        assert_eq!(
+            decode::<DistanceEstimate>(&v),
+            Err(DecodeError::WrongVersion)
+        );
         assert_eq!(decode::<RsuReading>(&good), Err(DecodeError::WrongKind));
         assert_eq!(
             decode::<DistanceEstimate>(&good[..good.len() - 3]),
@@ -409,14 +416,23 @@ mod tests {
         );
         let mut long = good.clone();
         long.push(0);
-        assert_eq!(decode::<DistanceEstimate>(&long), Err(DecodeError::TrailingBytes));
+        assert_eq!(
+            decode::<DistanceEstimate>(&long),
+            Err(DecodeError::TrailingBytes)
+        );
         assert_eq!(
             decode::<DistanceEstimate>(&vec![1u8; MAX_MESSAGE_BYTES + 1]),
             Err(DecodeError::TooLarge)
         );
         for d in [f64::NAN, -0.1, f64::INFINITY] {
-            let bad = DistanceEstimate { distance: d, ..est() };
-            assert_eq!(decode::<DistanceEstimate>(&encode(&bad)), Err(DecodeError::BadValue));
+            let bad = DistanceEstimate {
+                distance: d,
+                ..est()
+            };
+            assert_eq!(
+                decode::<DistanceEstimate>(&encode(&bad)),
+                Err(DecodeError::BadValue)
+            );
         }
     }
 

@@ -1,1 +1,53 @@
-fn main() {}
+//! `sim-bridge`: feeds the agents with recorded or simulated sensor data
+//! over the same Zenoh keys real sensor drivers use, and records and scores
+//! what the wheelchair decides.
+
+mod hostile;
+mod latency;
+mod record;
+mod replay;
+
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(
+    version,
+    about = "Recorded and simulated sensor data for the road-crossing agents"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Publish a recorded run's sensor streams at their original timing.
+    Replay(replay::ReplayArgs),
+    /// Record the wheelchair's decisions (and the truth) and score them at the end.
+    Record(record::RecordArgs),
+    /// Score a decisions recording against truth.
+    Score(record::ScoreArgs),
+    /// Publish a battery of malformed and hostile inputs on the agents' keys.
+    Hostile(hostile::HostileArgs),
+    /// Measure decision latency (drone publication -> wheelchair decision) against bare Zenoh.
+    Latency(latency::LatencyArgs),
+    /// (used by `latency`) publish timestamped probes for the bare-Zenoh floor.
+    #[command(hide = true)]
+    ProbePub(latency::ProbePubArgs),
+}
+
+fn main() -> anyhow::Result<()> {
+    common::session::init_logging();
+    let rt = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()?;
+    match Cli::parse().command {
+        Command::Replay(a) => rt.block_on(replay::run(a)),
+        Command::Record(a) => rt.block_on(record::run(a)),
+        Command::Score(a) => record::score_cmd(a),
+        Command::Hostile(a) => rt.block_on(hostile::run(a)),
+        Command::Latency(a) => rt.block_on(latency::run(a)),
+        Command::ProbePub(a) => rt.block_on(latency::probe_pub(a)),
+    }
+}

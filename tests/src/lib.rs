@@ -1,1 +1,208 @@
-//! Helpers for the integration tests.
+//! Helpers for the integration tests: locating the recorded run and the
+//! built binaries, free loopback ports, child processes that are always
+//! killed, and bounded waits.
+//!
+//! Nothing here imitates the system under test: the tests spawn the real
+//! `wheelchair`, `drone` and `sim-bridge` binaries and talk to them only
+//! through Zenoh, their files and their exit codes.
+
+use std::io::{BufRead, BufReader};
+use std::net::TcpListener;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use anyhow::{bail, Context, Result};
+
+/// The recorded run: `$CROSSING_DATASET`, or `../shared/datasets/...` beside
+/// the checkout. Missing: loud warning and `None` outside CI, a panic in CI.
+pub fn dataset_path() -> Option<PathBuf> {
+    let p = std::env::var_os("CROSSING_DATASET")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| {
+            workspace().join("../shared/datasets/decsos2024-exp1/pre_fusion_data.csv")
+        });
+    if p.exists() {
+        return Some(p);
+    }
+    let msg = format!(
+        "RECORDED RUN NOT FOUND at {} (set CROSSING_DATASET to pre_fusion_data.csv)",
+        p.display()
+    );
+    if std::env::var_os("CI").is_some() {
+        panic!("{msg}: it is required in CI");
+    }
+    eprintln!("\n!!!!!!!! WARNING: {msg}; this test is SKIPPED outside CI !!!!!!!!\n");
+    None
+}
+
+/// The workspace root.
+pub fn workspace() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// A built binary of the workspace, from the same profile as this test.
+pub fn bin(name: &str) -> PathBuf {
+    // target/<profile>/deps/<test>-<hash>  ->  target/<profile>/<name>
+    let exe = std::env::current_exe().expect("test executable path");
+    let dir = exe.parent().and_then(Path::parent).expect("target dir");
+    let p = dir.join(name);
+    assert!(
+        p.exists(),
+        "{} is missing: build the binaries first (cargo build --release --workspace)",
+        p.display()
+    );
+    p
+}
+
+/// A loopback TCP port that was free a moment ago.
+pub fn free_port() -> u16 {
+    TcpListener::bind("127.0.0.1:0")
+        .and_then(|l| l.local_addr())
+        .map(|a| a.port())
+        .expect("a free loopback port")
+}
+
+/// A fresh directory under the system temp dir.
+pub fn temp_dir(label: &str) -> PathBuf {
+    static N: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);
+    let n = N.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let d = std::env::temp_dir().join(format!("crossing-{label}-{}-{n}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("temp dir");
+    d
+}
+
+/// A child process that is SIGKILLed when dropped (tests never leak processes).
+pub struct Proc {
+    /// What it is, for messages.
+    pub name: String,
+    child: Option<Child>,
+    /// Where its stderr goes.
+    pub log: PathBuf,
+}
+
+impl Proc {
+    /// Starts `bin` with `args`; stderr to `dir/<name>.log`, stdout piped.
+    pub fn start(name: &str, bin: &Path, args: &[String], dir: &Path) -> Result<Proc> {
+        let log = dir.join(format!("{name}.log"));
+        let err = std::fs::File::create(&log)?;
+        let child = Command::new(bin)
+            .args(args)
+            .env("RUST_LOG", "info,zenoh=warn")
+            .stdout(Stdio::piped())
+            .stderr(err)
+            .spawn()
+            .with_context(|| format!("starting {}", bin.display()))?;
+        Ok(Proc {
+            name: name.into(),
+            child: Some(child),
+            log,
+        })
+    }
+
+    /// Reads stdout lines until one parses as JSON with `"event": event`.
+    pub fn wait_json(&mut self, event: &str, timeout: Duration) -> Result<serde_json::Value> {
+        let out = self
+            .child
+            .as_mut()
+            .and_then(|c| c.stdout.take())
+            .context("stdout already taken")?;
+        let (tx, rx) = std::sync::mpsc::channel();
+        let ev = event.to_owned();
+        std::thread::spawn(move || {
+            for line in BufReader::new(out).lines().map_while(Result::ok) {
+                if let Ok(v) = serde_json::from_str::<serde_json::Value>(&line) {
+                    if v["event"] == ev.as_str() {
+                        let _ = tx.send(v);
+                        return;
+                    }
+                }
+            }
+        });
+        rx.recv_timeout(timeout)
+            .with_context(|| format!("{}: no `{event}` line within {timeout:?}", self.name))
+    }
+
+    /// SIGKILL now.
+    pub fn kill(&mut self) {
+        if let Some(mut c) = self.child.take() {
+            let _ = c.kill();
+            let _ = c.wait();
+        }
+    }
+
+    /// SIGTERM, then wait (bounded) for a clean exit; SIGKILL if it hangs.
+    pub fn stop(&mut self, timeout: Duration) -> Result<()> {
+        let Some(mut c) = self.child.take() else {
+            return Ok(());
+        };
+        let _ = Command::new("kill")
+            .args(["-TERM", &c.id().to_string()])
+            .status();
+        let t0 = Instant::now();
+        while t0.elapsed() < timeout {
+            if let Some(st) = c.try_wait()? {
+                if !st.success() {
+                    bail!(
+                        "{} exited with {st}; log: {}",
+                        self.name,
+                        self.log.display()
+                    );
+                }
+                return Ok(());
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        let _ = c.kill();
+        let _ = c.wait();
+        bail!("{} did not stop within {timeout:?}", self.name)
+    }
+
+    /// Waits (bounded) for the process to exit on its own.
+    pub fn wait_exit(&mut self, timeout: Duration) -> Result<std::process::ExitStatus> {
+        let c = self.child.as_mut().context("not running")?;
+        let t0 = Instant::now();
+        while t0.elapsed() < timeout {
+            if let Some(st) = c.try_wait()? {
+                self.child = None;
+                return Ok(st);
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        bail!("{} still running after {timeout:?}", self.name)
+    }
+
+    /// Whether it is still running.
+    pub fn alive(&mut self) -> bool {
+        self.child
+            .as_mut()
+            .is_some_and(|c| matches!(c.try_wait(), Ok(None)))
+    }
+}
+
+impl Drop for Proc {
+    fn drop(&mut self) {
+        self.kill();
+    }
+}
+
+/// Polls `f` every 20 ms until it returns true or `timeout` passes.
+pub fn wait_until(timeout: Duration, mut f: impl FnMut() -> bool) -> bool {
+    let t0 = Instant::now();
+    while t0.elapsed() < timeout {
+        if f() {
+            return true;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    f()
+}
+
+/// Sleeps until the wall clock reads `t_ns` (UNIX ns); returns at once if past.
+pub fn sleep_until_wall(t_ns: i64) {
+    let now = common::session::wall_now().0;
+    if t_ns > now {
+        std::thread::sleep(Duration::from_nanos((t_ns - now) as u64));
+    }
+}

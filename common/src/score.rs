@@ -1,0 +1,95 @@
+//! Scoring a sequence of live decisions against ground-truth samples.
+//!
+//! Truth on a tick is the newest truth sample at or before the tick's
+//! instant; its danger is the *published* danger function of the tracker's
+//! kinematics, the quantity the paper scored against (it equals the
+//! dataset's `danger_tracker` column). Only [`crate::metrics`] counts.
+
+use serde::Serialize;
+
+use crate::danger::{DangerParams, Kinematics, Verdict};
+use crate::metrics::{Confusion, Rmse};
+use crate::policy::{Decision, Mode};
+use crate::units::TimeNs;
+
+/// How a run of decisions scored.
+#[derive(Debug, Clone, Copy, Default, Serialize)]
+pub struct LiveScore {
+    /// Ticks with both a decision and a truth value.
+    pub ticks: usize,
+    /// RMSE of the deciding danger against the truth's, on ticks where both are known.
+    pub rmse: Option<f64>,
+    /// Ticks in the RMSE.
+    pub rmse_ticks: usize,
+    /// Accuracy of the verdict (positive class: dangerous = WAIT).
+    pub accuracy: Option<f64>,
+    /// Recall.
+    pub recall: Option<f64>,
+    /// Precision.
+    pub precision: Option<f64>,
+    /// Confusion counts.
+    pub confusion: Confusion,
+    /// Ticks per mode: full, single sensor, local fusion, no fresh source.
+    pub ticks_by_mode: [usize; 4],
+}
+
+/// Scores `decisions` (one per tick, in order) against `truth` (in time order).
+pub fn score(
+    decisions: &[Decision],
+    truth: &[(TimeNs, Kinematics)],
+    p: &DangerParams,
+) -> LiveScore {
+    let mut rmse = Rmse::default();
+    let mut confusion = Confusion::default();
+    let mut s = LiveScore::default();
+    let mut j = 0;
+    let mut current: Option<Kinematics> = None;
+    for d in decisions {
+        while j < truth.len() && truth[j].0 <= d.time {
+            current = Some(truth[j].1);
+            j += 1;
+        }
+        let Some(g_true) = current.and_then(|k| p.published(&k).level()) else {
+            continue;
+        };
+        s.ticks += 1;
+        s.ticks_by_mode[usize::from(d.mode.code())] += 1;
+        confusion.add(d.verdict == Verdict::Wait, g_true >= p.threshold);
+        if let Some(g) = d.danger.level() {
+            rmse.add(g, g_true);
+        }
+    }
+    s.rmse = rmse.value();
+    s.rmse_ticks = rmse.count();
+    s.accuracy = confusion.accuracy();
+    s.recall = confusion.recall();
+    s.precision = confusion.precision();
+    s.confusion = confusion;
+    s
+}
+
+impl LiveScore {
+    /// One-paragraph text summary.
+    pub fn to_text(&self) -> String {
+        let f = |x: Option<f64>| x.map_or("-".into(), |v| format!("{v:.4}"));
+        let c = self.confusion;
+        format!(
+            "ticks scored: {} | RMSE {} (over {} ticks) | accuracy {} | recall {} | precision {} | TP/FP/TN/FN {}/{}/{}/{}\n\
+             ticks by mode: full {} | single sensor {} | local fusion {} | no fresh source {}",
+            self.ticks,
+            f(self.rmse),
+            self.rmse_ticks,
+            f(self.accuracy),
+            f(self.recall),
+            f(self.precision),
+            c.true_positive,
+            c.false_positive,
+            c.true_negative,
+            c.false_negative,
+            self.ticks_by_mode[Mode::Full.code() as usize],
+            self.ticks_by_mode[Mode::SingleSensor.code() as usize],
+            self.ticks_by_mode[Mode::LocalFusion.code() as usize],
+            self.ticks_by_mode[Mode::NoFreshSource.code() as usize],
+        )
+    }
+}

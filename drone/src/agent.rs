@@ -1,0 +1,227 @@
+//! The live drone agent: camera-derived distances in, estimates with
+//! kinematics out, over Zenoh.
+//!
+//! Input: `DistanceEstimate`s of the drone camera on its camera key (from a
+//! camera pipeline or sim-bridge). When an input already carries speed and
+//! acceleration (a pre-processed recording) they are passed on unchanged;
+//! otherwise the core's per-source estimator computes them. Refused inputs
+//! are counted by reason, never forwarded.
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use anyhow::{anyhow, Result};
+use common::kinematics::{EstimatorConfig, KinematicsEstimator};
+use common::session::{process_epoch, wall_now, NetArgs};
+use common::wire::{self, DecodeCounters, DecodeError, DistanceEstimate};
+use common::{Meters, Source};
+use serde::Serialize;
+use zenoh::qos::{CongestionControl, Priority};
+use zenoh::Wait;
+
+/// `drone run` options.
+#[derive(Debug, clap::Args)]
+pub struct RunArgs {
+    #[command(flatten)]
+    net: NetArgs,
+    /// This drone's id (names its liveliness token and status key).
+    #[arg(long, default_value = "drone")]
+    id: String,
+    /// Write status.json here every second and at exit.
+    #[arg(long, value_name = "DIR")]
+    record: Option<PathBuf>,
+    /// Stop after this many seconds (default: run until SIGINT/SIGTERM).
+    #[arg(long)]
+    duration: Option<f64>,
+}
+
+#[derive(Debug, Default, Clone, Serialize)]
+struct Status {
+    id: String,
+    received: u64,
+    published: u64,
+    refused: BTreeMap<&'static str, u64>,
+    estimator_refused: u64,
+    publish_errors: u64,
+}
+
+struct Core {
+    epoch: u64,
+    seq: u64,
+    estimator: KinematicsEstimator,
+    publisher: zenoh::pubsub::Publisher<'static>,
+    refused: DecodeCounters,
+    received: u64,
+    published: u64,
+    estimator_refused: u64,
+    publish_errors: u64,
+}
+
+impl Core {
+    fn handle(&mut self, bytes: &[u8]) {
+        self.received += 1;
+        let input = match wire::decode::<DistanceEstimate>(bytes) {
+            Ok(e) if e.source == Source::DroneCamera => e,
+            Ok(_) => return self.refused.count(DecodeError::WrongKind),
+            Err(e) => return self.refused.count(e),
+        };
+        let rates = match input.rates {
+            Some(r) => Some(r),
+            None => match self
+                .estimator
+                .push(common::TimeNs(input.time_ns), Meters(input.distance))
+            {
+                Ok(k) => Some((k.speed.0, k.acceleration.0)),
+                Err(e) => {
+                    self.estimator_refused += 1;
+                    tracing::debug!("estimator refused a sample: {e}");
+                    return;
+                }
+            },
+        };
+        let out = DistanceEstimate {
+            source: Source::DroneCamera,
+            epoch: self.epoch,
+            seq: self.seq,
+            time_ns: input.time_ns,
+            published_ns: wall_now().0,
+            distance: input.distance,
+            rates,
+            detection: input.detection,
+        };
+        self.seq += 1;
+        match self.publisher.put(wire::encode(&out)).wait() {
+            Ok(()) => self.published += 1,
+            Err(e) => {
+                self.publish_errors += 1;
+                tracing::warn!("publishing estimate failed: {e}");
+            }
+        }
+    }
+
+    fn status(&self, id: &str) -> Status {
+        Status {
+            id: id.to_owned(),
+            received: self.received,
+            published: self.published,
+            refused: DecodeError::ALL
+                .iter()
+                .filter(|e| self.refused.get(**e) > 0)
+                .map(|e| (e.name(), self.refused.get(*e)))
+                .collect(),
+            estimator_refused: self.estimator_refused,
+            publish_errors: self.publish_errors,
+        }
+    }
+}
+
+/// Runs the agent until a signal or `--duration`.
+pub fn run(args: RunArgs) -> Result<()> {
+    tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()?
+        .block_on(run_async(args))
+}
+
+async fn run_async(args: RunArgs) -> Result<()> {
+    let keys = args.net.keys();
+    let session = args.net.open().await?;
+    let publisher = session
+        .declare_publisher(keys.drone_estimate())
+        .congestion_control(CongestionControl::Drop)
+        .priority(Priority::RealTime)
+        .express(true)
+        .await
+        .map_err(|e| anyhow!("declaring the estimate publisher: {e}"))?;
+    let core = Arc::new(Mutex::new(Core {
+        epoch: process_epoch(),
+        seq: 0,
+        estimator: KinematicsEstimator::new(EstimatorConfig::published(Source::DroneCamera)),
+        publisher,
+        refused: DecodeCounters::default(),
+        received: 0,
+        published: 0,
+        estimator_refused: 0,
+        publish_errors: 0,
+    }));
+    let c = core.clone();
+    let _sub = session
+        .declare_subscriber(keys.drone_camera_input())
+        .callback(move |sample| {
+            let bytes = sample.payload().to_bytes();
+            c.lock().unwrap_or_else(|p| p.into_inner()).handle(&bytes);
+        })
+        .await
+        .map_err(|e| anyhow!("subscribing to {}: {e}", keys.drone_camera_input()))?;
+    let _token = session
+        .liveliness()
+        .declare_token(format!("{}/{}", keys.drone_alive(), args.id))
+        .await
+        .map_err(|e| anyhow!("declaring liveliness: {e}"))?;
+    let sc = core.clone();
+    let id = args.id.clone();
+    let _status = session
+        .declare_queryable(keys.status(&args.id))
+        .callback(move |q| {
+            let s = sc.lock().unwrap_or_else(|p| p.into_inner()).status(&id);
+            let _ = q
+                .reply(
+                    q.key_expr().clone(),
+                    serde_json::to_vec(&s).unwrap_or_default(),
+                )
+                .wait();
+        })
+        .await
+        .map_err(|e| anyhow!("declaring the status queryable: {e}"))?;
+    tracing::info!(prefix = %args.net.prefix, id = %args.id, "drone agent up");
+
+    let deadline = args
+        .duration
+        .map(|s| tokio::time::Instant::now() + Duration::from_secs_f64(s));
+    let mut sigterm = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate())?;
+    let mut tick = tokio::time::interval(Duration::from_secs(1));
+    loop {
+        tokio::select! {
+            _ = tick.tick() => {}
+            _ = tokio::signal::ctrl_c() => break,
+            _ = sigterm.recv() => break,
+            _ = async { match deadline { Some(d) => tokio::time::sleep_until(d).await, None => std::future::pending().await } } => break,
+        }
+        if let Some(dir) = &args.record {
+            write_status(
+                dir,
+                &core
+                    .lock()
+                    .unwrap_or_else(|p| p.into_inner())
+                    .status(&args.id),
+            );
+        }
+    }
+    let status = core
+        .lock()
+        .unwrap_or_else(|p| p.into_inner())
+        .status(&args.id);
+    if let Some(dir) = &args.record {
+        write_status(dir, &status);
+    }
+    tracing::info!(status = %serde_json::to_string(&status).unwrap_or_default(), "drone agent stopping");
+    let _ = session.close().await;
+    Ok(())
+}
+
+fn write_status(dir: &std::path::Path, s: &Status) {
+    let _ = std::fs::create_dir_all(dir);
+    let p = dir.join("status.json");
+    let tmp = dir.join("status.json.tmp");
+    if serde_json::to_vec_pretty(s)
+        .ok()
+        .and_then(|b| std::fs::write(&tmp, b).ok())
+        .and_then(|_| std::fs::rename(&tmp, &p).ok())
+        .is_none()
+    {
+        tracing::warn!("cannot write {}", p.display());
+    }
+}

@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Installs the system packages the build and the tests need (Debian 12).
+# Idempotent; skips apt when everything is already there.
+set -euo pipefail
+pkgs=(libopencv-dev clang libclang-dev pkg-config nftables iproute2 iptables fonts-dejavu-core python3-pip)
+missing=()
+for p in "${pkgs[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  SUDO=""
+  [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+  echo "setup: installing ${missing[*]}"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${missing[@]}" >/dev/null
+fi
+# The YOLO tests build their ONNX files with the `onnx` package (PyPI).
+python3 -c "import onnx" 2>/dev/null || python3 -m pip install -q onnx numpy || echo "setup: pip install onnx failed; the ONNX tests will say so"
+command -v cargo >/dev/null || { echo "setup: cargo not found: install Rust (rustup) first" >&2; exit 1; }

@@ -1,0 +1,310 @@
+//! `sim-bridge latency`: how long from the drone's publication of an
+//! estimate to the wheelchair's decision that includes it, over loopback,
+//! beside the floor set by a bare Zenoh publish -> subscribe of the same
+//! payload size between two processes.
+//!
+//! The wheelchair and the drone run as child processes (the real binaries,
+//! found next to this one). This process plays the drone's camera driver,
+//! listens to the drone's estimates (their `published_ns` is the start of
+//! the measured interval) and to the decisions (arrival is the end). All
+//! processes share this machine's clock.
+
+use std::collections::HashMap;
+use std::path::PathBuf;
+use std::process::{Child, Command, Stdio};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use anyhow::{anyhow, bail, Context, Result};
+use common::session::{process_epoch, wall_now, NetArgs};
+use common::wire::{self, DecisionMsg, DistanceEstimate};
+use common::Source;
+use zenoh::qos::{CongestionControl, Priority};
+
+/// `sim-bridge latency` options.
+#[derive(Debug, clap::Args)]
+pub struct LatencyArgs {
+    /// Samples to measure in each of the two runs.
+    #[arg(long, default_value_t = 2000)]
+    samples: usize,
+    /// Samples per second.
+    #[arg(long, default_value_t = 100.0)]
+    rate: f64,
+    /// First of four consecutive loopback TCP ports to use.
+    #[arg(long, default_value_t = 17600)]
+    base_port: u16,
+}
+
+/// `sim-bridge probe-pub` options (the floor's publishing process).
+#[derive(Debug, clap::Args)]
+pub struct ProbePubArgs {
+    #[command(flatten)]
+    net: NetArgs,
+    /// Probes to send.
+    #[arg(long)]
+    count: usize,
+    /// Probes per second.
+    #[arg(long)]
+    rate: f64,
+    /// Payload size in bytes (at least 8: the send time).
+    #[arg(long)]
+    size: usize,
+    /// Wait this long before the first probe (ms).
+    #[arg(long, default_value_t = 1000)]
+    lead_ms: u64,
+}
+
+const PROBE_KEY: &str = "latency/probe";
+
+/// Publishes timestamped probes.
+pub async fn probe_pub(a: ProbePubArgs) -> Result<()> {
+    let session = a.net.open().await?;
+    let publisher = session
+        .declare_publisher(PROBE_KEY)
+        .congestion_control(CongestionControl::Drop)
+        .priority(Priority::RealTime)
+        .express(true)
+        .await
+        .map_err(|e| anyhow!("{e}"))?;
+    tokio::time::sleep(Duration::from_millis(a.lead_ms)).await;
+    let period = Duration::from_secs_f64(1.0 / a.rate);
+    for _ in 0..a.count {
+        let mut payload = vec![0u8; a.size.max(8)];
+        payload[..8].copy_from_slice(&wall_now().0.to_le_bytes());
+        publisher.put(payload).await.map_err(|e| anyhow!("{e}"))?;
+        tokio::time::sleep(period).await;
+    }
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    let _ = session.close().await;
+    Ok(())
+}
+
+struct Children(Vec<Child>);
+
+impl Drop for Children {
+    fn drop(&mut self) {
+        for c in &mut self.0 {
+            let _ = c.kill();
+            let _ = c.wait();
+        }
+    }
+}
+
+fn sibling(name: &str) -> Result<PathBuf> {
+    let exe = std::env::current_exe()?;
+    let p = exe.with_file_name(name);
+    if !p.exists() {
+        bail!(
+            "{} not found: build the workspace first (cargo build --release)",
+            p.display()
+        );
+    }
+    Ok(p)
+}
+
+fn spawn(bin: &str, args: &[String]) -> Result<Child> {
+    Command::new(sibling(bin)?)
+        .args(args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .with_context(|| format!("starting {bin}"))
+}
+
+fn net(listen: u16, connect: &[u16], prefix: &str) -> NetArgs {
+    NetArgs {
+        mode: "peer".into(),
+        listen: vec![format!("tcp/127.0.0.1:{listen}")],
+        connect: connect
+            .iter()
+            .map(|p| format!("tcp/127.0.0.1:{p}"))
+            .collect(),
+        zenoh_config: None,
+        multicast: false,
+        prefix: prefix.into(),
+    }
+}
+
+fn net_args(n: &NetArgs) -> Vec<String> {
+    let mut v = vec!["--prefix".into(), n.prefix.clone()];
+    for l in &n.listen {
+        v.extend(["--listen".into(), l.clone()]);
+    }
+    for c in &n.connect {
+        v.extend(["--connect".into(), c.clone()]);
+    }
+    v
+}
+
+/// p50, p99, max in microseconds.
+fn percentiles(mut v: Vec<f64>) -> Option<(f64, f64, f64)> {
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    let at = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize];
+    Some((at(0.5), at(0.99), *v.last().unwrap_or(&0.0)))
+}
+
+/// Runs the benchmark and prints its figures.
+pub async fn run(a: LatencyArgs) -> Result<()> {
+    let p = a.base_port;
+    let prefix = format!("latency{}", std::process::id());
+    let probe = DistanceEstimate {
+        source: Source::DroneCamera,
+        epoch: 1,
+        seq: 0,
+        time_ns: 0,
+        published_ns: 0,
+        distance: 2.0,
+        rates: Some((0.3, 0.0)),
+        detection: None,
+    };
+    let size = wire::encode(&probe).len();
+
+    // 1. The floor: bare Zenoh between two processes.
+    let me = net(p, &[], &prefix);
+    let session = me.open().await?;
+    let floor: Arc<Mutex<Vec<f64>>> = Arc::default();
+    let f = floor.clone();
+    let _probe_sub = session
+        .declare_subscriber(PROBE_KEY)
+        .callback(move |s| {
+            let now = wall_now().0;
+            let b = s.payload().to_bytes();
+            if b.len() >= 8 {
+                let sent = i64::from_le_bytes(b[..8].try_into().unwrap_or([0; 8]));
+                f.lock()
+                    .unwrap_or_else(|p| p.into_inner())
+                    .push((now - sent) as f64 / 1e3);
+            }
+        })
+        .await
+        .map_err(|e| anyhow!("{e}"))?;
+    let mut child_args = vec!["probe-pub".to_string()];
+    child_args.extend(net_args(&net(p + 3, &[p], &prefix)));
+    child_args.extend([
+        "--count".into(),
+        a.samples.to_string(),
+        "--rate".into(),
+        a.rate.to_string(),
+        "--size".into(),
+        size.to_string(),
+    ]);
+    let mut pubber = spawn("sim-bridge", &child_args)?;
+    let budget = Duration::from_secs_f64(a.samples as f64 / a.rate + 15.0);
+    let t0 = std::time::Instant::now();
+    while pubber.try_wait()?.is_none() {
+        if t0.elapsed() > budget {
+            let _ = pubber.kill();
+            bail!("the probe publisher did not finish in {budget:?}");
+        }
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+    let floor = std::mem::take(&mut *floor.lock().unwrap_or_else(|p| p.into_inner()));
+
+    // 2. The system: drone process -> wheelchair process -> this process.
+    let rec = std::env::temp_dir().join(format!("latency-wheelchair-{}", std::process::id()));
+    let mut wc = vec![
+        "run".to_string(),
+        "--record".into(),
+        rec.display().to_string(),
+    ];
+    wc.extend(net_args(&net(p + 1, &[p], &prefix)));
+    let mut dr = vec!["run".to_string()];
+    dr.extend(net_args(&net(p + 2, &[p, p + 1], &prefix)));
+    let _children = Children(vec![spawn("wheelchair", &wc)?, spawn("drone", &dr)?]);
+    let keys = me.keys();
+    let published: Arc<Mutex<HashMap<u64, i64>>> = Arc::default();
+    let system: Arc<Mutex<(Vec<f64>, u64)>> = Arc::default();
+    let pb = published.clone();
+    let _est = session
+        .declare_subscriber(keys.drone_estimate())
+        .callback(move |s| {
+            if let Ok(e) = wire::decode::<DistanceEstimate>(&s.payload().to_bytes()) {
+                pb.lock()
+                    .unwrap_or_else(|p| p.into_inner())
+                    .insert(e.seq, e.published_ns);
+            }
+        })
+        .await
+        .map_err(|e| anyhow!("{e}"))?;
+    let pb = published.clone();
+    let sy = system.clone();
+    let _dec = session
+        .declare_subscriber(keys.decision())
+        .callback(move |s| {
+            let now = wall_now().0;
+            let Ok(d) = wire::decode::<DecisionMsg>(&s.payload().to_bytes()) else {
+                return;
+            };
+            let Some(u) = d.used[Source::DroneCamera.index()] else {
+                return;
+            };
+            let mut sy = sy.lock().unwrap_or_else(|p| p.into_inner());
+            // The first decision that includes a sample ends its interval.
+            if u.seq + 1 > sy.1 {
+                if let Some(t) = pb.lock().unwrap_or_else(|p| p.into_inner()).get(&u.seq) {
+                    sy.0.push((now - t) as f64 / 1e3);
+                    sy.1 = u.seq + 1;
+                }
+            }
+        })
+        .await
+        .map_err(|e| anyhow!("{e}"))?;
+    let input = session
+        .declare_publisher(keys.drone_camera_input())
+        .express(true)
+        .await
+        .map_err(|e| anyhow!("{e}"))?;
+    tokio::time::sleep(Duration::from_millis(2000)).await;
+    let period = Duration::from_secs_f64(1.0 / a.rate);
+    let epoch = process_epoch();
+    for i in 0..a.samples {
+        let now = wall_now().0;
+        let e = DistanceEstimate {
+            epoch,
+            seq: i as u64,
+            time_ns: now,
+            published_ns: now,
+            distance: 3.0,
+            ..probe
+        };
+        input
+            .put(wire::encode(&e))
+            .await
+            .map_err(|e| anyhow!("{e}"))?;
+        tokio::time::sleep(period).await;
+    }
+    tokio::time::sleep(Duration::from_millis(500)).await;
+    let (sys, _) = std::mem::take(&mut *system.lock().unwrap_or_else(|p| p.into_inner()));
+    let _ = std::fs::remove_dir_all(&rec);
+    let _ = session.close().await;
+
+    let row = |name: &str, v: &[f64]| match percentiles(v.to_vec()) {
+        Some((p50, p99, max)) => {
+            println!(
+                "{name:<40} n={:>5}  p50 {p50:>8.1} us  p99 {p99:>8.1} us  max {max:>8.1} us",
+                v.len()
+            );
+            Some(p99)
+        }
+        None => {
+            println!("{name:<40} no samples received");
+            None
+        }
+    };
+    println!(
+        "payload {size} bytes, {} samples at {} Hz, loopback TCP",
+        a.samples, a.rate
+    );
+    let f99 = row("bare zenoh pub -> sub (floor)", &floor);
+    let s99 = row("drone publish -> wheelchair decision", &sys);
+    if let (Some(f), Some(s)) = (f99, s99) {
+        println!(
+            "p99 ratio system / floor: {:.2}x (target < 3x; p99 target < 2000 us)",
+            s / f
+        );
+    }
+    Ok(())
+}

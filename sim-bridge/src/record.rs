@@ -1,0 +1,140 @@
+//! `sim-bridge record` and `sim-bridge score`: the wheelchair's decisions,
+//! stored and scored against the truth with the core's metrics.
+
+use std::io::BufWriter;
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use anyhow::{anyhow, Context, Result};
+use common::policy::Decision;
+use common::record::{last_per_tick, read_jsonl, write_line, InputEvent};
+use common::score::score;
+use common::session::{wall_now, NetArgs};
+use common::wire::{self, DecisionMsg, DecodeCounters, TruthSample};
+use common::{DangerParams, Kinematics, TimeNs};
+
+/// `sim-bridge record` options.
+#[derive(Debug, clap::Args)]
+pub struct RecordArgs {
+    #[command(flatten)]
+    net: NetArgs,
+    /// Directory for decisions.jsonl and truth.jsonl.
+    #[arg(long, default_value = "sim-bridge-record")]
+    out: PathBuf,
+    /// Stop after this many seconds (default: until SIGINT/SIGTERM).
+    #[arg(long)]
+    duration: Option<f64>,
+}
+
+/// `sim-bridge score` options.
+#[derive(Debug, clap::Args)]
+pub struct ScoreArgs {
+    /// decisions.jsonl (from `sim-bridge record` or the wheelchair's recording).
+    decisions: PathBuf,
+    /// Truth: truth.jsonl from `sim-bridge record`, or a wheelchair inputs.jsonl.
+    #[arg(long)]
+    truth: PathBuf,
+}
+
+#[derive(Default)]
+struct Store {
+    decisions: Vec<Decision>,
+    truth: Vec<(TimeNs, Kinematics)>,
+    refused: DecodeCounters,
+}
+
+/// Runs `record`.
+pub async fn run(a: RecordArgs) -> Result<()> {
+    let keys = a.net.keys();
+    let session = a.net.open().await?;
+    let store = Arc::new(Mutex::new(Store::default()));
+    let s = store.clone();
+    let _d = session
+        .declare_subscriber(keys.decision())
+        .callback(move |sample| {
+            let mut st = s.lock().unwrap_or_else(|p| p.into_inner());
+            match wire::decode::<DecisionMsg>(&sample.payload().to_bytes()) {
+                Ok(m) => st.decisions.push(m.decision()),
+                Err(e) => st.refused.count(e),
+            }
+        })
+        .await
+        .map_err(|e| anyhow!("subscribing to decisions: {e}"))?;
+    let s = store.clone();
+    let _t = session
+        .declare_subscriber(keys.truth())
+        .callback(move |sample| {
+            let mut st = s.lock().unwrap_or_else(|p| p.into_inner());
+            match wire::decode::<TruthSample>(&sample.payload().to_bytes()) {
+                Ok(t) => st.truth.push((TimeNs(t.time_ns), t.kinematics())),
+                Err(e) => st.refused.count(e),
+            }
+        })
+        .await
+        .map_err(|e| anyhow!("subscribing to truth: {e}"))?;
+    tracing::info!(out = %a.out.display(), "recording decisions");
+    let stop = async {
+        match a.duration {
+            Some(d) => tokio::time::sleep(Duration::from_secs_f64(d)).await,
+            None => std::future::pending().await,
+        }
+    };
+    let mut sigterm = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate())?;
+    tokio::select! {
+        _ = stop => {}
+        _ = tokio::signal::ctrl_c() => {}
+        _ = sigterm.recv() => {}
+    }
+    let st = std::mem::take(&mut *store.lock().unwrap_or_else(|p| p.into_inner()));
+    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    let mut decisions = st.decisions;
+    // Decisions of one tick can arrive in any order across revisions.
+    decisions.sort_by_key(|d| (d.tick, d.revision));
+    let decisions = last_per_tick(decisions);
+    let mut w = BufWriter::new(std::fs::File::create(a.out.join("decisions.jsonl"))?);
+    for d in &decisions {
+        write_line(&mut w, d)?;
+    }
+    let mut w = BufWriter::new(std::fs::File::create(a.out.join("truth.jsonl"))?);
+    for (i, (t, k)) in st.truth.iter().enumerate() {
+        let truth = TruthSample {
+            seq: i as u64,
+            time_ns: t.0,
+            distance: k.distance.0,
+            speed: k.speed.0,
+            acceleration: k.acceleration.0,
+        };
+        write_line(
+            &mut w,
+            &InputEvent::Truth {
+                now_ns: wall_now().0,
+                truth,
+            },
+        )?;
+    }
+    let s = score(&decisions, &st.truth, &DangerParams::default());
+    println!("{}", s.to_text());
+    if st.refused.total() > 0 {
+        println!("refused payloads: {}", st.refused.total());
+    }
+    let _ = session.close().await;
+    Ok(())
+}
+
+/// Runs `score`.
+pub fn score_cmd(a: ScoreArgs) -> Result<()> {
+    let decisions: Vec<Decision> = read_jsonl(&a.decisions)?;
+    let events: Vec<InputEvent> = read_jsonl(&a.truth)?;
+    let truth: Vec<(TimeNs, Kinematics)> = events
+        .iter()
+        .filter_map(|e| match e {
+            InputEvent::Truth { truth, .. } => Some((TimeNs(truth.time_ns), truth.kinematics())),
+            _ => None,
+        })
+        .collect();
+    let s = score(&last_per_tick(decisions), &truth, &DangerParams::default());
+    println!("{}", s.to_text());
+    println!("{}", serde_json::to_string(&s)?);
+    Ok(())
+}

@@ -1,0 +1,166 @@
+//! `sim-bridge replay`: a recorded run's sensor streams, published on the
+//! sensor keys with their original timing.
+//!
+//! Stamps keep the recording's 10 ms grid: the run is shifted by a whole
+//! number of ticks onto the wall clock (and, with `--speed N`, compressed
+//! by N, which changes the run the agents see: at N != 1 they judge a car N
+//! times faster). Each sample is published when the wall clock reaches its
+//! stamp. The mapping is printed first, as one JSON line on stdout, so a
+//! test can act at a chosen instant of the run.
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use anyhow::{anyhow, bail, Result};
+use common::dataset;
+use common::replay_streams::{streams, StreamSample, StreamSource};
+use common::session::{process_epoch, wall_now, NetArgs};
+use common::units::{TimeNs, TICK_NS};
+use common::wire::{self, DistanceEstimate, TruthSample};
+use common::Source;
+use zenoh::qos::{CongestionControl, Priority};
+
+/// `sim-bridge replay` options.
+#[derive(Debug, clap::Args)]
+pub struct ReplayArgs {
+    /// The recorded table (dataset CSV layout).
+    pub input: PathBuf,
+    #[command(flatten)]
+    pub net: NetArgs,
+    /// Playback speed (1 = real time).
+    #[arg(long, default_value_t = 1.0)]
+    pub speed: f64,
+    /// Wait this long before the first sample, so that the agents connect (ms).
+    #[arg(long, default_value_t = 1000)]
+    pub lead_ms: u64,
+    /// Leave these streams out (repeatable: range, wheelchair_camera, drone_camera, tracker).
+    #[arg(long)]
+    pub skip: Vec<String>,
+    /// Stop publishing after this many seconds of the run (recording time, as in the table).
+    #[arg(long)]
+    pub stop_at: Option<f64>,
+}
+
+/// Publishes `samples` (recording clock) in real time; see the module docs.
+pub async fn publish_streams(
+    net: &NetArgs,
+    samples: &[StreamSample],
+    speed: f64,
+    lead_ms: u64,
+    stop_at: Option<f64>,
+) -> Result<()> {
+    if !(speed.is_finite() && speed > 0.0) {
+        bail!("--speed must be a positive number, not {speed}");
+    }
+    let keys = net.keys();
+    let session = net.open().await?;
+    let mut pubs = Vec::new();
+    for key in [
+        keys.rsu_estimate(),
+        keys.wheelchair_camera_estimate(),
+        keys.drone_camera_input(),
+        keys.truth(),
+    ] {
+        pubs.push(
+            session
+                .declare_publisher(key.clone())
+                .congestion_control(CongestionControl::Block)
+                .priority(Priority::RealTime)
+                .express(true)
+                .await
+                .map_err(|e| anyhow!("declaring publisher {key}: {e}"))?,
+        );
+    }
+    let Some(first) = samples.first() else {
+        bail!("nothing to replay: the run has no samples");
+    };
+    let t_first = first.time.0;
+    let start = wall_now().0 + lead_ms as i64 * 1_000_000;
+    let base = (start - t_first).div_euclid(TICK_NS) * TICK_NS + TICK_NS;
+    let stamp = |t: TimeNs| -> TimeNs {
+        TimeNs(base + t_first + ((t.0 - t_first) as f64 / speed).round() as i64)
+    };
+    println!(
+        "{}",
+        serde_json::json!({
+            "event": "replay_start",
+            "base_ns": base,
+            "speed": speed,
+            "first_sample_s": t_first as f64 * 1e-9,
+            "samples": samples.len(),
+        })
+    );
+    let epoch = process_epoch();
+    let mut sent = 0usize;
+    for s in samples {
+        if stop_at.is_some_and(|t| s.time.as_secs() > t) {
+            break;
+        }
+        let at = stamp(s.time);
+        let wait = at.0 - wall_now().0;
+        if wait > 0 {
+            tokio::time::sleep(Duration::from_nanos(wait as u64)).await;
+        }
+        let k = s.state;
+        let (idx, payload) = match s.source {
+            StreamSource::Onboard(src) => {
+                let e = DistanceEstimate {
+                    source: src,
+                    epoch,
+                    seq: s.seq,
+                    time_ns: at.0,
+                    published_ns: wall_now().0,
+                    distance: k.distance.0,
+                    rates: Some((k.speed.0, k.acceleration.0)),
+                    detection: None,
+                };
+                (src.index(), wire::encode(&e))
+            }
+            StreamSource::Tracker => (
+                3,
+                wire::encode(&TruthSample {
+                    seq: s.seq,
+                    time_ns: at.0,
+                    distance: k.distance.0,
+                    speed: k.speed.0,
+                    acceleration: k.acceleration.0,
+                }),
+            ),
+        };
+        pubs[idx]
+            .put(payload)
+            .await
+            .map_err(|e| anyhow!("publishing: {e}"))?;
+        sent += 1;
+    }
+    println!(
+        "{}",
+        serde_json::json!({"event": "replay_end", "sent": sent, "end_ns": wall_now().0})
+    );
+    let _ = session.close().await;
+    Ok(())
+}
+
+fn skipped(skip: &[String]) -> Result<Vec<StreamSource>> {
+    skip.iter()
+        .map(|s| match s.as_str() {
+            "tracker" => Ok(StreamSource::Tracker),
+            other => other
+                .parse::<Source>()
+                .map(StreamSource::Onboard)
+                .map_err(|e| anyhow!("--skip: {e} or tracker")),
+        })
+        .collect()
+}
+
+/// Runs the command.
+pub async fn run(a: ReplayArgs) -> Result<()> {
+    let run = dataset::load(&a.input)?;
+    let skip = skipped(&a.skip)?;
+    let samples: Vec<StreamSample> = streams(&run)
+        .into_iter()
+        .filter(|s| !skip.contains(&s.source))
+        .collect();
+    tracing::info!(samples = samples.len(), input = %a.input.display(), "replaying");
+    publish_streams(&a.net, &samples, a.speed, a.lead_ms, a.stop_at).await
+}

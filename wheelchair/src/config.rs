@@ -1,0 +1,61 @@
+//! The wheelchair agent's settings file (TOML).
+//!
+//! ```toml
+//! [policy]
+//! fusion = "distance"          # distance | danger | voting
+//! hold_wait_ticks = 10
+//! [policy.danger]              # danger function and threshold
+//! threshold = 1.0
+//! min_distance = 0.5
+//! [policy.deadlines]
+//! drone_camera_ms = 100
+//! [policy.degraded]
+//! policy = "single"            # or "local"
+//! source = "range"
+//! ```
+
+use std::path::Path;
+
+use anyhow::{bail, Context, Result};
+use common::policy::PolicyConfig;
+use common::DangerVariant;
+use serde::{Deserialize, Serialize};
+
+/// Everything the agent reads from its settings file.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct AgentConfig {
+    /// The decision policy.
+    pub policy: PolicyConfig,
+}
+
+impl AgentConfig {
+    /// Reads and validates a settings file; `None` gives the defaults.
+    pub fn load(path: Option<&Path>) -> Result<Self> {
+        let cfg: AgentConfig = match path {
+            None => AgentConfig::default(),
+            Some(p) => {
+                let text = std::fs::read_to_string(p)
+                    .with_context(|| format!("reading settings file {}", p.display()))?;
+                toml::from_str(&text)
+                    .with_context(|| format!("in settings file {}", p.display()))?
+            }
+        };
+        cfg.policy
+            .danger
+            .validate()
+            .context("refusing unsafe danger parameters")?;
+        Ok(cfg)
+    }
+
+    /// Refuses settings that must never decide for a person.
+    pub fn check_live(&self) -> Result<()> {
+        if self.policy.variant == DangerVariant::Published {
+            bail!(
+                "policy.variant = \"published\" calls a car closer than 0.4 m safe; \
+                 it is for reproducing the paper offline only. Use \"guarded\" (the default)."
+            );
+        }
+        Ok(())
+    }
+}

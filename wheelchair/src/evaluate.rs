@@ -1,0 +1,190 @@
+//! `wheelchair evaluate`: the paper's table from a recorded CSV table, or
+//! the live policy applied to an agent's input recording.
+//!
+//! Both paths only drive the shared core: [`common::evaluate`] for tables,
+//! [`common::record::replay_inputs`] (the live [`common::policy::Decider`])
+//! for input recordings, and [`common::score`] to score against truth.
+
+use std::path::PathBuf;
+
+use anyhow::{bail, Context, Result};
+use common::dataset;
+use common::evaluate::evaluate;
+use common::policy::Decision;
+use common::record::{read_jsonl, replay_inputs, InputEvent};
+use common::score::{score, LiveScore};
+use common::{DangerVariant, TimeNs};
+use serde::Serialize;
+
+use crate::config::AgentConfig;
+
+/// Output format.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum Format {
+    /// Aligned table.
+    Text,
+    /// One JSON object.
+    Json,
+}
+
+/// `wheelchair evaluate` options.
+#[derive(Debug, clap::Args)]
+pub struct EvaluateArgs {
+    /// A dataset table (`.csv`) or an agent's input recording (`inputs.jsonl`).
+    input: PathBuf,
+    /// Output format.
+    #[arg(long, value_enum, default_value = "text")]
+    format: Format,
+    /// Write the paper's figures (PNG) into this directory (tables only).
+    #[arg(long, value_name = "DIR")]
+    plot: Option<PathBuf>,
+    /// Danger function for tables (default: published, as in the paper).
+    #[arg(long, value_enum)]
+    variant: Option<Variant>,
+    /// Agent settings (TOML) for input recordings: the policy to replay with.
+    #[arg(short, long, value_name = "FILE")]
+    config: Option<PathBuf>,
+    /// For input recordings: the live `decisions.jsonl` to compare, tick by tick.
+    #[arg(long, value_name = "FILE")]
+    decisions: Option<PathBuf>,
+}
+
+/// Danger function variant, for the command line.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum Variant {
+    /// As published (paper reproduction).
+    Published,
+    /// Guarded (live use).
+    Guarded,
+}
+
+/// Runs the command.
+pub fn run(a: EvaluateArgs) -> Result<()> {
+    let is_log = a
+        .input
+        .extension()
+        .is_some_and(|e| e == "jsonl" || e == "json");
+    if is_log {
+        evaluate_log(&a)
+    } else {
+        evaluate_table(&a)
+    }
+}
+
+fn evaluate_table(a: &EvaluateArgs) -> Result<()> {
+    let cfg = AgentConfig::load(a.config.as_deref())?;
+    let run = dataset::load(&a.input)?;
+    let variant = match a.variant {
+        Some(Variant::Guarded) => DangerVariant::Guarded,
+        _ => DangerVariant::Published,
+    };
+    let ev = evaluate(&run, &cfg.policy.danger, variant);
+    match a.format {
+        Format::Text => print!("{}", ev.to_text()),
+        Format::Json => println!("{}", serde_json::to_string_pretty(&ev)?),
+    }
+    if let Some(dir) = &a.plot {
+        for p in crate::plot::write_figures(&ev, dir)? {
+            eprintln!("wrote {}", p.display());
+        }
+    }
+    Ok(())
+}
+
+/// The result of replaying an input recording.
+#[derive(Debug, Serialize)]
+struct LogReport {
+    input: String,
+    events: usize,
+    ticks: usize,
+    score: LiveScore,
+    counters: common::policy::DeciderCounters,
+    /// Present with `--decisions`.
+    comparison: Option<Comparison>,
+}
+
+#[derive(Debug, Serialize)]
+struct Comparison {
+    recorded_ticks: usize,
+    compared: usize,
+    mismatches: usize,
+    first_mismatch: Option<(Decision, Decision)>,
+}
+
+fn evaluate_log(a: &EvaluateArgs) -> Result<()> {
+    if a.plot.is_some() {
+        bail!("--plot works on dataset tables (.csv), not on input recordings");
+    }
+    let cfg = AgentConfig::load(a.config.as_deref())?;
+    let events: Vec<InputEvent> = read_jsonl(&a.input)?;
+    let bar = indicatif::ProgressBar::new(events.len() as u64);
+    bar.set_message("replaying");
+    let (decisions, decider) = replay_inputs(&events, cfg.policy);
+    bar.finish_and_clear();
+    let truth: Vec<(TimeNs, common::Kinematics)> = events
+        .iter()
+        .filter_map(|e| match e {
+            InputEvent::Truth { truth, .. } => Some((TimeNs(truth.time_ns), truth.kinematics())),
+            _ => None,
+        })
+        .collect();
+    let s = score(&decisions, &truth, &cfg.policy.danger);
+    let comparison = match &a.decisions {
+        None => None,
+        Some(p) => {
+            let recorded: Vec<Decision> =
+                read_jsonl(p).with_context(|| format!("reading {}", p.display()))?;
+            Some(compare(&recorded, &decisions))
+        }
+    };
+    let report = LogReport {
+        input: a.input.display().to_string(),
+        events: events.len(),
+        ticks: decisions.len(),
+        score: s,
+        counters: *decider.counters(),
+        comparison,
+    };
+    match a.format {
+        Format::Json => println!("{}", serde_json::to_string_pretty(&report)?),
+        Format::Text => {
+            println!(
+                "{}: {} events replayed through the live policy, {} ticks decided",
+                report.input, report.events, report.ticks
+            );
+            println!("{}", s.to_text());
+            println!("truth: published danger of the tracker's kinematics; positive class: dangerous (WAIT)");
+            if let Some(c) = &report.comparison {
+                println!(
+                    "against the live decisions: {} ticks compared, {} mismatches",
+                    c.compared, c.mismatches
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Compares recorded and replayed decisions on the ticks both have.
+fn compare(recorded: &[Decision], replayed: &[Decision]) -> Comparison {
+    let by_tick: std::collections::HashMap<i64, &Decision> =
+        replayed.iter().map(|d| (d.tick.0, d)).collect();
+    let mut compared = 0;
+    let mut mismatches = 0;
+    let mut first = None;
+    for r in recorded {
+        if let Some(o) = by_tick.get(&r.tick.0) {
+            compared += 1;
+            if r != *o {
+                mismatches += 1;
+                first.get_or_insert((*r, **o));
+            }
+        }
+    }
+    Comparison {
+        recorded_ticks: recorded.len(),
+        compared,
+        mismatches,
+        first_mismatch: first,
+    }
+}
