@@ -179,7 +179,7 @@ fn refine_width(frame: &Mat, mask: &Mat, rect: Rect) -> Result<Option<(f64, f64)
         return Ok(None);
     }
     let data = frame.data_bytes()?;
-    let step = frame.mat_step().get(0).copied().unwrap_or(0);
+    let step = frame.mat_step().first().copied().unwrap_or(0);
     let px = |x: i32, y: i32| -> [f64; 3] {
         let o = y as usize * step + x as usize * 3;
         [
@@ -303,7 +303,11 @@ impl Detector for MarkerDetector {
             let a = imgproc::contour_area(&c, false)?;
             // Rank by contour area, tie-broken by box area for thin blobs.
             let key = a + 1e-3 * f64::from(r.area());
-            if best.as_ref().map_or(true, |(k, _)| key > *k) {
+            let better = match &best {
+                Some((k, _)) => key > *k,
+                None => true,
+            };
+            if better {
                 best = Some((key, r));
             }
         }

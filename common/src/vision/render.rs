@@ -166,6 +166,9 @@ fn unit(h: u64) -> f64 {
     (h >> 11) as f64 / (1u64 << 53) as f64
 }
 
+/// A polygon in image coordinates and its fill colour.
+type Face = (Vec<(f64, f64)>, Scalar);
+
 /// Renders frames of the car at given poses.
 pub struct Renderer {
     cfg: RenderConfig,
@@ -247,7 +250,7 @@ impl Renderer {
 
     /// The car's visible faces as polygons in image coordinates, far to
     /// near, each with its colour: top, visible side, front (marker).
-    fn faces(&self, pose: &CarPose) -> Result<Vec<(Vec<(f64, f64)>, Scalar)>> {
+    fn faces(&self, pose: &CarPose) -> Result<Vec<Face>> {
         let cam = self.cfg.camera;
         let (len, wid, hei) = ROBOMASTER_SIZE_M;
         let z0 = pose.distance.0;
@@ -441,7 +444,7 @@ fn blend_rect(
     let x1 = ((u1 + 1.5).ceil() as i64).clamp(0, i64::from(w)) as i32;
     let y0 = ((v0 - 0.5).floor() as i64).clamp(0, i64::from(h)) as i32;
     let y1 = ((v1 + 1.5).ceil() as i64).clamp(0, i64::from(h)) as i32;
-    let step = frame.mat_step().get(0).copied().unwrap_or(0);
+    let step = frame.mat_step().first().copied().unwrap_or(0);
     let data = frame.data_bytes_mut()?;
     let c = [colour[0], colour[1], colour[2]];
     for y in y0..y1 {
