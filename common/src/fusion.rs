@@ -148,7 +148,10 @@ impl TrailingMean {
         }
         // Summed afresh each tick (20 additions) rather than kept as a running
         // sum, so that no rounding error accumulates over a long run.
-        Danger::Level(self.values.iter().sum::<f64>() / SMOOTHING_TICKS as f64)
+        // Oldest first, so the result does not depend on where the ring starts.
+        let (newer, older) = self.values.split_at(self.next);
+        let sum = older.iter().chain(newer).sum::<f64>();
+        Danger::Level(sum / SMOOTHING_TICKS as f64)
     }
 }
 

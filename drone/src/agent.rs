@@ -44,6 +44,7 @@ struct Status {
     published: u64,
     refused: BTreeMap<&'static str, u64>,
     estimator_refused: u64,
+    out_of_order: u64,
     publish_errors: u64,
 }
 
@@ -56,6 +57,9 @@ struct Core {
     received: u64,
     published: u64,
     estimator_refused: u64,
+    /// Inputs not newer than the last one forwarded (duplicates, reordering).
+    out_of_order: u64,
+    last_input_ns: Option<i64>,
     publish_errors: u64,
 }
 
@@ -67,6 +71,11 @@ impl Core {
             Ok(_) => return self.refused.count(DecodeError::WrongKind),
             Err(e) => return self.refused.count(e),
         };
+        if self.last_input_ns.is_some_and(|t| input.time_ns <= t) {
+            self.out_of_order += 1;
+            return;
+        }
+        self.last_input_ns = Some(input.time_ns);
         let rates = match input.rates {
             Some(r) => Some(r),
             None => match self
@@ -112,6 +121,7 @@ impl Core {
                 .map(|e| (e.name(), self.refused.get(*e)))
                 .collect(),
             estimator_refused: self.estimator_refused,
+            out_of_order: self.out_of_order,
             publish_errors: self.publish_errors,
         }
     }
@@ -145,6 +155,8 @@ async fn run_async(args: RunArgs) -> Result<()> {
         received: 0,
         published: 0,
         estimator_refused: 0,
+        out_of_order: 0,
+        last_input_ns: None,
         publish_errors: 0,
     }));
     let c = core.clone();

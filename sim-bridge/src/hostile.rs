@@ -124,9 +124,8 @@ pub async fn run(a: HostileArgs) -> Result<()> {
             .map_err(|e| anyhow!("publishing: {e}"))?;
         tokio::time::sleep(Duration::from_millis(2)).await;
     }
-    println!(
-        "{}",
-        serde_json::json!({"event": "hostile_sent", "key": key, "payloads": names, "valid_time_ns": now})
+    crate::event(
+        serde_json::json!({"event": "hostile_sent", "key": key, "payloads": names, "valid_time_ns": now}),
     );
     tokio::time::sleep(Duration::from_millis(200)).await;
     let _ = session.close().await;

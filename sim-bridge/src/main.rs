@@ -36,6 +36,15 @@ enum Command {
     ProbePub(latency::ProbePubArgs),
 }
 
+/// Prints one JSON event line on stdout for a supervising process. A closed
+/// stdout (nobody listening) is not an error.
+pub fn event(v: serde_json::Value) {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    let _ = writeln!(out, "{v}");
+    let _ = out.flush();
+}
+
 fn main() -> anyhow::Result<()> {
     common::session::init_logging();
     let rt = tokio::runtime::Builder::new_multi_thread()

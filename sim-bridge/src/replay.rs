@@ -80,16 +80,13 @@ pub async fn publish_streams(
     let stamp = |t: TimeNs| -> TimeNs {
         TimeNs(base + t_first + ((t.0 - t_first) as f64 / speed).round() as i64)
     };
-    println!(
-        "{}",
-        serde_json::json!({
-            "event": "replay_start",
-            "base_ns": base,
-            "speed": speed,
-            "first_sample_s": t_first as f64 * 1e-9,
-            "samples": samples.len(),
-        })
-    );
+    crate::event(serde_json::json!({
+        "event": "replay_start",
+        "base_ns": base,
+        "speed": speed,
+        "first_sample_s": t_first as f64 * 1e-9,
+        "samples": samples.len(),
+    }));
     let epoch = process_epoch();
     let mut sent = 0usize;
     for s in samples {
@@ -133,10 +130,7 @@ pub async fn publish_streams(
             .map_err(|e| anyhow!("publishing: {e}"))?;
         sent += 1;
     }
-    println!(
-        "{}",
-        serde_json::json!({"event": "replay_end", "sent": sent, "end_ns": wall_now().0})
-    );
+    crate::event(serde_json::json!({"event": "replay_end", "sent": sent, "end_ns": wall_now().0}));
     let _ = session.close().await;
     Ok(())
 }

@@ -14,6 +14,8 @@ use std::time::{Duration, Instant};
 
 use anyhow::{bail, Context, Result};
 
+pub mod rig;
+
 /// The recorded run: `$CROSSING_DATASET`, or `../shared/datasets/...` beside
 /// the checkout. Missing: loud warning and `None` outside CI, a panic in CI.
 pub fn dataset_path() -> Option<PathBuf> {
@@ -111,11 +113,11 @@ impl Proc {
         let (tx, rx) = std::sync::mpsc::channel();
         let ev = event.to_owned();
         std::thread::spawn(move || {
+            // Keeps draining after the match, so the child never writes to a closed pipe.
             for line in BufReader::new(out).lines().map_while(Result::ok) {
                 if let Ok(v) = serde_json::from_str::<serde_json::Value>(&line) {
                     if v["event"] == ev.as_str() {
                         let _ = tx.send(v);
-                        return;
                     }
                 }
             }

@@ -362,6 +362,11 @@ async fn run_async(args: RunArgs, cfg: AgentConfig) -> Result<()> {
         }
         let now = wall_now();
         let mut c = core.lock().unwrap_or_else(|p| p.into_inner());
+        if c.decider.last_decision().is_none() {
+            // The first clock reading starts the tick grid: record it so the
+            // offline replay starts on the same tick.
+            c.record(RecordLine::Input(InputEvent::Clock { now_ns: now.0 }));
+        }
         let out = c.decider.on_clock(now);
         c.emit(out);
         if now.0 - last_status.0 >= 1_000_000_000 {

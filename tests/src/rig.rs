@@ -1,0 +1,219 @@
+//! A wheelchair, a drone and a sim-bridge replay on loopback, as separate
+//! processes with their own ports and key prefix, and readers for what the
+//! wheelchair recorded.
+
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use anyhow::Result;
+use common::policy::Decision;
+use common::record::{read_jsonl, InputEvent};
+use common::Source;
+
+use crate::{bin, free_port, temp_dir, Proc};
+
+/// Loopback endpoints and prefix of one rig.
+#[derive(Debug, Clone)]
+pub struct Endpoints {
+    /// The wheelchair listens here.
+    pub wheelchair: String,
+    /// The drone listens here.
+    pub drone: String,
+    /// Key prefix, unique per rig.
+    pub prefix: String,
+}
+
+impl Endpoints {
+    /// Fresh ports and a unique prefix.
+    pub fn new(label: &str) -> Self {
+        Endpoints {
+            wheelchair: format!("tcp/127.0.0.1:{}", free_port()),
+            drone: format!("tcp/127.0.0.1:{}", free_port()),
+            prefix: format!("test-{label}-{}", std::process::id()),
+        }
+    }
+}
+
+fn s(v: &[&str]) -> Vec<String> {
+    v.iter().map(|x| x.to_string()).collect()
+}
+
+/// The running processes of one test.
+pub struct Rig {
+    /// Endpoints in use.
+    pub ep: Endpoints,
+    /// Working directory (logs, recordings).
+    pub dir: PathBuf,
+    /// The wheelchair process.
+    pub wheelchair: Proc,
+    /// The drone process.
+    pub drone: Proc,
+}
+
+impl Rig {
+    /// Starts the wheelchair and the drone (the drone connects to the wheelchair).
+    pub fn start(label: &str, wheelchair_extra: &[&str]) -> Result<Rig> {
+        let ep = Endpoints::new(label);
+        let dir = temp_dir(label);
+        let mut wa = s(&[
+            "run",
+            "--listen",
+            &ep.wheelchair,
+            "--prefix",
+            &ep.prefix,
+            "--record",
+        ]);
+        wa.push(dir.join("wheelchair").display().to_string());
+        wa.extend(s(wheelchair_extra));
+        let wheelchair = Proc::start("wheelchair", &bin("wheelchair"), &wa, &dir)?;
+        let drone = Self::spawn_drone(&ep, &dir, "drone")?;
+        Ok(Rig {
+            ep,
+            dir,
+            wheelchair,
+            drone,
+        })
+    }
+
+    /// Starts a drone process (also used to restart one).
+    pub fn spawn_drone(ep: &Endpoints, dir: &Path, name: &str) -> Result<Proc> {
+        let da = s(&[
+            "run",
+            "--listen",
+            &ep.drone,
+            "--connect",
+            &ep.wheelchair,
+            "--prefix",
+            &ep.prefix,
+        ]);
+        Proc::start(name, &bin("drone"), &da, dir)
+    }
+
+    /// Starts `sim-bridge replay` of `csv`, connected to both agents.
+    pub fn replay(&self, csv: &Path, extra: &[&str]) -> Result<Proc> {
+        let mut a = vec!["replay".to_string(), csv.display().to_string()];
+        a.extend(s(&[
+            "--connect",
+            &self.ep.wheelchair,
+            "--connect",
+            &self.ep.drone,
+            "--prefix",
+            &self.ep.prefix,
+        ]));
+        a.extend(s(extra));
+        Proc::start("sim-bridge", &bin("sim-bridge"), &a, &self.dir)
+    }
+
+    /// Runs `sim-bridge hostile` against `target`, to completion (bounded).
+    pub fn hostile(&self, target: &str, epoch: u64) -> Result<()> {
+        let mut a = vec!["hostile".to_string()];
+        a.extend(s(&[
+            "--connect",
+            &self.ep.wheelchair,
+            "--connect",
+            &self.ep.drone,
+            "--prefix",
+            &self.ep.prefix,
+            "--target",
+            target,
+            "--lead-ms",
+            "300",
+            "--epoch",
+        ]));
+        a.push(epoch.to_string());
+        let mut p = Proc::start(
+            &format!("hostile-{target}"),
+            &bin("sim-bridge"),
+            &a,
+            &self.dir,
+        )?;
+        let st = p.wait_exit(Duration::from_secs(15))?;
+        anyhow::ensure!(st.success(), "sim-bridge hostile failed: {st}");
+        Ok(())
+    }
+
+    /// The wheelchair's recording directory.
+    pub fn record_dir(&self) -> PathBuf {
+        self.dir.join("wheelchair")
+    }
+
+    /// Stops the wheelchair cleanly and reads its recordings.
+    pub fn finish(&mut self) -> Result<Recording> {
+        self.drone.stop(Duration::from_secs(10)).ok();
+        self.wheelchair.stop(Duration::from_secs(10))?;
+        Recording::read(&self.record_dir())
+    }
+}
+
+/// What the wheelchair recorded.
+pub struct Recording {
+    /// Its directory.
+    pub dir: PathBuf,
+    /// decisions.jsonl: the last decision of every tick.
+    pub decisions: Vec<Decision>,
+    /// inputs.jsonl.
+    pub inputs: Vec<InputEvent>,
+    /// status.json.
+    pub status: serde_json::Value,
+}
+
+impl Recording {
+    /// Reads a recording directory.
+    pub fn read(dir: &Path) -> Result<Recording> {
+        Ok(Recording {
+            dir: dir.to_owned(),
+            decisions: read_jsonl(&dir.join("decisions.jsonl"))?,
+            inputs: read_jsonl(&dir.join("inputs.jsonl"))?,
+            status: serde_json::from_slice(&std::fs::read(dir.join("status.json"))?)?,
+        })
+    }
+
+    /// Accepted-or-not measurements of `source`, with their arrival times.
+    pub fn measurements(&self, source: Source) -> Vec<(i64, common::policy::Measurement)> {
+        self.inputs
+            .iter()
+            .filter_map(|e| match e {
+                InputEvent::Measurement { now_ns, m } if m.source == source => Some((*now_ns, *m)),
+                _ => None,
+            })
+            .collect()
+    }
+
+    /// Asserts that the recorded ticks are contiguous (a decision every tick).
+    pub fn assert_every_tick(&self) {
+        assert!(
+            self.decisions.len() > 100,
+            "only {} decisions",
+            self.decisions.len()
+        );
+        for w in self.decisions.windows(2) {
+            assert_eq!(
+                w[1].tick.0,
+                w[0].tick.0 + 1,
+                "gap in decisions: {:?} -> {:?}",
+                w[0].tick,
+                w[1].tick
+            );
+        }
+    }
+
+    /// `wheelchair evaluate inputs.jsonl --decisions decisions.jsonl --format json`.
+    pub fn offline(&self, config: Option<&Path>) -> serde_json::Value {
+        let mut cmd = std::process::Command::new(bin("wheelchair"));
+        cmd.arg("evaluate")
+            .arg(self.dir.join("inputs.jsonl"))
+            .arg("--decisions")
+            .arg(self.dir.join("decisions.jsonl"))
+            .args(["--format", "json"]);
+        if let Some(c) = config {
+            cmd.arg("--config").arg(c);
+        }
+        let out = cmd.output().expect("wheelchair evaluate runs");
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice(&out.stdout).expect("JSON report")
+    }
+}
