@@ -2,10 +2,13 @@
 //! over the same Zenoh keys real sensor drivers use, and records and scores
 //! what the wheelchair decides.
 
+mod faultlab;
 mod hostile;
 mod latency;
 mod record;
+mod render;
 mod replay;
+mod simulate;
 
 use clap::{Parser, Subcommand};
 
@@ -31,6 +34,12 @@ enum Command {
     Hostile(hostile::HostileArgs),
     /// Measure decision latency (drone publication -> wheelchair decision) against bare Zenoh.
     Latency(latency::LatencyArgs),
+    /// Simulate a scenario with ground truth: publish it live and/or write it as a table.
+    Simulate(simulate::Args),
+    /// Render camera frames of a run or scenario: publish them on Zenoh or write an MP4.
+    Render(render::Args),
+    /// Network-fault laboratory: agents in network namespaces, faults, report.
+    Faultlab(faultlab::Args),
     /// (used by `latency`) publish timestamped probes for the bare-Zenoh floor.
     #[command(hide = true)]
     ProbePub(latency::ProbePubArgs),
@@ -57,6 +66,9 @@ fn main() -> anyhow::Result<()> {
         Command::Score(a) => record::score_cmd(a),
         Command::Hostile(a) => rt.block_on(hostile::run(a)),
         Command::Latency(a) => rt.block_on(latency::run(a)),
+        Command::Simulate(a) => rt.block_on(simulate::run(a)),
+        Command::Render(a) => rt.block_on(render::run(a)),
+        Command::Faultlab(a) => rt.block_on(faultlab::run(a)),
         Command::ProbePub(a) => rt.block_on(latency::probe_pub(a)),
     }
 }
