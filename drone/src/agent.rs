@@ -6,8 +6,14 @@
 //! acceleration (a pre-processed recording) they are passed on unchanged;
 //! otherwise the core's per-source estimator computes them. Refused inputs
 //! are counted by reason, never forwarded.
+//!
+//! With `--camera` the drone runs its own camera pipeline instead (see
+//! `camera`): each frame's distance goes through the same estimator and is
+//! published the same way. `--dump FILE` writes every published estimate as
+//! a JSON line.
 
 use std::collections::BTreeMap;
+use std::io::Write;
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
@@ -15,6 +21,7 @@ use std::time::Duration;
 use anyhow::{anyhow, Result};
 use common::kinematics::{EstimatorConfig, KinematicsEstimator};
 use common::session::{process_epoch, wall_now, NetArgs};
+use common::vision::agent::{CameraSpec, CameraStats, CameraStatus};
 use common::wire::{self, DecodeCounters, DecodeError, DistanceEstimate};
 use common::{Meters, Source};
 use serde::Serialize;
@@ -35,6 +42,16 @@ pub struct RunArgs {
     /// Stop after this many seconds (default: run until SIGINT/SIGTERM).
     #[arg(long)]
     duration: Option<f64>,
+    /// Run the camera pipeline on frames from `zenoh` (the drone frame key),
+    /// `video:PATH`, `images:DIR` or `device:N` instead of receiving estimates.
+    #[arg(long, value_name = "SPEC")]
+    camera: Option<CameraSpec>,
+    /// Settings file (TOML) with a `[vision]` table (detector, focal length...).
+    #[arg(short, long, value_name = "FILE")]
+    config: Option<PathBuf>,
+    /// Append every published estimate to FILE as a JSON line.
+    #[arg(long, value_name = "FILE")]
+    dump: Option<PathBuf>,
 }
 
 #[derive(Debug, Default, Clone, Serialize)]
@@ -46,9 +63,19 @@ struct Status {
     estimator_refused: u64,
     out_of_order: u64,
     publish_errors: u64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    camera: Option<CameraStatus>,
 }
 
-struct Core {
+/// One line of `--dump`: the published estimate and, for camera frames, its frame index.
+#[derive(Serialize)]
+struct DumpLine<'a> {
+    frame: Option<u64>,
+    #[serde(flatten)]
+    estimate: &'a DistanceEstimate,
+}
+
+pub(crate) struct Core {
     epoch: u64,
     seq: u64,
     estimator: KinematicsEstimator,
@@ -61,6 +88,8 @@ struct Core {
     out_of_order: u64,
     last_input_ns: Option<i64>,
     publish_errors: u64,
+    camera: Option<CameraStats>,
+    dump: Option<std::io::BufWriter<std::fs::File>>,
 }
 
 impl Core {
@@ -71,6 +100,16 @@ impl Core {
             Ok(_) => return self.refused.count(DecodeError::WrongKind),
             Err(e) => return self.refused.count(e),
         };
+        self.forward(input, None);
+    }
+
+    /// Updates the camera statistics (creating them on first use).
+    pub(crate) fn camera_stats(&mut self, f: &mut dyn FnMut(&mut CameraStats)) {
+        f(self.camera.get_or_insert_with(CameraStats::default));
+    }
+
+    /// Estimator, then publication: for received inputs and camera frames alike.
+    pub(crate) fn forward(&mut self, input: DistanceEstimate, frame: Option<u64>) {
         if self.last_input_ns.is_some_and(|t| input.time_ns <= t) {
             self.out_of_order += 1;
             return;
@@ -108,6 +147,19 @@ impl Core {
                 tracing::warn!("publishing estimate failed: {e}");
             }
         }
+        if let Some(w) = &mut self.dump {
+            let line = DumpLine {
+                frame,
+                estimate: &out,
+            };
+            let ok = serde_json::to_writer(&mut *w, &line).is_ok()
+                && writeln!(w).is_ok()
+                && w.flush().is_ok();
+            if !ok {
+                tracing::error!("writing the estimate dump failed; dump stopped");
+                self.dump = None;
+            }
+        }
     }
 
     fn status(&self, id: &str) -> Status {
@@ -123,6 +175,7 @@ impl Core {
             estimator_refused: self.estimator_refused,
             out_of_order: self.out_of_order,
             publish_errors: self.publish_errors,
+            camera: self.camera.as_ref().map(CameraStats::status),
         }
     }
 }
@@ -137,6 +190,14 @@ pub fn run(args: RunArgs) -> Result<()> {
 }
 
 async fn run_async(args: RunArgs) -> Result<()> {
+    let cfg = crate::camera::DroneConfig::load(args.config.as_deref())?;
+    let camera = cfg.vision.spec(args.camera.as_ref())?;
+    let dump = match &args.dump {
+        None => None,
+        Some(p) => Some(std::io::BufWriter::new(std::fs::File::create(p).map_err(
+            |e| anyhow!("creating the estimate dump {}: {e}", p.display()),
+        )?)),
+    };
     let keys = args.net.keys();
     let session = args.net.open().await?;
     let publisher = session
@@ -158,16 +219,30 @@ async fn run_async(args: RunArgs) -> Result<()> {
         out_of_order: 0,
         last_input_ns: None,
         publish_errors: 0,
+        camera: None,
+        dump,
     }));
+    let _camera = match &camera {
+        Some(spec) => {
+            Some(crate::camera::start(&session, &keys, spec, &cfg.vision, core.clone()).await?)
+        }
+        None => None,
+    };
+    // With its own camera the drone takes no estimates from outside.
     let c = core.clone();
-    let _sub = session
-        .declare_subscriber(keys.drone_camera_input())
-        .callback(move |sample| {
-            let bytes = sample.payload().to_bytes();
-            c.lock().unwrap_or_else(|p| p.into_inner()).handle(&bytes);
-        })
-        .await
-        .map_err(|e| anyhow!("subscribing to {}: {e}", keys.drone_camera_input()))?;
+    let _sub = match camera {
+        Some(_) => None,
+        None => Some(
+            session
+                .declare_subscriber(keys.drone_camera_input())
+                .callback(move |sample| {
+                    let bytes = sample.payload().to_bytes();
+                    c.lock().unwrap_or_else(|p| p.into_inner()).handle(&bytes);
+                })
+                .await
+                .map_err(|e| anyhow!("subscribing to {}: {e}", keys.drone_camera_input()))?,
+        ),
+    };
     let _token = session
         .liveliness()
         .declare_token(format!("{}/{}", keys.drone_alive(), args.id))

@@ -38,6 +38,8 @@ enum Command {
     Simulate(simulate::Args),
     /// Render camera frames of a run or scenario: publish them on Zenoh or write an MP4.
     Render(render::Args),
+    /// Detection rate and distance error of the marker detector under each filter and level.
+    Robustness(render::RobustnessArgs),
     /// Network-fault laboratory: agents in network namespaces, faults, report.
     Faultlab(faultlab::Args),
     /// (used by `latency`) publish timestamped probes for the bare-Zenoh floor.
@@ -68,6 +70,7 @@ fn main() -> anyhow::Result<()> {
         Command::Latency(a) => rt.block_on(latency::run(a)),
         Command::Simulate(a) => rt.block_on(simulate::run(a)),
         Command::Render(a) => rt.block_on(render::run(a)),
+        Command::Robustness(a) => render::robustness(a),
         Command::Faultlab(a) => rt.block_on(faultlab::run(a)),
         Command::ProbePub(a) => rt.block_on(latency::probe_pub(a)),
     }

@@ -9,6 +9,9 @@
 //! recorder writes `inputs.jsonl` (every event, in processing order, with
 //! its local time: `wheelchair evaluate` replays it to the same decisions)
 //! and `decisions.jsonl` (the last decision of every tick).
+//!
+//! With `--camera` the wheelchair also runs its own camera pipeline (see
+//! `camera`), whose estimates enter through the same `Core::measurement`.
 
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -24,6 +27,7 @@ use common::policy::{Decider, DeciderCounters, Decision, Measurement, Mode};
 use common::record::{write_line, InputEvent};
 use common::session::{wall_now, NetArgs};
 use common::units::{TimeNs, TICK_NS};
+use common::vision::agent::{CameraSpec, CameraStats, CameraStatus};
 use common::wire::{
     self, DecisionMsg, DecodeCounters, DecodeError, DistanceEstimate, RsuReading, TruthSample,
 };
@@ -52,6 +56,13 @@ pub struct RunArgs {
     /// Stop after this many seconds (default: run until SIGINT/SIGTERM).
     #[arg(long)]
     duration: Option<f64>,
+    /// Run the camera pipeline on frames from `zenoh` (the wheelchair frame
+    /// key), `video:PATH`, `images:DIR` or `device:N`.
+    #[arg(long, value_name = "SPEC")]
+    camera: Option<CameraSpec>,
+    /// Camera settings file (TOML with a `[vision]` table: detector, focal length...).
+    #[arg(long, value_name = "FILE")]
+    camera_config: Option<PathBuf>,
 }
 
 /// What the recorder thread writes.
@@ -71,9 +82,11 @@ struct Status {
     publish_errors: u64,
     last_mode: Option<Mode>,
     drone_tokens: i64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    camera: Option<CameraStatus>,
 }
 
-struct Core {
+pub(crate) struct Core {
     decider: Decider,
     publisher: zenoh::pubsub::Publisher<'static>,
     /// `None` once shutting down: the recorder thread then finishes.
@@ -82,9 +95,15 @@ struct Core {
     published: u64,
     publish_errors: u64,
     drone_tokens: i64,
+    camera: Option<CameraStats>,
 }
 
 impl Core {
+    /// Updates the camera statistics (creating them on first use).
+    pub(crate) fn camera_stats(&mut self, f: &mut dyn FnMut(&mut CameraStats)) {
+        f(self.camera.get_or_insert_with(CameraStats::default));
+    }
+
     fn record(&self, line: RecordLine) {
         if let Some(tx) = &self.recorder {
             let _ = tx.send(line);
@@ -116,7 +135,7 @@ impl Core {
         }));
     }
 
-    fn measurement(&mut self, m: Measurement, now: TimeNs) {
+    pub(crate) fn measurement(&mut self, m: Measurement, now: TimeNs) {
         self.record(RecordLine::Input(InputEvent::Measurement {
             now_ns: now.0,
             m,
@@ -148,6 +167,7 @@ impl Core {
             publish_errors: self.publish_errors,
             last_mode: self.decider.last_decision().map(|d| d.mode),
             drone_tokens: self.drone_tokens,
+            camera: self.camera.as_ref().map(CameraStats::status),
         }
     }
 }
@@ -199,14 +219,20 @@ fn recorder(dir: PathBuf, rx: mpsc::Receiver<RecordLine>) -> Result<std::thread:
 pub fn run(args: RunArgs) -> Result<()> {
     let cfg = AgentConfig::load(args.config.as_deref())?;
     cfg.check_live()?;
+    let cam_cfg = crate::camera::CameraConfig::load(args.camera_config.as_deref())?;
     tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
         .enable_all()
         .build()?
-        .block_on(run_async(args, cfg))
+        .block_on(run_async(args, cfg, cam_cfg))
 }
 
-async fn run_async(args: RunArgs, cfg: AgentConfig) -> Result<()> {
+async fn run_async(
+    args: RunArgs,
+    cfg: AgentConfig,
+    cam_cfg: crate::camera::CameraConfig,
+) -> Result<()> {
+    let camera = cam_cfg.vision.spec(args.camera.as_ref())?;
     let keys: Keys = args.net.keys();
     let session = args.net.open().await?;
     let (tx, rx) = mpsc::channel();
@@ -226,6 +252,7 @@ async fn run_async(args: RunArgs, cfg: AgentConfig) -> Result<()> {
         published: 0,
         publish_errors: 0,
         drone_tokens: 0,
+        camera: None,
     }));
     tracing::info!(
         prefix = %args.net.prefix,
@@ -289,6 +316,13 @@ async fn run_async(args: RunArgs, cfg: AgentConfig) -> Result<()> {
             .map_err(|e| anyhow::anyhow!("subscribing to {key}: {e}"))?;
         subscribers.push(sub);
     }
+
+    let camera = match &camera {
+        Some(spec) => {
+            Some(crate::camera::start(&session, &keys, spec, &cam_cfg.vision, core.clone()).await?)
+        }
+        None => None,
+    };
 
     let live_core = core.clone();
     let _drone_liveliness = session
@@ -387,6 +421,7 @@ async fn run_async(args: RunArgs, cfg: AgentConfig) -> Result<()> {
     tracing::info!(status = %serde_json::to_string(&status).unwrap_or_default(), "wheelchair agent stopping");
     c.recorder = None;
     drop(c);
+    drop(camera);
     let _ = rec.join();
     drop(subscribers);
     let _ = session.close().await;

@@ -394,6 +394,21 @@ impl EncodedFrameSource {
         )
     }
 
+    /// A source fed through a bounded queue of `capacity` frames: the
+    /// sender's `try_send` fails when the consumer lags, so a live feed drops
+    /// (and can count) frames instead of queueing without limit.
+    pub fn bounded(capacity: usize, timeout: Duration) -> (mpsc::SyncSender<EncodedFrame>, Self) {
+        let (tx, rx) = mpsc::sync_channel(capacity);
+        (
+            tx,
+            EncodedFrameSource {
+                rx,
+                timeout,
+                index: 0,
+            },
+        )
+    }
+
     /// A source that plays `frames` in order and then ends.
     pub fn from_frames(frames: impl IntoIterator<Item = EncodedFrame>) -> Self {
         let (tx, src) = Self::channel(Duration::ZERO);

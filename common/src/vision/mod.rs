@@ -11,6 +11,7 @@
 //! those on the [`Estimate`]s), and transport (the agents carry
 //! [`EncodedFrame`]s over Zenoh).
 
+pub mod agent;
 pub mod detector;
 pub mod distance;
 pub mod filters;
