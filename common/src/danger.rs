@@ -124,9 +124,11 @@ impl DangerParams {
         if let Some((name, _)) = named.iter().find(|(_, v)| !v.is_finite()) {
             return Err(ParamsError::NotFinite(name));
         }
-        if !(0.0 <= self.speed_low && self.speed_low < self.speed_high)
-            || !(0.0 <= self.accel_low && self.accel_low < self.accel_high)
-        {
+        let ordered = 0.0 <= self.speed_low
+            && self.speed_low < self.speed_high
+            && 0.0 <= self.accel_low
+            && self.accel_low < self.accel_high;
+        if !ordered {
             return Err(ParamsError::KneesOutOfOrder);
         }
         if self.k < 0.0 || self.threshold <= 0.0 {

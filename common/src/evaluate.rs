@@ -259,17 +259,17 @@ fn score_row(
     let mut rmse = Rmse::default();
     let mut confusion = Confusion::default();
     if let Some(start) = start {
-        for i in start..values.len() {
+        for (i, value) in values.iter().enumerate().skip(start) {
             let Some(truth) = series.tracker_danger[i] else {
                 continue;
             };
             let truly = truth >= params.threshold;
             let predicted = match kind {
                 RowKind::VotingFusion => series.voting_wait[i],
-                _ => values[i].is_none_or(|g| g >= params.threshold),
+                _ => value.is_none_or(|g| g >= params.threshold),
             };
             confusion.add(predicted, truly);
-            if let Some(g) = values[i] {
+            if let Some(g) = *value {
                 rmse.add(g, truth);
             }
         }

@@ -249,7 +249,7 @@ impl FusionEngine {
         } else {
             Danger::Level(g_sum / g_n as f64)
         };
-        let voting = if members.len() > 0 && safe_votes > members.len() / 2 {
+        let voting = if !members.is_empty() && safe_votes > members.len() / 2 {
             Verdict::Cross
         } else {
             Verdict::Wait

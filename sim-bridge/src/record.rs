@@ -25,6 +25,9 @@ pub struct RecordArgs {
     /// Stop after this many seconds (default: until SIGINT/SIGTERM).
     #[arg(long)]
     duration: Option<f64>,
+    /// Print a line whenever the verdict or the mode changes.
+    #[arg(long)]
+    follow: bool,
 }
 
 /// `sim-bridge score` options.
@@ -40,6 +43,7 @@ pub struct ScoreArgs {
 #[derive(Default)]
 struct Store {
     decisions: Vec<Decision>,
+    shown: Option<(common::Verdict, common::policy::Mode)>,
     truth: Vec<(TimeNs, Kinematics)>,
     refused: DecodeCounters,
 }
@@ -50,12 +54,30 @@ pub async fn run(a: RecordArgs) -> Result<()> {
     let session = a.net.open().await?;
     let store = Arc::new(Mutex::new(Store::default()));
     let s = store.clone();
+    let follow = a.follow;
     let _d = session
         .declare_subscriber(keys.decision())
         .callback(move |sample| {
             let mut st = s.lock().unwrap_or_else(|p| p.into_inner());
             match wire::decode::<DecisionMsg>(&sample.payload().to_bytes()) {
-                Ok(m) => st.decisions.push(m.decision()),
+                Ok(m) => {
+                    let d = m.decision();
+                    if follow && st.shown != Some((d.verdict, d.mode)) {
+                        st.shown = Some((d.verdict, d.mode));
+                        let g = d
+                            .danger
+                            .level()
+                            .map_or("unknown".into(), |g| format!("{g:.2}"));
+                        println!(
+                            "tick {}  {:<5}  mode {:<16}  danger {g:<8}  sources {}",
+                            d.tick.0,
+                            d.verdict.to_string(),
+                            format!("{:?}", d.mode),
+                            d.sources()
+                        );
+                    }
+                    st.decisions.push(d);
+                }
                 Err(e) => st.refused.count(e),
             }
         })
