@@ -102,7 +102,9 @@ pub struct PolicyConfig {
     pub hold_wait_ticks: u32,
     /// How long after a tick's end the clock emits it if no sample did (ms).
     pub tick_grace_ms: u32,
-    /// Samples stamped further ahead of `now` than this are refused (ms).
+    /// Samples stamped further ahead of `now` than this are refused (ms). A
+    /// peer whose clock runs ahead would otherwise keep its data "fresh"
+    /// past the deadline; synchronised robots are well inside 50 ms.
     pub max_future_ms: u32,
     /// A clock gap longer than this many ticks restarts the fusion history
     /// instead of emitting every missed tick.
@@ -119,7 +121,7 @@ impl Default for PolicyConfig {
             degraded: Degraded::default(),
             hold_wait_ticks: 10,
             tick_grace_ms: 5,
-            max_future_ms: 500,
+            max_future_ms: 50,
             max_catchup_ticks: 500,
         }
     }

@@ -145,6 +145,17 @@ impl Rig {
     }
 }
 
+impl Drop for Rig {
+    fn drop(&mut self) {
+        self.drone.kill();
+        self.wheelchair.kill();
+        // Kept for inspection when the test failed.
+        if !std::thread::panicking() {
+            let _ = std::fs::remove_dir_all(&self.dir);
+        }
+    }
+}
+
 /// What the wheelchair recorded.
 pub struct Recording {
     /// Its directory.
