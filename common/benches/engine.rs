@@ -33,9 +33,18 @@ fn engine_tick(c: &mut Criterion) {
             let input = TickInput {
                 time: TimeNs(t),
                 sources: PerSource([
-                    SourceInput { state: state(d), delivered: true },
-                    SourceInput { state: state(d + 0.05), delivered: t % 30_000_000 == 0 },
-                    SourceInput { state: state(d - 0.05), delivered: t % 30_000_000 == 0 },
+                    SourceInput {
+                        state: state(d),
+                        delivered: true,
+                    },
+                    SourceInput {
+                        state: state(d + 0.05),
+                        delivered: t % 30_000_000 == 0,
+                    },
+                    SourceInput {
+                        state: state(d - 0.05),
+                        delivered: t % 30_000_000 == 0,
+                    },
                 ]),
             };
             black_box(e.step(black_box(&input)))
@@ -65,18 +74,18 @@ fn decider_event(c: &mut Criterion) {
 }
 
 fn whole_run(c: &mut Criterion) {
-    let p = std::env::var_os("CROSSING_DATASET").map(PathBuf::from).unwrap_or_else(|| {
-        PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-            .join("../../shared/datasets/decsos2024-exp1/pre_fusion_data.csv")
-    });
-    if !p.exists() {
-        eprintln!("NOTE: {} not found: whole-run benchmark skipped", p.display());
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    let Some(p) = common::dataset::recorded_run_for_tests(&root) else {
         return;
-    }
+    };
     c.bench_function("load + evaluate the recorded run", |b| {
         b.iter(|| {
             let run = common::dataset::load(&p).unwrap();
-            black_box(common::evaluate::evaluate(&run, &DangerParams::default(), DangerVariant::Published))
+            black_box(common::evaluate::evaluate(
+                &run,
+                &DangerParams::default(),
+                DangerVariant::Published,
+            ))
         })
     });
 }

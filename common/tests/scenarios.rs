@@ -370,19 +370,10 @@ fn written_scenario_reads_back_to_the_same_rows() {
 
 #[test]
 fn written_recorded_run_reads_back_to_the_same_rows() {
-    let p = std::env::var_os("CROSSING_DATASET")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-                .join("../../shared/datasets/decsos2024-exp1/pre_fusion_data.csv")
-        });
-    if !p.exists() {
-        eprintln!(
-            "WARNING: recorded run not found at {}; skipped",
-            p.display()
-        );
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    let Some(p) = dataset::recorded_run_for_tests(&root) else {
         return;
-    }
+    };
     let run = dataset::load(&p).unwrap();
     let text = to_csv_string(&run);
     let back = dataset::parse(&p, &text).unwrap();

@@ -14,28 +14,13 @@ use std::time::{Duration, Instant};
 
 use anyhow::{bail, Context, Result};
 
+pub mod netlab;
 pub mod rig;
 
-/// The recorded run: `$CROSSING_DATASET`, or `../shared/datasets/...` beside
-/// the checkout. Missing: loud warning and `None` outside CI, a panic in CI.
+/// The recorded run, by [`common::dataset::recorded_run_for_tests`]: `None`
+/// (with a loud warning) when missing outside CI; a panic in CI.
 pub fn dataset_path() -> Option<PathBuf> {
-    let p = std::env::var_os("CROSSING_DATASET")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            workspace().join("../shared/datasets/decsos2024-exp1/pre_fusion_data.csv")
-        });
-    if p.exists() {
-        return Some(p);
-    }
-    let msg = format!(
-        "RECORDED RUN NOT FOUND at {} (set CROSSING_DATASET to pre_fusion_data.csv)",
-        p.display()
-    );
-    if std::env::var_os("CI").is_some() {
-        panic!("{msg}: it is required in CI");
-    }
-    eprintln!("\n!!!!!!!! WARNING: {msg}; this test is SKIPPED outside CI !!!!!!!!\n");
-    None
+    common::dataset::recorded_run_for_tests(&workspace())
 }
 
 /// The workspace root.
