@@ -15,5 +15,9 @@ if ((${#missing[@]})); then
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${missing[@]}" >/dev/null
 fi
 # The YOLO tests build their ONNX files with the `onnx` package (PyPI).
-python3 -c "import onnx" 2>/dev/null || python3 -m pip install -q onnx numpy || echo "setup: pip install onnx failed; the ONNX tests will say so"
+if ! python3 -c "import onnx, numpy" 2>/dev/null; then
+  python3 -m pip install -q onnx numpy 2>/dev/null \
+    || python3 -m pip install -q --break-system-packages onnx numpy \
+    || echo "setup: pip install onnx failed; the ONNX tests will say so"
+fi
 command -v cargo >/dev/null || { echo "setup: cargo not found: install Rust (rustup) first" >&2; exit 1; }
