@@ -89,6 +89,21 @@ pub struct Args {
     /// instead of computing one: frames then share a running replay's clock.
     #[arg(long)]
     pub base_ns: Option<i64>,
+    /// Take the shift from FILE instead: once the frames ahead are rendered
+    /// (`render_ready` line), wait (at most `--base-wait-s`) for FILE to hold
+    /// a `replay_start` JSON line or a bare `base_ns`. Lets a test render
+    /// first and start the agents and the replay afterwards.
+    #[arg(long, value_name = "FILE", conflicts_with = "base_ns")]
+    pub base_file: Option<PathBuf>,
+    /// How long to wait for `--base-file` (s).
+    #[arg(long, default_value_t = 120.0)]
+    pub base_wait_s: f64,
+    /// Frames rendered ahead of publication (memory: about 150 kB each).
+    /// With a long `--lead-ms` (or a replay's long lead) and enough frames
+    /// ahead, the whole run is rendered before the first frame is due, so
+    /// rendering does not compete with the agents for the CPU.
+    #[arg(long, default_value_t = 64)]
+    pub ahead: usize,
 }
 
 /// `sim-bridge robustness` options.
@@ -347,11 +362,18 @@ async fn publish(
     }
     // Rendering runs ahead on its own thread into a bounded queue (about
     // two seconds of frames), so long runs need no memory for all frames.
-    let (tx, mut rx) = tokio::sync::mpsc::channel::<Result<Ready>>(64);
+    if a.ahead == 0 || a.ahead > 100_000 {
+        bail!("--ahead must be in 1..=100000");
+    }
+    let (tx, mut rx) = tokio::sync::mpsc::channel::<Result<Ready>>(a.ahead);
     let n_frames = frames.len();
+    let ahead = a.ahead;
     let producer = std::thread::Builder::new()
         .name("render".into())
         .spawn(move || {
+            let t0 = Instant::now();
+            let mut queued = 0usize;
+            let total = frames.len() * cams.len();
             let mut rs = Vec::new();
             for cam in &cams {
                 match Renderer::new(cam.render) {
@@ -380,14 +402,24 @@ async fn publish(
                     if tx.blocking_send(item).is_err() || failed {
                         return;
                     }
+                    queued += 1;
+                    if queued == total.min(ahead) {
+                        crate::event(serde_json::json!({
+                            "event": "render_ready",
+                            "queued": queued,
+                            "total": total,
+                            "secs": t0.elapsed().as_secs_f64(),
+                        }));
+                    }
                 }
             }
         })
         .context("starting the render thread")?;
     let t_first = frames_first(&mut rx).await?;
-    let base = match a.base_ns {
-        Some(b) => b,
-        None => {
+    let base = match (a.base_ns, &a.base_file) {
+        (Some(b), _) => b,
+        (None, Some(f)) => wait_base_file(f, a.base_wait_s).await?,
+        (None, None) => {
             let start = wall_now().0 + a.lead_ms as i64 * 1_000_000;
             (start - t_first.t_ns).div_euclid(TICK_NS) * TICK_NS + TICK_NS
         }
@@ -437,6 +469,36 @@ async fn publish(
     }));
     let _ = session.close().await;
     Ok(())
+}
+
+/// Polls `file` (every 10 ms, at most `wait_s`) for a base: a JSON object
+/// with `base_ns` or a bare integer.
+async fn wait_base_file(file: &std::path::Path, wait_s: f64) -> Result<i64> {
+    if !(wait_s.is_finite() && wait_s > 0.0) {
+        bail!("--base-wait-s must be positive");
+    }
+    let t0 = Instant::now();
+    loop {
+        if let Ok(text) = std::fs::read_to_string(file) {
+            let t = text.trim();
+            if let Ok(b) = t.parse::<i64>() {
+                return Ok(b);
+            }
+            if let Some(b) = serde_json::from_str::<serde_json::Value>(t)
+                .ok()
+                .and_then(|v| v["base_ns"].as_i64())
+            {
+                return Ok(b);
+            }
+        }
+        if t0.elapsed().as_secs_f64() > wait_s {
+            bail!(
+                "no base in {} after {wait_s} s (expected a replay_start line or base_ns)",
+                file.display()
+            );
+        }
+        tokio::time::sleep(Duration::from_millis(10)).await;
+    }
 }
 
 async fn frames_first(rx: &mut tokio::sync::mpsc::Receiver<Result<Ready>>) -> Result<Ready> {

@@ -295,7 +295,7 @@ pub struct TimingSummary {
     pub decode: StageSummary,
     /// Detection (inference for YOLO).
     pub detect: StageSummary,
-    /// The whole frame.
+    /// The whole frame's processing (decode + detect; waiting for a frame excluded).
     pub total: StageSummary,
 }
 
@@ -456,9 +456,15 @@ pub fn run_camera_loop(
                     (Some(d), Some(m)) => Some((d, m)),
                     _ => None,
                 };
+                // `total` here is the processing time (decode + detect):
+                // the pipeline's own total also counts waiting for a frame.
+                let busy = Timings {
+                    total: e.timings.decode + e.timings.detect,
+                    ..e.timings
+                };
                 stats(&mut |s| {
                     s.frames += 1;
-                    s.timings.push(&e.timings);
+                    s.timings.push(&busy);
                     if usable.is_some() {
                         s.detections += 1;
                     } else {

@@ -432,6 +432,8 @@ impl FrameSource for EncodedFrameSource {
             }
             Err(mpsc::RecvTimeoutError::Disconnected) => return Ok(FrameResult::End),
         };
+        // Decoding time only: waiting for the frame to arrive is not decoding.
+        let t0 = Instant::now();
         let image =
             decode_jpeg(&ef.jpeg).with_context(|| format!("in-memory frame {}", self.index))?;
         let index = self.index;
