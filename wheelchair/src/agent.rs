@@ -409,19 +409,21 @@ async fn run_async(
         }
     }
 
-    let mut c = core.lock().unwrap_or_else(|p| p.into_inner());
-    // The last clock reading is recorded and applied alike, so the offline
-    // replay ends on the same tick as the live run.
-    let now = wall_now();
-    c.record(RecordLine::Input(InputEvent::Clock { now_ns: now.0 }));
-    let out = c.decider.on_clock(now);
-    c.emit(out);
-    let status = c.status(&args.id);
-    write_status(&status_path, &status);
-    tracing::info!(status = %serde_json::to_string(&status).unwrap_or_default(), "wheelchair agent stopping");
-    c.recorder = None;
-    drop(c);
+    // The camera thread stops feeding the decider first.
     drop(camera);
+    {
+        let mut c = core.lock().unwrap_or_else(|p| p.into_inner());
+        // The last clock reading is recorded and applied alike, so the offline
+        // replay ends on the same tick as the live run.
+        let now = wall_now();
+        c.record(RecordLine::Input(InputEvent::Clock { now_ns: now.0 }));
+        let out = c.decider.on_clock(now);
+        c.emit(out);
+        let status = c.status(&args.id);
+        write_status(&status_path, &status);
+        tracing::info!(status = %serde_json::to_string(&status).unwrap_or_default(), "wheelchair agent stopping");
+        c.recorder = None;
+    }
     let _ = rec.join();
     drop(subscribers);
     let _ = session.close().await;
