@@ -106,7 +106,7 @@ pub async fn start(
     };
     let stop = Arc::new(AtomicBool::new(false));
     let st = stop.clone();
-    let pace = cam.pace;
+    let (pace, max_errors) = (cam.pace, cam.max_consecutive_errors);
     let pipeline = cam.pipeline;
     std::thread::Builder::new()
         .name("drone-camera".into())
@@ -114,6 +114,7 @@ pub async fn start(
             run_camera_loop(
                 pipeline,
                 pace,
+                max_errors,
                 &st,
                 wall_now,
                 |f| lock(&core).camera_stats(f),

@@ -422,3 +422,27 @@ fn calibrate_recovers_a_known_focal_length() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("line 4"), "{err}");
 }
+
+/// Unreadable frames are counted, never fatal: the drone keeps running and
+/// reports them and the end of its source in its status.
+#[test]
+fn unreadable_frames_are_counted_not_fatal() {
+    let _g = serial();
+    let dir = temp_dir("vision-bad-frames");
+    let imgs = dir.join("imgs");
+    std::fs::create_dir_all(&imgs).unwrap();
+    std::fs::write(imgs.join("000.jpg"), b"not a jpeg").unwrap();
+    std::fs::write(imgs.join("001.png"), b"").unwrap();
+    std::fs::write(imgs.join("notes.txt"), b"ignored").unwrap();
+    let ep = Endpoints::new("vision-bad-frames");
+    let camera = format!("images:{}", imgs.display());
+    let mut d = drone("drone", &ep.drone, &ep.prefix, &camera, &dir);
+    let st = wait_status(&dir.join("drone"), Duration::from_secs(20), |v| {
+        v["camera"]["ended"] == true
+    });
+    assert!(d.alive(), "the drone survived unreadable frames");
+    d.stop(Duration::from_secs(10)).unwrap();
+    assert_eq!(st["camera"]["errors"], 2, "{st}");
+    assert_eq!(st["camera"]["frames"], 0, "{st}");
+    assert_eq!(st["published"], 0, "{st}");
+}

@@ -100,7 +100,7 @@ pub async fn start(
     };
     let stop = Arc::new(AtomicBool::new(false));
     let st = stop.clone();
-    let pace = cam.pace;
+    let (pace, max_errors) = (cam.pace, cam.max_consecutive_errors);
     let pipeline = cam.pipeline;
     let epoch = process_epoch();
     std::thread::Builder::new()
@@ -109,6 +109,7 @@ pub async fn start(
             run_camera_loop(
                 pipeline,
                 pace,
+                max_errors,
                 &st,
                 wall_now,
                 |f| lock(&core).camera_stats(f),

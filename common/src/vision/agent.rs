@@ -171,6 +171,11 @@ pub struct OpenedCamera {
     pub frames: Option<mpsc::SyncSender<EncodedFrame>>,
     /// Whether the loop should pace frames to their capture time (files).
     pub pace: bool,
+    /// Give up on the source after this many failed frames in a row: a
+    /// camera or a file that keeps failing is broken. `None` for Zenoh,
+    /// where a bad payload says nothing about the next one (and a hostile
+    /// sender must not be able to switch the camera off).
+    pub max_consecutive_errors: Option<u32>,
 }
 
 /// Opens `spec` with `settings`; file timestamps start at `start`.
@@ -218,8 +223,12 @@ pub fn open_camera(
     let detector = settings.detector.build()?;
     Ok(OpenedCamera {
         pipeline: VisionPipeline::new(source, detector, settings.distance_params()),
-        frames,
         pace: spec.is_file(),
+        max_consecutive_errors: match frames {
+            Some(_) => None,
+            None => Some(MAX_CONSECUTIVE_ERRORS),
+        },
+        frames,
     })
 }
 
@@ -395,11 +404,11 @@ pub struct CameraEstimate {
     pub distance: Meters,
 }
 
-/// Consecutive processing errors after which the loop gives up on a source.
+/// Consecutive processing errors after which the loop gives up on a camera or file.
 pub const MAX_CONSECUTIVE_ERRORS: u32 = 50;
 
 /// Runs `pipeline` until the source ends, `stop` is set, or the source
-/// keeps failing. `stats` is called with every frame's bookkeeping and
+/// fails `max_errors` frames in a row (never, with `None`). `stats` is called with every frame's bookkeeping and
 /// `on_estimate` with each frame that gave a distance. With `pace`, a frame
 /// is not processed before the wall clock (`now`) reaches its capture time.
 /// A stalled source is reported (logged once per stall) and asked again:
@@ -407,6 +416,7 @@ pub const MAX_CONSECUTIVE_ERRORS: u32 = 50;
 pub fn run_camera_loop(
     mut pipeline: VisionPipeline,
     pace: bool,
+    max_errors: Option<u32>,
     stop: &AtomicBool,
     now: impl Fn() -> TimeNs,
     mut stats: impl FnMut(&mut dyn FnMut(&mut CameraStats)),
@@ -483,10 +493,10 @@ pub fn run_camera_loop(
                 errors_in_a_row += 1;
                 stats(&mut |s| s.errors += 1);
                 tracing::warn!(camera = %describe, "frame failed: {err:#}");
-                if errors_in_a_row >= MAX_CONSECUTIVE_ERRORS {
+                if max_errors.is_some_and(|m| errors_in_a_row >= m) {
                     tracing::error!(
                         camera = %describe,
-                        "{MAX_CONSECUTIVE_ERRORS} frames in a row failed: giving up on this source"
+                        "{errors_in_a_row} frames in a row failed: giving up on this source"
                     );
                     break;
                 }
