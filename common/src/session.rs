@@ -43,8 +43,20 @@ impl NetArgs {
     /// Defaults chosen for two robots on a lossy radio link (see the README):
     /// a 2 s lease with 4 keep-alives (a silent peer is dropped by Zenoh
     /// itself within 2 s; the wheelchair's own 100 ms deadline acts much
-    /// sooner), and reconnection retried every 100 ms up to 1 s, so a healed
-    /// link is used again quickly.
+    /// sooner), and reconnection retried from 50 ms, doubling, at most every
+    /// 250 ms, so a healed link is used again quickly.
+    ///
+    /// Measured in the fault laboratory (`sim-bridge faultlab`, TCP between
+    /// namespaces): a partition longer than the lease closes the session,
+    /// and the time from the heal to full fusion is then the wait for the
+    /// next reconnection attempt plus one handshake. With the earlier
+    /// 1 s retry ceiling it reached 0.58 s (of a 1 s budget); the 250 ms
+    /// ceiling bounds that wait at a quarter second, for one connection
+    /// attempt every 250 ms to an absent peer. The lease stays at 2 s: at
+    /// 10 % and 30 % loss over TCP it never expired and the drone's data
+    /// stayed fresh; a shorter lease would close healthy-but-lossy sessions
+    /// and make recovery, not detection, the bottleneck (detection is the
+    /// decider's 100 ms deadline, not the lease).
     pub fn zenoh_config(&self) -> Result<zenoh::Config> {
         let mut c = match &self.zenoh_config {
             Some(p) => zenoh::Config::from_file(p)
@@ -57,7 +69,7 @@ impl NetArgs {
                     ("transport/link/tx/keep_alive", "4"),
                     (
                         "connect/retry",
-                        "{ period_init_ms: 100, period_max_ms: 1000, period_increase_factor: 2 }",
+                        "{ period_init_ms: 50, period_max_ms: 250, period_increase_factor: 2 }",
                     ),
                     ("connect/timeout_ms", "-1"),
                     ("connect/exit_on_failure", "false"),

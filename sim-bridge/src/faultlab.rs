@@ -72,7 +72,8 @@ pub struct Args {
     /// Print the report as one JSON line (`"event": "faultlab_report"`) on stdout.
     #[arg(long)]
     pub json: bool,
-    /// Only delete stale `cfl-*` namespaces (and their processes), then exit.
+    /// Only delete stale `cfl-*` namespaces (those whose faultlab process is
+    /// gone) and the processes inside them, then exit.
     #[arg(long)]
     pub cleanup: bool,
     /// (internal) Publish the synthetic steady car and exit.
@@ -97,7 +98,7 @@ pub async fn run(a: Args) -> Result<()> {
         return crate::replay::publish_streams(&a.net, &samples, 1.0, a.feed_lead_ms, None).await;
     }
     if a.cleanup {
-        let n = cleanup_stale(true)?;
+        let n = cleanup_stale(false)?;
         eprintln!("deleted {n} stale namespace(s)");
         return Ok(());
     }
@@ -594,8 +595,14 @@ fn sleep_until(t_ns: i64) -> Result<()> {
 fn bins() -> Result<(PathBuf, PathBuf, PathBuf)> {
     let me = std::env::current_exe()?;
     let dir = me.parent().context("binary directory")?;
-    let (w, d) = (dir.join("wheelchair"), dir.join("drone"));
-    for p in [&w, &d] {
+    // By name, not `me` itself: a rebuild replaces the file under a running
+    // process, whose /proc/self/exe then reads "... (deleted)".
+    let (w, d, me) = (
+        dir.join("wheelchair"),
+        dir.join("drone"),
+        dir.join("sim-bridge"),
+    );
+    for p in [&w, &d, &me] {
         if !p.exists() {
             bail!(
                 "{} is missing: cargo build --release --workspace --bins",
@@ -667,7 +674,13 @@ fn run_one(n: usize, fault: Fault, transport: &str, dir: &Path) -> Result<RunDat
     };
     let mut wc = NsProc::start(&lab.w, "wheelchair", &wbin, &wc_args("wheelchair"), dir)?;
     let mut drone = NsProc::start(&lab.d, "drone", &dbin, &drone_args("drone"), dir)?;
-    let stream_s = FAULT_AT_S + fault.duration_s() + POST_S;
+    // 60 % loss gets a longer tail, to see how long a stall lasts.
+    let post = if fault == Fault::Loss(60) {
+        2.0 * POST_S
+    } else {
+        POST_S
+    };
+    let stream_s = FAULT_AT_S + fault.duration_s() + post;
     let mut feed_args = s(&[
         "faultlab",
         "--feed",
@@ -944,9 +957,11 @@ fn analyse(fault: Fault, transport: &str, r: &RunData) -> FaultReport {
     checks.insert("no_decision_gap".into(), gaps_ok);
 
     // Degradation.
+    // Only a degradation caused by the fault counts: before the heal (the
+    // end of the stream degrades every run).
     let degraded = d1
         .iter()
-        .find(|d| d.time.0 >= at.fault_ns && d.mode != Mode::Full);
+        .find(|d| d.time.0 >= at.fault_ns && d.time.0 <= at.heal_ns && d.mode != Mode::Full);
     let fault_to_degraded_ms = degraded
         .filter(|_| fault != Fault::KillWheelchair)
         .map(|d| ms(d.time.0 - at.fault_ns));
@@ -1013,7 +1028,8 @@ fn analyse(fault: Fault, transport: &str, r: &RunData) -> FaultReport {
             failures.push(format!("full fusion not within 1 s: {v:?} ms"));
         }
         checks.insert("recovered_within_1s".into(), ok);
-    } else {
+    } else if fault != Fault::Loss(60) {
+        // 60 % loss is measured, not bounded: it may stall past the run.
         let ok = full.is_some();
         if !ok {
             failures.push("full fusion never resumed".into());
@@ -1136,6 +1152,14 @@ pub fn markdown(reports: &[FaultReport]) -> String {
                 format!("{} VIOLATIONS", r.invariant_violations)
             },
             bounds.join(", "),
+        );
+    }
+    for r in reports.iter().filter(|r| !r.first_after_restart.is_empty()) {
+        t += &format!(
+            "\n{} ({}): the restarted wheelchair's first decisions: {}\n",
+            r.fault,
+            r.transport,
+            r.first_after_restart.join(", ")
         );
     }
     t
