@@ -15,7 +15,6 @@ use std::time::{Duration, Instant};
 use anyhow::{bail, Context, Result};
 
 pub mod netlab;
-pub mod netlab;
 pub mod rig;
 
 /// The recorded run, by [`common::dataset::recorded_run_for_tests`]: `None`

@@ -258,10 +258,13 @@ fn hostile_input_is_counted_and_changes_nothing() {
     let start = sb
         .wait_json("replay_start", Duration::from_secs(10))
         .unwrap();
-    sleep_until_wall(wall_of(&start, 5.0));
+    // The drone's camera input first: its valid probe sample must be older
+    // than the recorded drone stream (from 7.09 s), or it would push the
+    // real samples out of order.
+    sleep_until_wall(wall_of(&start, 4.3));
+    rig.hostile("drone_input", 1).unwrap();
     rig.hostile("drone", 1).unwrap();
     rig.hostile("range", 1).unwrap();
-    rig.hostile("drone_input", 1).unwrap();
     assert!(sb.wait_exit(Duration::from_secs(30)).unwrap().success());
     assert!(rig.drone.alive(), "the drone survived its hostile input");
     assert!(

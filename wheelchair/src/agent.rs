@@ -60,9 +60,6 @@ pub struct RunArgs {
     /// key), `video:PATH`, `images:DIR` or `device:N`.
     #[arg(long, value_name = "SPEC")]
     camera: Option<CameraSpec>,
-    /// Camera settings file (TOML with a `[vision]` table: detector, focal length...).
-    #[arg(long, value_name = "FILE")]
-    camera_config: Option<PathBuf>,
 }
 
 /// What the recorder thread writes.
@@ -219,20 +216,15 @@ fn recorder(dir: PathBuf, rx: mpsc::Receiver<RecordLine>) -> Result<std::thread:
 pub fn run(args: RunArgs) -> Result<()> {
     let cfg = AgentConfig::load(args.config.as_deref())?;
     cfg.check_live()?;
-    let cam_cfg = crate::camera::CameraConfig::load(args.camera_config.as_deref())?;
     tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
         .enable_all()
         .build()?
-        .block_on(run_async(args, cfg, cam_cfg))
+        .block_on(run_async(args, cfg))
 }
 
-async fn run_async(
-    args: RunArgs,
-    cfg: AgentConfig,
-    cam_cfg: crate::camera::CameraConfig,
-) -> Result<()> {
-    let camera = cam_cfg.vision.spec(args.camera.as_ref())?;
+async fn run_async(args: RunArgs, cfg: AgentConfig) -> Result<()> {
+    let camera = cfg.vision.spec(args.camera.as_ref())?;
     let keys: Keys = args.net.keys();
     let session = args.net.open().await?;
     let (tx, rx) = mpsc::channel();
@@ -319,7 +311,7 @@ async fn run_async(
 
     let camera = match &camera {
         Some(spec) => {
-            Some(crate::camera::start(&session, &keys, spec, &cam_cfg.vision, core.clone()).await?)
+            Some(crate::camera::start(&session, &keys, spec, &cfg.vision, core.clone()).await?)
         }
         None => None,
     };
@@ -384,6 +376,7 @@ async fn run_async(
         .map(|s| tokio::time::Instant::now() + Duration::from_secs_f64(s));
     let mut sigterm = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate())?;
     let mut last_status = wall_now();
+    let mut last_clock_record = wall_now();
     loop {
         let now = wall_now();
         let next = (now.0 - grace).div_euclid(TICK_NS) * TICK_NS + TICK_NS + grace;
@@ -396,12 +389,21 @@ async fn run_async(
         }
         let now = wall_now();
         let mut c = core.lock().unwrap_or_else(|p| p.into_inner());
-        if c.decider.last_decision().is_none() {
-            // The first clock reading starts the tick grid: record it so the
-            // offline replay starts on the same tick.
-            c.record(RecordLine::Input(InputEvent::Clock { now_ns: now.0 }));
-        }
+        let jumps = c.decider.counters().clock_jumps;
         let out = c.decider.on_clock(now);
+        // Clock readings that shape the tick grid are recorded, so that the
+        // offline replay steps the same ticks: the first (it starts the
+        // grid), any that restarted the history after a gap, and one a
+        // second (so the replay never sees a silent stretch long enough to
+        // look like a gap).
+        let once_a_second = now.0 - last_clock_record.0 >= 1_000_000_000;
+        if c.decider.counters().decisions == out.len() as u64
+            || c.decider.counters().clock_jumps != jumps
+            || once_a_second
+        {
+            c.record(RecordLine::Input(InputEvent::Clock { now_ns: now.0 }));
+            last_clock_record = now;
+        }
         c.emit(out);
         if now.0 - last_status.0 >= 1_000_000_000 {
             last_status = now;

@@ -8,7 +8,6 @@
 //! None`). Not here: the decision logic, and the vision code itself
 //! (`common::vision`, including the loop this file starts).
 
-use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 
@@ -20,35 +19,8 @@ use common::vision::agent::{open_camera, run_camera_loop, CameraSettings, Camera
 use common::vision::EncodedFrame;
 use common::wire::{self, FrameMsg};
 use common::{Source, TimeNs};
-use serde::Deserialize;
 
 use crate::agent::Core;
-
-/// The camera settings file (`--camera-config`, TOML with a `[vision]`
-/// table; see `common::vision::agent::CameraSettings`).
-#[derive(Debug, Clone, Default, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct CameraConfig {
-    /// Camera pipeline settings.
-    pub vision: CameraSettings,
-}
-
-impl CameraConfig {
-    /// Reads a settings file; `None` gives the defaults.
-    pub fn load(path: Option<&Path>) -> Result<Self> {
-        let Some(p) = path else {
-            return Ok(CameraConfig::default());
-        };
-        let text = std::fs::read_to_string(p)
-            .with_context(|| format!("reading camera settings {}", p.display()))?;
-        let c: CameraConfig =
-            toml::from_str(&text).with_context(|| format!("in camera settings {}", p.display()))?;
-        c.vision
-            .validate()
-            .with_context(|| format!("in camera settings {}", p.display()))?;
-        Ok(c)
-    }
-}
 
 /// A running camera; dropping it stops the frame feed and the loop.
 pub struct CameraHandle {

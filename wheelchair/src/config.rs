@@ -12,6 +12,8 @@
 //! [policy.degraded]
 //! policy = "single"            # or "local"
 //! source = "range"
+//! [vision]                     # the wheelchair camera's pipeline
+//! camera = "zenoh"             # or video:PATH, images:DIR, device:N
 //! ```
 
 use std::path::Path;
@@ -19,14 +21,16 @@ use std::path::Path;
 use anyhow::{bail, Context, Result};
 use common::policy::PolicyConfig;
 use common::DangerVariant;
-use serde::{Deserialize, Serialize};
+use serde::Deserialize;
 
 /// Everything the agent reads from its settings file.
-#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct AgentConfig {
     /// The decision policy.
     pub policy: PolicyConfig,
+    /// The wheelchair camera's pipeline (used with `--camera` or `vision.camera`).
+    pub vision: common::vision::agent::CameraSettings,
 }
 
 impl AgentConfig {
@@ -45,6 +49,7 @@ impl AgentConfig {
             .danger
             .validate()
             .context("refusing unsafe danger parameters")?;
+        cfg.vision.validate().context("in the [vision] settings")?;
         Ok(cfg)
     }
 

@@ -40,7 +40,7 @@ fn main() -> anyhow::Result<()> {
         Command::Run(a) => agent::run(a),
         Command::Evaluate(a) => evaluate::run(a),
         Command::Calibrate(a) => {
-            let cfg = camera::CameraConfig::load(a.config.as_deref())?;
+            let cfg = config::AgentConfig::load(a.config.as_deref())?;
             common::vision::agent::calibrate_command(&a, &cfg.vision)
         }
     }
