@@ -8,16 +8,14 @@
 //! itself (`common::vision`, including the loop this file starts).
 
 use std::path::Path;
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 
-use anyhow::{anyhow, Context, Result};
+use anyhow::{Context, Result};
 use common::keys::Keys;
-use common::session::wall_now;
-use common::vision::agent::{open_camera, run_camera_loop, CameraSettings, CameraSpec};
-use common::vision::EncodedFrame;
-use common::wire::{self, DistanceEstimate, FrameMsg};
-use common::{Source, TimeNs};
+use common::vision::agent::{CameraSettings, CameraSpec};
+use common::vision::live::{start_camera, CameraHandle};
+use common::wire::DistanceEstimate;
+use common::Source;
 use serde::Deserialize;
 
 use crate::agent::Core;
@@ -56,19 +54,8 @@ impl DroneConfig {
     }
 }
 
-/// A running camera; dropping it stops the frame feed and the loop.
-pub struct CameraHandle {
-    stop: Arc<AtomicBool>,
-    _subscriber: Option<zenoh::pubsub::Subscriber<()>>,
-}
-
-impl Drop for CameraHandle {
-    fn drop(&mut self) {
-        self.stop.store(true, Ordering::Relaxed);
-    }
-}
-
-/// Opens the camera and starts its loop on its own thread.
+/// Starts the drone camera; each estimate goes through the core's
+/// estimator and publisher like a received camera estimate.
 pub async fn start(
     session: &zenoh::Session,
     keys: &Keys,
@@ -76,69 +63,31 @@ pub async fn start(
     settings: &CameraSettings,
     core: Arc<Mutex<Core>>,
 ) -> Result<CameraHandle> {
-    let cam = open_camera(spec, settings, wall_now())?;
-    let subscriber = match cam.frames {
-        None => None,
-        Some(tx) => {
-            let c = core.clone();
-            let key = keys.drone_camera_frame();
-            Some(
-                session
-                    .declare_subscriber(&key)
-                    .callback(move |sample| {
-                        let bytes = sample.payload().to_bytes();
-                        let frame = match wire::decode::<FrameMsg>(&bytes) {
-                            Ok(f) if f.source == Source::DroneCamera => f,
-                            _ => return lock(&c).camera_stats(&mut |s| s.refused += 1),
-                        };
-                        let ef = EncodedFrame {
-                            capture_time: TimeNs(frame.time_ns),
-                            jpeg: frame.jpeg,
-                        };
-                        if tx.try_send(ef).is_err() {
-                            lock(&c).camera_stats(&mut |s| s.dropped += 1);
-                        }
-                    })
-                    .await
-                    .map_err(|e| anyhow!("subscribing to {key}: {e}"))?,
-            )
-        }
-    };
-    let stop = Arc::new(AtomicBool::new(false));
-    let st = stop.clone();
-    let (pace, max_errors) = (cam.pace, cam.max_consecutive_errors);
-    let pipeline = cam.pipeline;
-    std::thread::Builder::new()
-        .name("drone-camera".into())
-        .spawn(move || {
-            run_camera_loop(
-                pipeline,
-                pace,
-                max_errors,
-                &st,
-                wall_now,
-                |f| lock(&core).camera_stats(f),
-                |e| {
-                    let (w, conf) = (e.detection.bbox.w as f32, e.detection.confidence);
-                    let input = DistanceEstimate {
-                        source: Source::DroneCamera,
-                        epoch: 0,
-                        seq: e.estimate.frame_index,
-                        time_ns: e.estimate.capture_time.0,
-                        published_ns: 0,
-                        distance: e.distance.0,
-                        rates: None,
-                        detection: Some((w, conf.clamp(0.0, 1.0))),
-                    };
-                    lock(&core).forward(input, Some(e.estimate.frame_index));
-                },
-            )
-        })
-        .context("starting the camera thread")?;
-    Ok(CameraHandle {
-        stop,
-        _subscriber: subscriber,
-    })
+    let stats_core = core.clone();
+    start_camera(
+        session,
+        keys.drone_camera_frame(),
+        Source::DroneCamera,
+        spec,
+        settings,
+        "drone-camera",
+        move |f| lock(&stats_core).camera_stats(f),
+        move |e| {
+            let (w, conf) = (e.detection.bbox.w as f32, e.detection.confidence);
+            let input = DistanceEstimate {
+                source: Source::DroneCamera,
+                epoch: 0,
+                seq: e.estimate.frame_index,
+                time_ns: e.estimate.capture_time.0,
+                published_ns: 0,
+                distance: e.distance.0,
+                rates: None,
+                detection: Some((w, conf.clamp(0.0, 1.0))),
+            };
+            lock(&core).forward(input, Some(e.estimate.frame_index));
+        },
+    )
+    .await
 }
 
 fn lock(c: &Mutex<Core>) -> std::sync::MutexGuard<'_, Core> {

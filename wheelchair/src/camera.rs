@@ -8,33 +8,19 @@
 //! None`). Not here: the decision logic, and the vision code itself
 //! (`common::vision`, including the loop this file starts).
 
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 
-use anyhow::{anyhow, Context, Result};
+use anyhow::Result;
 use common::keys::Keys;
 use common::policy::Measurement;
 use common::session::{process_epoch, wall_now};
-use common::vision::agent::{open_camera, run_camera_loop, CameraSettings, CameraSpec};
-use common::vision::EncodedFrame;
-use common::wire::{self, FrameMsg};
-use common::{Source, TimeNs};
+use common::vision::agent::{CameraSettings, CameraSpec};
+use common::vision::live::{start_camera, CameraHandle};
+use common::Source;
 
 use crate::agent::Core;
 
-/// A running camera; dropping it stops the frame feed and the loop.
-pub struct CameraHandle {
-    stop: Arc<AtomicBool>,
-    _subscriber: Option<zenoh::pubsub::Subscriber<()>>,
-}
-
-impl Drop for CameraHandle {
-    fn drop(&mut self) {
-        self.stop.store(true, Ordering::Relaxed);
-    }
-}
-
-/// Opens the camera and starts its loop on its own thread.
+/// Starts the wheelchair camera; each estimate is a measurement for the decider.
 pub async fn start(
     session: &zenoh::Session,
     keys: &Keys,
@@ -42,68 +28,30 @@ pub async fn start(
     settings: &CameraSettings,
     core: Arc<Mutex<Core>>,
 ) -> Result<CameraHandle> {
-    let cam = open_camera(spec, settings, wall_now())?;
-    let subscriber = match cam.frames {
-        None => None,
-        Some(tx) => {
-            let c = core.clone();
-            let key = keys.wheelchair_camera_frame();
-            Some(
-                session
-                    .declare_subscriber(&key)
-                    .callback(move |sample| {
-                        let bytes = sample.payload().to_bytes();
-                        let frame = match wire::decode::<FrameMsg>(&bytes) {
-                            Ok(f) if f.source == Source::WheelchairCamera => f,
-                            _ => return lock(&c).camera_stats(&mut |s| s.refused += 1),
-                        };
-                        let ef = EncodedFrame {
-                            capture_time: TimeNs(frame.time_ns),
-                            jpeg: frame.jpeg,
-                        };
-                        if tx.try_send(ef).is_err() {
-                            lock(&c).camera_stats(&mut |s| s.dropped += 1);
-                        }
-                    })
-                    .await
-                    .map_err(|e| anyhow!("subscribing to {key}: {e}"))?,
-            )
-        }
-    };
-    let stop = Arc::new(AtomicBool::new(false));
-    let st = stop.clone();
-    let (pace, max_errors) = (cam.pace, cam.max_consecutive_errors);
-    let pipeline = cam.pipeline;
     let epoch = process_epoch();
-    std::thread::Builder::new()
-        .name("wheelchair-camera".into())
-        .spawn(move || {
-            run_camera_loop(
-                pipeline,
-                pace,
-                max_errors,
-                &st,
-                wall_now,
-                |f| lock(&core).camera_stats(f),
-                |e| {
-                    let m = Measurement {
-                        source: Source::WheelchairCamera,
-                        epoch,
-                        seq: e.estimate.frame_index,
-                        time: e.estimate.capture_time,
-                        distance: e.distance,
-                        kinematics: None,
-                    };
-                    let now = wall_now();
-                    lock(&core).measurement(m, now);
-                },
-            )
-        })
-        .context("starting the camera thread")?;
-    Ok(CameraHandle {
-        stop,
-        _subscriber: subscriber,
-    })
+    let stats_core = core.clone();
+    start_camera(
+        session,
+        keys.wheelchair_camera_frame(),
+        Source::WheelchairCamera,
+        spec,
+        settings,
+        "wheelchair-camera",
+        move |f| lock(&stats_core).camera_stats(f),
+        move |e| {
+            let m = Measurement {
+                source: Source::WheelchairCamera,
+                epoch,
+                seq: e.estimate.frame_index,
+                time: e.estimate.capture_time,
+                distance: e.distance,
+                kinematics: None,
+            };
+            let now = wall_now();
+            lock(&core).measurement(m, now);
+        },
+    )
+    .await
 }
 
 fn lock(c: &Mutex<Core>) -> std::sync::MutexGuard<'_, Core> {

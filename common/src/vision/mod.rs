@@ -16,6 +16,8 @@ pub mod detector;
 pub mod distance;
 pub mod filters;
 pub mod frame_source;
+#[cfg(feature = "net")]
+pub mod live;
 pub mod marker;
 pub mod render;
 pub mod yolo;

@@ -1,0 +1,97 @@
+//! Starting an agent's camera: frames from Zenoh (or a local source) through
+//! the pipeline on a thread of their own, each estimate handed to the agent.
+//!
+//! Shared by the drone and the wheelchair, which differ only in what they do
+//! with an estimate (publish it, or decide on it). Not here: the pipeline
+//! itself ([`super::agent::run_camera_loop`]) and the agents' cores.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+use anyhow::{anyhow, Context, Result};
+
+use super::agent::{
+    open_camera, run_camera_loop, CameraEstimate, CameraSettings, CameraSpec, CameraStats,
+};
+use super::EncodedFrame;
+use crate::session::wall_now;
+use crate::wire::{self, FrameMsg};
+use crate::{Source, TimeNs};
+
+/// A running camera; dropping it stops the frame feed and the loop.
+pub struct CameraHandle {
+    stop: Arc<AtomicBool>,
+    _subscriber: Option<zenoh::pubsub::Subscriber<()>>,
+}
+
+impl Drop for CameraHandle {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::Relaxed);
+    }
+}
+
+/// Opens the camera of `source` and runs its loop on a thread named
+/// `thread_name`. A Zenoh camera subscribes to `frame_key`; frames that do
+/// not decode, or come from another camera, are counted as refused, and
+/// frames the pipeline has no room for are counted as dropped (`stats`).
+/// Each detection with a distance goes to `on_estimate`.
+pub async fn start_camera(
+    session: &zenoh::Session,
+    frame_key: String,
+    source: Source,
+    spec: &CameraSpec,
+    settings: &CameraSettings,
+    thread_name: &str,
+    stats: impl Fn(&mut dyn FnMut(&mut CameraStats)) + Clone + Send + Sync + 'static,
+    on_estimate: impl FnMut(CameraEstimate) + Send + 'static,
+) -> Result<CameraHandle> {
+    let cam = open_camera(spec, settings, wall_now())?;
+    let subscriber = match cam.frames {
+        None => None,
+        Some(tx) => {
+            let count = stats.clone();
+            Some(
+                session
+                    .declare_subscriber(&frame_key)
+                    .callback(move |sample| {
+                        let bytes = sample.payload().to_bytes();
+                        let frame = match wire::decode::<FrameMsg>(&bytes) {
+                            Ok(f) if f.source == source => f,
+                            _ => return count(&mut |s| s.refused += 1),
+                        };
+                        let ef = EncodedFrame {
+                            capture_time: TimeNs(frame.time_ns),
+                            jpeg: frame.jpeg,
+                        };
+                        if tx.try_send(ef).is_err() {
+                            count(&mut |s| s.dropped += 1);
+                        }
+                    })
+                    .await
+                    .map_err(|e| anyhow!("subscribing to {frame_key}: {e}"))?,
+            )
+        }
+    };
+    let stop = Arc::new(AtomicBool::new(false));
+    let st = stop.clone();
+    let (pace, max_errors) = (cam.pace, cam.max_consecutive_errors);
+    let pipeline = cam.pipeline;
+    std::thread::Builder::new()
+        .name(thread_name.into())
+        .spawn(move || {
+            run_camera_loop(
+                pipeline,
+                pace,
+                max_errors,
+                &st,
+                wall_now,
+                stats,
+                on_estimate,
+            )
+        })
+        .context("starting the camera thread")?;
+    Ok(CameraHandle {
+        stop,
+        _subscriber: subscriber,
+    })
+}
