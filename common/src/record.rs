@@ -166,3 +166,20 @@ pub fn replay_inputs(events: &[InputEvent], cfg: PolicyConfig) -> (Vec<Decision>
     }
     (last_per_tick(all), d)
 }
+
+/// Replaces `path` with `v` as pretty JSON, atomically (write, then rename),
+/// so a reader never sees half a file. Failures are logged, not fatal: a
+/// status file must never stop an agent.
+pub fn write_json_atomic<T: Serialize>(path: &Path, v: &T) {
+    if let Some(dir) = path.parent() {
+        let _ = std::fs::create_dir_all(dir);
+    }
+    let tmp = path.with_extension("json.tmp");
+    let ok = serde_json::to_vec_pretty(v)
+        .ok()
+        .and_then(|b| std::fs::write(&tmp, b).ok())
+        .and_then(|_| std::fs::rename(&tmp, path).ok());
+    if ok.is_none() {
+        tracing::warn!("cannot write {}", path.display());
+    }
+}

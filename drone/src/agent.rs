@@ -300,15 +300,5 @@ async fn run_async(args: RunArgs) -> Result<()> {
 }
 
 fn write_status(dir: &std::path::Path, s: &Status) {
-    let _ = std::fs::create_dir_all(dir);
-    let p = dir.join("status.json");
-    let tmp = dir.join("status.json.tmp");
-    if serde_json::to_vec_pretty(s)
-        .ok()
-        .and_then(|b| std::fs::write(&tmp, b).ok())
-        .and_then(|_| std::fs::rename(&tmp, &p).ok())
-        .is_none()
-    {
-        tracing::warn!("cannot write {}", p.display());
-    }
+    common::record::write_json_atomic(&dir.join("status.json"), s);
 }

@@ -407,7 +407,7 @@ async fn run_async(args: RunArgs, cfg: AgentConfig) -> Result<()> {
         c.emit(out);
         if now.0 - last_status.0 >= 1_000_000_000 {
             last_status = now;
-            write_status(&status_path, &c.status(&args.id));
+            common::record::write_json_atomic(&status_path, &c.status(&args.id));
         }
     }
 
@@ -422,7 +422,7 @@ async fn run_async(args: RunArgs, cfg: AgentConfig) -> Result<()> {
         let out = c.decider.on_clock(now);
         c.emit(out);
         let status = c.status(&args.id);
-        write_status(&status_path, &status);
+        common::record::write_json_atomic(&status_path, &status);
         tracing::info!(status = %serde_json::to_string(&status).unwrap_or_default(), "wheelchair agent stopping");
         c.recorder = None;
     }
@@ -432,13 +432,3 @@ async fn run_async(args: RunArgs, cfg: AgentConfig) -> Result<()> {
     Ok(())
 }
 
-fn write_status(path: &std::path::Path, s: &Status) {
-    let tmp = path.with_extension("json.tmp");
-    let ok = serde_json::to_vec_pretty(s)
-        .ok()
-        .and_then(|b| std::fs::write(&tmp, b).ok())
-        .and_then(|_| std::fs::rename(&tmp, path).ok());
-    if ok.is_none() {
-        tracing::warn!("cannot write {}", path.display());
-    }
-}
