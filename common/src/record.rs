@@ -146,9 +146,22 @@ pub fn last_per_tick(decisions: impl IntoIterator<Item = Decision>) -> Vec<Decis
 /// Runs an input log through a fresh [`Decider`] and returns the last
 /// decision of every tick, as the live agent recorded them.
 pub fn replay_inputs(events: &[InputEvent], cfg: PolicyConfig) -> (Vec<Decision>, Decider) {
+    replay_inputs_with_progress(events, cfg, |_| {})
+}
+
+/// [`replay_inputs`], calling `progress(events done)` every 4096 events
+/// (for a progress bar on long recordings).
+pub fn replay_inputs_with_progress(
+    events: &[InputEvent],
+    cfg: PolicyConfig,
+    mut progress: impl FnMut(usize),
+) -> (Vec<Decision>, Decider) {
     let mut d = Decider::new(cfg);
     let mut all = Vec::new();
-    for e in events {
+    for (i, e) in events.iter().enumerate() {
+        if i % 4096 == 0 {
+            progress(i);
+        }
         match e {
             InputEvent::Measurement { now_ns, m } => {
                 all.extend(d.on_measurement(m, TimeNs(*now_ns)).decisions);

@@ -11,7 +11,7 @@ use anyhow::{bail, Context, Result};
 use common::dataset;
 use common::evaluate::evaluate;
 use common::policy::Decision;
-use common::record::{read_jsonl, replay_inputs, InputEvent};
+use common::record::{read_jsonl, replay_inputs_with_progress, InputEvent};
 use common::score::{score, LiveScore};
 use common::{DangerVariant, TimeNs};
 use serde::Serialize;
@@ -119,7 +119,8 @@ fn evaluate_log(a: &EvaluateArgs) -> Result<()> {
     let events: Vec<InputEvent> = read_jsonl(&a.input)?;
     let bar = indicatif::ProgressBar::new(events.len() as u64);
     bar.set_message("replaying");
-    let (decisions, decider) = replay_inputs(&events, cfg.policy);
+    let (decisions, decider) =
+        replay_inputs_with_progress(&events, cfg.policy, |i| bar.set_position(i as u64));
     bar.finish_and_clear();
     let truth: Vec<(TimeNs, common::Kinematics)> = events
         .iter()
