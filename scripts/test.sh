@@ -5,4 +5,4 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/setup.sh
 cargo build --release --workspace --all-features --bins
-cargo test --release --workspace --all-features
+cargo test --release --workspace --all-features --no-fail-fast

@@ -21,8 +21,12 @@ use crossing_tests::temp_dir;
 
 const MATRIX_BUDGET: Duration = Duration::from_secs(300);
 
+/// The two tests look at the machine's namespaces: one at a time.
+static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 #[test]
 fn fault_matrix_holds_every_bound() {
+    let _g = SERIAL.lock().unwrap_or_else(|p| p.into_inner());
     if !require_namespaces() {
         return;
     }
@@ -128,6 +132,7 @@ fn fault_matrix_holds_every_bound() {
 
 #[test]
 fn faultlab_refuses_an_unknown_fault_and_leaves_nothing() {
+    let _g = SERIAL.lock().unwrap_or_else(|p| p.into_inner());
     let st = std::process::Command::new(crossing_tests::bin("sim-bridge"))
         .args(["faultlab", "--fault", "meteor", "--out"])
         .arg(temp_dir("faultlab-bad"))
