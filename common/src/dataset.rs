@@ -277,6 +277,35 @@ pub fn parse(path: &Path, text: &str) -> Result<Run, LoadError> {
     })
 }
 
+/// Environment variable naming the recorded run's CSV file.
+pub const DATASET_ENV: &str = "CROSSING_DATASET";
+
+/// Where tests and benchmarks find the authors' recorded run: the file named
+/// by `$CROSSING_DATASET`, else `../shared/datasets/decsos2024-exp1/
+/// pre_fusion_data.csv` beside the workspace root. The data may not be
+/// copied into the repository, so it can be missing: then this says so
+/// loudly on stderr and returns `None` — except in CI (`CI` set), where a
+/// missing recording is a failure and this panics.
+pub fn recorded_run_for_tests(workspace_root: &Path) -> Option<PathBuf> {
+    let p = std::env::var_os(DATASET_ENV)
+        .map(PathBuf::from)
+        .unwrap_or_else(|| {
+            workspace_root.join("../shared/datasets/decsos2024-exp1/pre_fusion_data.csv")
+        });
+    if p.exists() {
+        return Some(p);
+    }
+    let msg = format!(
+        "RECORDED RUN NOT FOUND at {} (set {DATASET_ENV} to pre_fusion_data.csv)",
+        p.display()
+    );
+    if std::env::var_os("CI").is_some() {
+        panic!("{msg}: it is required in CI");
+    }
+    eprintln!("\n!!!!!!!! WARNING: {msg}; SKIPPED outside CI !!!!!!!!\n");
+    None
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -349,33 +378,4 @@ mod tests {
             Err(LoadError::Empty { .. })
         ));
     }
-}
-
-/// Environment variable naming the recorded run's CSV file.
-pub const DATASET_ENV: &str = "CROSSING_DATASET";
-
-/// Where tests and benchmarks find the authors' recorded run: the file named
-/// by `$CROSSING_DATASET`, else `../shared/datasets/decsos2024-exp1/
-/// pre_fusion_data.csv` beside the workspace root. The data may not be
-/// copied into the repository, so it can be missing: then this says so
-/// loudly on stderr and returns `None` — except in CI (`CI` set), where a
-/// missing recording is a failure and this panics.
-pub fn recorded_run_for_tests(workspace_root: &Path) -> Option<PathBuf> {
-    let p = std::env::var_os(DATASET_ENV)
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            workspace_root.join("../shared/datasets/decsos2024-exp1/pre_fusion_data.csv")
-        });
-    if p.exists() {
-        return Some(p);
-    }
-    let msg = format!(
-        "RECORDED RUN NOT FOUND at {} (set {DATASET_ENV} to pre_fusion_data.csv)",
-        p.display()
-    );
-    if std::env::var_os("CI").is_some() {
-        panic!("{msg}: it is required in CI");
-    }
-    eprintln!("\n!!!!!!!! WARNING: {msg}; SKIPPED outside CI !!!!!!!!\n");
-    None
 }

@@ -13,7 +13,7 @@ use std::sync::{Arc, Mutex};
 use anyhow::{Context, Result};
 use common::keys::Keys;
 use common::vision::agent::{CameraSettings, CameraSpec};
-use common::vision::live::{start_camera, CameraHandle};
+use common::vision::live::{start_camera, CameraFeed, CameraHandle};
 use common::wire::DistanceEstimate;
 use common::Source;
 use serde::Deserialize;
@@ -66,11 +66,13 @@ pub async fn start(
     let stats_core = core.clone();
     start_camera(
         session,
-        keys.drone_camera_frame(),
-        Source::DroneCamera,
+        CameraFeed {
+            frame_key: keys.drone_camera_frame(),
+            source: Source::DroneCamera,
+            thread_name: "drone-camera",
+        },
         spec,
         settings,
-        "drone-camera",
         move |f| lock(&stats_core).camera_stats(f),
         move |e| {
             let (w, conf) = (e.detection.bbox.w as f32, e.detection.confidence);

@@ -1182,6 +1182,8 @@ fn fonts() -> bool {
     })
 }
 
+/// One timeline panel: title, y range, points.
+type Panel<'a> = (&'a str, f64, Vec<(f64, f64)>);
 /// Danger, verdict and mode over time, the fault shaded.
 fn timeline(path: &Path, r: &FaultReport, data: &RunData) -> Result<()> {
     use plotters::prelude::*;
@@ -1201,7 +1203,7 @@ fn timeline(path: &Path, r: &FaultReport, data: &RunData) -> Result<()> {
         .fold(1.0f64, f64::max)
         .min(5.0)
         * 1.1;
-    let specs: [(&str, f64, Vec<(f64, f64)>); 3] = [
+    let specs: [Panel; 3] = [
         (
             "danger (decision)",
             max_danger,

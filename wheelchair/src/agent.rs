@@ -431,4 +431,3 @@ async fn run_async(args: RunArgs, cfg: AgentConfig) -> Result<()> {
     let _ = session.close().await;
     Ok(())
 }
-

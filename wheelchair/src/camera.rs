@@ -15,7 +15,7 @@ use common::keys::Keys;
 use common::policy::Measurement;
 use common::session::{process_epoch, wall_now};
 use common::vision::agent::{CameraSettings, CameraSpec};
-use common::vision::live::{start_camera, CameraHandle};
+use common::vision::live::{start_camera, CameraFeed, CameraHandle};
 use common::Source;
 
 use crate::agent::Core;
@@ -32,11 +32,13 @@ pub async fn start(
     let stats_core = core.clone();
     start_camera(
         session,
-        keys.wheelchair_camera_frame(),
-        Source::WheelchairCamera,
+        CameraFeed {
+            frame_key: keys.wheelchair_camera_frame(),
+            source: Source::WheelchairCamera,
+            thread_name: "wheelchair-camera",
+        },
         spec,
         settings,
-        "wheelchair-camera",
         move |f| lock(&stats_core).camera_stats(f),
         move |e| {
             let m = Measurement {

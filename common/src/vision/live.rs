@@ -30,21 +30,35 @@ impl Drop for CameraHandle {
     }
 }
 
-/// Opens the camera of `source` and runs its loop on a thread named
-/// `thread_name`. A Zenoh camera subscribes to `frame_key`; frames that do
-/// not decode, or come from another camera, are counted as refused, and
-/// frames the pipeline has no room for are counted as dropped (`stats`).
-/// Each detection with a distance goes to `on_estimate`.
+/// Which camera an agent starts.
+#[derive(Debug, Clone)]
+pub struct CameraFeed {
+    /// Key its frames arrive on when the spec is `zenoh`.
+    pub frame_key: String,
+    /// The camera's source (frames of other cameras are refused).
+    pub source: Source,
+    /// Name of the pipeline's thread.
+    pub thread_name: &'static str,
+}
+
+/// Opens the camera and runs its loop on a thread of its own. A Zenoh
+/// camera subscribes to `feed.frame_key`; frames that do not decode, or come
+/// from another camera, are counted as refused, and frames the pipeline has
+/// no room for are counted as dropped (`stats`). Each detection with a
+/// distance goes to `on_estimate`.
 pub async fn start_camera(
     session: &zenoh::Session,
-    frame_key: String,
-    source: Source,
+    feed: CameraFeed,
     spec: &CameraSpec,
     settings: &CameraSettings,
-    thread_name: &str,
     stats: impl Fn(&mut dyn FnMut(&mut CameraStats)) + Clone + Send + Sync + 'static,
     on_estimate: impl FnMut(CameraEstimate) + Send + 'static,
 ) -> Result<CameraHandle> {
+    let CameraFeed {
+        frame_key,
+        source,
+        thread_name,
+    } = feed;
     let cam = open_camera(spec, settings, wall_now())?;
     let subscriber = match cam.frames {
         None => None,
