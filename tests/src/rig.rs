@@ -19,6 +19,8 @@ pub struct Endpoints {
     pub wheelchair: String,
     /// The drone listens here.
     pub drone: String,
+    /// sim-bridge listens here (so that a restarted drone finds it at once).
+    pub feed: String,
     /// Key prefix, unique per rig.
     pub prefix: String,
 }
@@ -29,6 +31,7 @@ impl Endpoints {
         Endpoints {
             wheelchair: format!("tcp/127.0.0.1:{}", free_port()),
             drone: format!("tcp/127.0.0.1:{}", free_port()),
+            feed: format!("tcp/127.0.0.1:{}", free_port()),
             prefix: format!("test-{label}-{}", std::process::id()),
         }
     }
@@ -83,6 +86,8 @@ impl Rig {
             &ep.drone,
             "--connect",
             &ep.wheelchair,
+            "--connect",
+            &ep.feed,
             "--prefix",
             &ep.prefix,
         ]);
@@ -93,6 +98,8 @@ impl Rig {
     pub fn replay(&self, csv: &Path, extra: &[&str]) -> Result<Proc> {
         let mut a = vec!["replay".to_string(), csv.display().to_string()];
         a.extend(s(&[
+            "--listen",
+            &self.ep.feed,
             "--connect",
             &self.ep.wheelchair,
             "--connect",

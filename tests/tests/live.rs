@@ -158,9 +158,11 @@ fn drone_restarted_resumes_full_fusion() {
     let start = sb
         .wait_json("replay_start", Duration::from_secs(10))
         .unwrap();
-    sleep_until_wall(wall_of(&start, 7.4));
+    // The recorded drone camera delivers from 7.09 s to 8.5 s: kill it early
+    // in that stretch so that the restarted drone has time to deliver.
+    sleep_until_wall(wall_of(&start, 7.25));
     rig.drone.kill();
-    sleep_until_wall(wall_of(&start, 7.6));
+    sleep_until_wall(wall_of(&start, 7.35));
     let mut drone2 = Rig::spawn_drone(&rig.ep, &rig.dir, "drone2").unwrap();
     assert!(sb.wait_exit(Duration::from_secs(30)).unwrap().success());
     drone2.stop(Duration::from_secs(10)).unwrap();
@@ -175,7 +177,7 @@ fn drone_restarted_resumes_full_fusion() {
         .copied()
         .expect("the restarted drone delivered");
     let degraded_between = rec.decisions.iter().any(|d| {
-        d.time.0 < first_new.time.0 && d.time.0 > wall_of(&start, 7.4) && d.mode != Mode::Full
+        d.time.0 < first_new.time.0 && d.time.0 > wall_of(&start, 7.25) && d.mode != Mode::Full
     });
     assert!(
         degraded_between,
