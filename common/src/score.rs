@@ -1,9 +1,12 @@
 //! Scoring a sequence of live decisions against ground-truth samples.
 //!
 //! Truth on a tick is the newest truth sample at or before the tick's
-//! instant; its danger is the *published* danger function of the tracker's
-//! kinematics, the quantity the paper scored against (it equals the
-//! dataset's `danger_tracker` column). Only [`crate::metrics`] counts.
+//! instant; its danger is the *guarded* danger function of the tracker's
+//! kinematics. On the recorded run (closest approach 0.77 m) that is the
+//! paper's `danger_tracker` except where the published numerator goes
+//! negative; a simulated car that passes within 0.4 m would otherwise be
+//! scored as "truly safe" at the moment it is closest. Only
+//! [`crate::metrics`] counts.
 
 use serde::Serialize;
 
@@ -49,7 +52,7 @@ pub fn score(
             current = Some(truth[j].1);
             j += 1;
         }
-        let Some(g_true) = current.and_then(|k| p.published(&k).level()) else {
+        let Some(g_true) = current.and_then(|k| p.guarded(&k).level()) else {
             continue;
         };
         s.ticks += 1;

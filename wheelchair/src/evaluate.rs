@@ -154,7 +154,7 @@ fn evaluate_log(a: &EvaluateArgs) -> Result<()> {
                 report.input, report.events, report.ticks
             );
             println!("{}", s.to_text());
-            println!("truth: published danger of the tracker's kinematics; positive class: dangerous (WAIT)");
+            println!("truth: guarded danger of the tracker's kinematics; positive class: dangerous (WAIT)");
             if let Some(c) = &report.comparison {
                 println!(
                     "against the live decisions: {} ticks compared, {} mismatches",
