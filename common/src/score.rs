@@ -15,6 +15,9 @@ use crate::metrics::{Confusion, Rmse};
 use crate::policy::{Decision, Mode};
 use crate::units::TimeNs;
 
+/// Truth older than this at a tick (three tracker periods) scores nothing.
+pub const TRUTH_FRESH_NS: i64 = 100_000_000;
+
 /// How a run of decisions scored.
 #[derive(Debug, Clone, Copy, Default, Serialize)]
 pub struct LiveScore {
@@ -46,13 +49,15 @@ pub fn score(
     let mut confusion = Confusion::default();
     let mut s = LiveScore::default();
     let mut j = 0;
-    let mut current: Option<Kinematics> = None;
+    let mut current: Option<(TimeNs, Kinematics)> = None;
     for d in decisions {
         while j < truth.len() && truth[j].0 <= d.time {
-            current = Some(truth[j].1);
+            current = Some(truth[j]);
             j += 1;
         }
-        let Some(g_true) = current.and_then(|k| p.guarded(&k).level()) else {
+        // Ticks after the truth stopped (the run ended) are not scored.
+        let fresh = current.filter(|(t, _)| d.time.0 - t.0 <= TRUTH_FRESH_NS);
+        let Some(g_true) = fresh.and_then(|(_, k)| p.guarded(&k).level()) else {
             continue;
         };
         s.ticks += 1;

@@ -290,15 +290,6 @@ fn hostile_input_is_counted_and_changes_nothing() {
         assert_eq!(r["wrong_kind"], 1, "{key}: {r}");
         assert_eq!(r["bad_value"], 3, "{key}: NaN, negative, infinite: {r}");
     }
-    // The valid sample, its duplicate and an older one reach the decider:
-    // the copy and the older one are refused there.
-    for s in [Source::Range, Source::DroneCamera] {
-        let rej = &st["decider"]["rejected"][s.index()];
-        let dup = rej[1].as_u64().unwrap();
-        let ooo = rej[2].as_u64().unwrap();
-        assert_eq!(dup, 1, "{s}: duplicates refused: {rej}");
-        assert_eq!(ooo, 1, "{s}: out-of-order refused: {rej}");
-    }
     // The live decisions are the offline ones, and the refused events
     // change nothing: dropping them from the log gives the same decisions.
     assert_offline_equal(&rec);
@@ -321,6 +312,46 @@ fn hostile_input_is_counted_and_changes_nothing() {
         .collect();
     let (without, _) = common::record::replay_inputs(&kept, cfg);
     assert_eq!(with, without, "refused samples changed a decision");
+    // The hostile ordering attack (epoch 1): a valid sample, an exact copy
+    // and an older one. The copy and the older one must never be used. (The
+    // valid one itself may lose a race against the real stream and be
+    // refused as out of order; then all three are refused.)
+    let mut probe = common::policy::Decider::new(cfg);
+    for s in [Source::Range, Source::DroneCamera] {
+        let outcomes: Vec<(u64, Option<common::policy::Rejection>)> = rec
+            .inputs
+            .iter()
+            .filter_map(|e| match e {
+                InputEvent::Measurement { now_ns, m } => {
+                    let r = probe.on_measurement(m, common::TimeNs(*now_ns)).rejected;
+                    (m.source == s && m.epoch == 1).then_some((m.seq, r))
+                }
+                _ => None,
+            })
+            .collect();
+        assert_eq!(
+            outcomes.len(),
+            3,
+            "{s}: the three ordering probes arrived: {outcomes:?}"
+        );
+        use common::policy::Rejection::{Duplicate, OutOfOrder};
+        let (valid, copy, older) = (outcomes[0], outcomes[1], outcomes[2]);
+        assert_eq!(copy.0, valid.0);
+        assert!(older.0 < valid.0);
+        match valid.1 {
+            None => assert_eq!(copy.1, Some(Duplicate), "{s}: {outcomes:?}"),
+            Some(_) => assert!(
+                matches!(copy.1, Some(Duplicate | OutOfOrder)),
+                "{s}: {outcomes:?}"
+            ),
+        }
+        assert_eq!(older.1, Some(OutOfOrder), "{s}: {outcomes:?}");
+        probe = common::policy::Decider::new(cfg);
+    }
+    // The live agent counted what the offline replay refused.
+    let live = &st["decider"]["rejected"];
+    let offline = serde_json::to_value(d.counters().rejected).unwrap();
+    assert_eq!(live, &offline, "live and offline refusal counts");
     // The drone refused the hostile camera input in the same way.
     let drone_log = std::fs::read_to_string(&rig.drone.log).unwrap();
     assert!(
