@@ -506,41 +506,63 @@ pub fn run_camera_loop(
     stats(&mut |s| s.ended = true);
 }
 
-/// Reads `box_width_px,distance_m` pairs from CSV text (a header line first;
-/// blank lines and `#` comments skipped). Errors name the 1-based line.
-pub fn parse_pairs_csv(text: &str) -> Result<Vec<(f64, f64)>> {
+/// The rows of a two-column CSV whose header must be `header` (blank lines
+/// and `#` comments skipped), as `(1-based line, first, second)`.
+fn two_column_rows<'t>(
+    text: &'t str,
+    header: [&str; 2],
+    what: &str,
+) -> Result<Vec<(usize, &'t str, &'t str)>> {
     let mut lines = text
         .lines()
         .enumerate()
         .map(|(i, l)| (i + 1, l.trim()))
         .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
-    let Some((hl, header)) = lines.next() else {
-        bail!("empty calibration CSV: expected a `box_width_px,distance_m` header");
+    let expected = header.join(",");
+    let Some((hl, found)) = lines.next() else {
+        bail!("empty {what} CSV: expected a `{expected}` header");
     };
-    let cols: Vec<&str> = header.split(',').map(str::trim).collect();
-    if cols != ["box_width_px", "distance_m"] {
-        bail!("line {hl}: header must be `box_width_px,distance_m`, found `{header}`");
+    let cols: Vec<&str> = found.split(',').map(str::trim).collect();
+    if cols != header {
+        bail!("line {hl}: header must be `{expected}`, found `{found}`");
     }
-    let mut out = Vec::new();
-    for (n, l) in lines {
-        let f: Vec<&str> = l.split(',').map(str::trim).collect();
-        if f.len() != 2 {
-            bail!(
-                "line {n}: expected 2 fields (box_width_px,distance_m), found {}: `{l}`",
-                f.len()
-            );
-        }
-        let num = |s: &str, what: &str| -> Result<f64> {
-            let v: f64 = s
-                .parse()
-                .map_err(|_| anyhow::anyhow!("line {n}: {what} `{s}` is not a number"))?;
-            if !(v.is_finite() && v > 0.0) {
-                bail!("line {n}: {what} {v} must be positive and finite");
+    lines
+        .map(|(n, l)| {
+            let f: Vec<&str> = l.split(',').map(str::trim).collect();
+            match f[..] {
+                [x, y] => Ok((n, x, y)),
+                _ => bail!(
+                    "line {n}: expected 2 fields ({expected}), found {}: `{l}`",
+                    f.len()
+                ),
             }
-            Ok(v)
-        };
-        out.push((num(f[0], "box_width_px")?, num(f[1], "distance_m")?));
+        })
+        .collect()
+}
+
+/// A positive, finite number from a CSV field, or an error naming the line.
+fn positive(n: usize, what: &str, s: &str) -> Result<f64> {
+    let v: f64 = s
+        .parse()
+        .map_err(|_| anyhow::anyhow!("line {n}: {what} `{s}` is not a number"))?;
+    if !(v.is_finite() && v > 0.0) {
+        bail!("line {n}: {what} {v} must be positive and finite");
     }
+    Ok(v)
+}
+
+/// Reads `box_width_px,distance_m` pairs from CSV text (a header line first;
+/// blank lines and `#` comments skipped). Errors name the 1-based line.
+pub fn parse_pairs_csv(text: &str) -> Result<Vec<(f64, f64)>> {
+    let out = two_column_rows(text, ["box_width_px", "distance_m"], "calibration")?
+        .into_iter()
+        .map(|(n, w, d)| {
+            Ok((
+                positive(n, "box_width_px", w)?,
+                positive(n, "distance_m", d)?,
+            ))
+        })
+        .collect::<Result<Vec<_>>>()?;
     if out.is_empty() {
         bail!("calibration CSV has a header but no pairs");
     }
@@ -550,39 +572,15 @@ pub fn parse_pairs_csv(text: &str) -> Result<Vec<(f64, f64)>> {
 /// Reads a `frame,distance_m` truth CSV (header first): the true distance
 /// of each frame index of a video or image directory.
 pub fn parse_truth_csv(text: &str) -> Result<Vec<(u64, f64)>> {
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .map(|(i, l)| (i + 1, l.trim()))
-        .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
-    let Some((hl, header)) = lines.next() else {
-        bail!("empty truth CSV: expected a `frame,distance_m` header");
-    };
-    let cols: Vec<&str> = header.split(',').map(str::trim).collect();
-    if cols != ["frame", "distance_m"] {
-        bail!("line {hl}: header must be `frame,distance_m`, found `{header}`");
-    }
-    let mut out = Vec::new();
-    for (n, l) in lines {
-        let f: Vec<&str> = l.split(',').map(str::trim).collect();
-        if f.len() != 2 {
-            bail!(
-                "line {n}: expected 2 fields (frame,distance_m), found {}: `{l}`",
-                f.len()
-            );
-        }
-        let frame: u64 = f[0]
-            .parse()
-            .map_err(|_| anyhow::anyhow!("line {n}: frame `{}` is not a frame index", f[0]))?;
-        let d: f64 = f[1]
-            .parse()
-            .map_err(|_| anyhow::anyhow!("line {n}: distance_m `{}` is not a number", f[1]))?;
-        if !(d.is_finite() && d > 0.0) {
-            bail!("line {n}: distance_m {d} must be positive and finite");
-        }
-        out.push((frame, d));
-    }
-    Ok(out)
+    two_column_rows(text, ["frame", "distance_m"], "truth")?
+        .into_iter()
+        .map(|(n, f, d)| {
+            let frame: u64 = f
+                .parse()
+                .map_err(|_| anyhow::anyhow!("line {n}: frame `{f}` is not a frame index"))?;
+            Ok((frame, positive(n, "distance_m", d)?))
+        })
+        .collect()
 }
 
 /// Where `calibrate` takes its pairs from.
@@ -757,6 +755,19 @@ mod tests {
         assert!(e.to_string().contains("line 1"), "{e}");
         let e = parse_pairs_csv("box_width_px,distance_m\n-1,2\n").unwrap_err();
         assert!(e.to_string().contains("line 2"), "{e}");
+    }
+
+    #[test]
+    fn truth_csv_errors_name_the_line() {
+        let ok = parse_truth_csv("frame,distance_m\n0,1.5\n# note\n3,2.0\n").unwrap();
+        assert_eq!(ok, vec![(0, 1.5), (3, 2.0)]);
+        let e = parse_truth_csv("frame,distance_m\n0,1.5\n-2,1.0\n").unwrap_err();
+        assert!(e.to_string().contains("line 3"), "{e}");
+        let e = parse_truth_csv("frame,distance_m\n0,NaN\n").unwrap_err();
+        assert!(e.to_string().contains("line 2"), "{e}");
+        let e = parse_truth_csv("frame,distance_m\n0,1,2\n").unwrap_err();
+        assert!(e.to_string().contains("expected 2 fields"), "{e}");
+        assert!(parse_truth_csv("").is_err());
     }
 
     #[test]
