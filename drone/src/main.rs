@@ -1,13 +1,17 @@
 //! `drone`: the drone's agent. It turns its camera's distance estimates
 //! into distance, approach speed and acceleration, and publishes them to
-//! the wheelchair with a liveliness token that says it is there; with
-//! `--camera` it measures those distances itself from camera frames.
-//! `drone calibrate` fits the camera's focal length.
+//! the wheelchair with a liveliness token that says it is there.
+//!
+//! * `drone run` — the live agent;
+//! * `drone replay inputs.jsonl` — the estimates a recorded run published,
+//!   recomputed through the same core, as JSON lines.
 
 mod agent;
-mod camera;
+
+use std::path::PathBuf;
 
 use clap::{Parser, Subcommand};
+use crossing_data::record::{read_jsonl, DroneInputEvent};
 
 #[derive(Parser)]
 #[command(version, about = "The drone's agent of the road-crossing system")]
@@ -20,17 +24,25 @@ struct Cli {
 enum Command {
     /// Run the live agent.
     Run(agent::RunArgs),
-    /// Fit the camera's focal length from box widths and true distances.
-    Calibrate(common::vision::agent::CalibrateArgs),
+    /// Replay an input recording (`inputs.jsonl`) and print the estimates.
+    Replay {
+        /// The drone's `inputs.jsonl`.
+        inputs: PathBuf,
+    },
 }
 
 fn main() -> anyhow::Result<()> {
-    common::session::init_logging();
+    crossing_net::init_logging();
     match Cli::parse().command {
         Command::Run(a) => agent::run(a),
-        Command::Calibrate(a) => {
-            let cfg = camera::DroneConfig::load(a.config.as_deref())?;
-            common::vision::agent::calibrate_command(&a, &cfg.vision)
+        Command::Replay { inputs } => {
+            let events: Vec<DroneInputEvent> = read_jsonl(&inputs)?;
+            let (estimates, status) = drone::drone_core::replay(&events, 0);
+            for e in &estimates {
+                println!("{}", serde_json::to_string(e)?);
+            }
+            eprintln!("{}", serde_json::to_string(&status)?);
+            Ok(())
         }
     }
 }

@@ -42,13 +42,13 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use anyhow::{anyhow, bail, Context, Result};
-use common::danger::Kinematics;
-use common::policy::{Deadlines, Decision, Mode};
-use common::record::InputEvent;
-use common::replay_streams::{StreamSample, StreamSource};
-use common::session::{wall_now, NetArgs};
-use common::units::TICK_NS;
-use common::{Meters, MetersPerSecond, MetersPerSecond2, Source, TimeNs, Verdict};
+use crossing_core::danger::Kinematics;
+use crossing_core::policy::{Deadlines, Decision, Mode};
+use crossing_data::record::InputEvent;
+use crossing_data::replay_streams::{StreamSample, StreamSource};
+use crossing_net::session::{wall_now, NetArgs};
+use crossing_core::units::TICK_NS;
+use crossing_core::{Meters, MetersPerSecond, MetersPerSecond2, Source, TimeNs, Verdict};
 use serde::Serialize;
 
 /// Namespace name prefix of this laboratory.
@@ -875,7 +875,7 @@ fn verdict_name(v: Verdict) -> &'static str {
     }
 }
 
-fn drone_arrivals(inputs: &[InputEvent]) -> Vec<(i64, common::policy::Measurement)> {
+fn drone_arrivals(inputs: &[InputEvent]) -> Vec<(i64, crossing_core::policy::Measurement)> {
     inputs
         .iter()
         .filter_map(|e| match e {
@@ -910,7 +910,7 @@ fn analyse(fault: Fault, transport: &str, r: &RunData) -> FaultReport {
         .map(|(d, i)| (d.as_slice(), i.as_slice()))
         .unwrap_or((&[], &[]));
     let all_decisions: Vec<&Decision> = r.wheelchairs.iter().flat_map(|(d, _)| d).collect();
-    let arrivals: Vec<(i64, common::policy::Measurement)> = r
+    let arrivals: Vec<(i64, crossing_core::policy::Measurement)> = r
         .wheelchairs
         .iter()
         .flat_map(|(_, i)| drone_arrivals(i))

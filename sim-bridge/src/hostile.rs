@@ -10,9 +10,9 @@
 use std::time::Duration;
 
 use anyhow::{anyhow, Result};
-use common::session::{wall_now, NetArgs};
-use common::wire::{self, DistanceEstimate, RsuReading};
-use common::Source;
+use crossing_net::session::{wall_now, NetArgs};
+use crossing_wire::wire::{self, DistanceEstimate, RsuReading};
+use crossing_core::Source;
 
 /// `sim-bridge hostile` options.
 #[derive(Debug, clap::Args)]

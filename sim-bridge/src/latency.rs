@@ -16,9 +16,9 @@ use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use anyhow::{anyhow, bail, Context, Result};
-use common::session::{process_epoch, wall_now, NetArgs};
-use common::wire::{self, DecisionMsg, DistanceEstimate};
-use common::Source;
+use crossing_net::session::{process_epoch, wall_now, NetArgs};
+use crossing_wire::wire::{self, DecisionMsg, DistanceEstimate};
+use crossing_core::Source;
 use zenoh::qos::{CongestionControl, Priority};
 
 /// `sim-bridge latency` options.

@@ -57,7 +57,7 @@ pub fn event(v: serde_json::Value) {
 }
 
 fn main() -> anyhow::Result<()> {
-    common::session::init_logging();
+    crossing_net::session::init_logging();
     let rt = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
         .enable_all()

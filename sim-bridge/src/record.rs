@@ -7,12 +7,12 @@ use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use anyhow::{anyhow, Context, Result};
-use common::policy::Decision;
-use common::record::{last_per_tick, read_jsonl, write_line, InputEvent};
-use common::score::score;
-use common::session::{wall_now, NetArgs};
-use common::wire::{self, DecisionMsg, DecodeCounters, TruthSample};
-use common::{DangerParams, Kinematics, TimeNs};
+use crossing_core::policy::Decision;
+use crossing_data::record::{last_per_tick, read_jsonl, write_line, InputEvent};
+use crossing_data::score::score;
+use crossing_net::session::{wall_now, NetArgs};
+use crossing_wire::wire::{self, DecisionMsg, DecodeCounters, TruthSample};
+use crossing_core::{DangerParams, Kinematics, TimeNs};
 
 /// `sim-bridge record` options.
 #[derive(Debug, clap::Args)]
@@ -43,7 +43,7 @@ pub struct ScoreArgs {
 #[derive(Default)]
 struct Store {
     decisions: Vec<Decision>,
-    shown: Option<(common::Verdict, common::policy::Mode)>,
+    shown: Option<(crossing_core::Verdict, crossing_core::policy::Mode)>,
     truth: Vec<(TimeNs, Kinematics)>,
     refused: DecodeCounters,
 }

@@ -1,6 +1,6 @@
 //! `sim-bridge render`: camera frames of the car along the tracker
 //! trajectory of a recorded run (dataset CSV) or of a simulated scenario,
-//! for the wheelchair and the drone cameras, made with `common::vision`'s
+//! for the wheelchair and the drone cameras, made with `crossing_vision`'s
 //! renderer; published in real time as `FrameMsg` (JPEG) on the frame keys,
 //! or written as one MP4 per camera. And `sim-bridge robustness`: the
 //! classical detector's detection rate and distance error under each
@@ -15,24 +15,24 @@
 //! `replay` instead, so frames and the replayed RSU share one clock.
 //!
 //! Not a camera simulator: no occlusion, no motion blur (see
-//! `common::vision::render`), and the drone camera is modelled as a second
+//! `crossing_vision::render`), and the drone camera is modelled as a second
 //! camera looking along the road with a lateral offset, not from the air.
 
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use anyhow::{anyhow, bail, Context, Result};
-use common::dataset::{self, Run};
-use common::replay_streams::{streams, StreamSource};
-use common::scenario::{simulate, ScenarioConfig, ScenarioKind};
-use common::session::{wall_now, NetArgs};
-use common::units::TICK_NS;
-use common::vision::{
+use crossing_data::dataset::{self, Run};
+use crossing_data::replay_streams::{streams, StreamSource};
+use crossing_data::scenario::{simulate, ScenarioConfig, ScenarioKind};
+use crossing_net::session::{wall_now, NetArgs};
+use crossing_core::units::TICK_NS;
+use crossing_vision::{
     encode_jpeg, robustness_markdown, robustness_table, CameraModel, CarPose, DetectorConfig,
     Filter, FilterKind, RenderConfig, Renderer, VideoSink,
 };
-use common::wire::{self, FrameMsg};
-use common::{Meters, Source};
+use crossing_wire::wire::{self, FrameMsg};
+use crossing_core::{Meters, Source};
 use zenoh::qos::{CongestionControl, Priority};
 
 /// Largest gap between tracker deliveries that is interpolated over.

@@ -1,20 +1,20 @@
-//! `sim-bridge simulate`: a seeded scenario of [`common::scenario`], written
+//! `sim-bridge simulate`: a seeded scenario of [`crossing_data::scenario`], written
 //! as a table in the dataset's CSV layout and/or published live on the same
 //! sensor keys as `sim-bridge replay`.
 //!
 //! It is for feeding the evaluator and the live agents with situations the
 //! recorded run does not contain, reproducibly (same kind and seed, same
 //! bytes). It is not a second publisher: live output converts the
-//! scenario's table with [`common::replay_streams::streams`] and hands it to
+//! scenario's table with [`crossing_data::replay_streams::streams`] and hands it to
 //! [`crate::replay::publish_streams`], exactly as a replay of the written
 //! file would be published.
 
 use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
-use common::replay_streams::streams;
-use common::scenario::{simulate, ScenarioConfig, ScenarioKind};
-use common::session::NetArgs;
+use crossing_data::replay_streams::streams;
+use crossing_data::scenario::{simulate, ScenarioConfig, ScenarioKind};
+use crossing_net::session::NetArgs;
 
 /// `sim-bridge simulate` options.
 #[derive(Debug, clap::Args)]
@@ -64,7 +64,7 @@ pub async fn run(a: Args) -> Result<()> {
         let f =
             std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
         let mut w = std::io::BufWriter::new(f);
-        common::dataset_write::write_csv(&sc.run, &mut w)
+        crossing_data::dataset_write::write_csv(&sc.run, &mut w)
             .with_context(|| format!("writing {}", path.display()))?;
         std::io::Write::flush(&mut w).with_context(|| format!("writing {}", path.display()))?;
         tracing::info!(rows = sc.run.rows.len(), file = %path.display(), label = %cfg.label(), "scenario written");

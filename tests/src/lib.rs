@@ -17,10 +17,10 @@ use anyhow::{bail, Context, Result};
 pub mod netlab;
 pub mod rig;
 
-/// The recorded run, by [`common::dataset::recorded_run_for_tests`]: `None`
+/// The recorded run, by [`crossing_data::dataset::recorded_run_for_tests`]: `None`
 /// (with a loud warning) when missing outside CI; a panic in CI.
 pub fn dataset_path() -> Option<PathBuf> {
-    common::dataset::recorded_run_for_tests(&workspace())
+    crossing_data::dataset::recorded_run_for_tests(&workspace())
 }
 
 /// The workspace root.
@@ -206,7 +206,7 @@ pub fn wait_until(timeout: Duration, mut f: impl FnMut() -> bool) -> bool {
 
 /// Sleeps until the wall clock reads `t_ns` (UNIX ns); returns at once if past.
 pub fn sleep_until_wall(t_ns: i64) {
-    let now = common::session::wall_now().0;
+    let now = crossing_net::session::wall_now().0;
     if t_ns > now {
         std::thread::sleep(Duration::from_nanos((t_ns - now) as u64));
     }

@@ -6,9 +6,9 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use anyhow::Result;
-use common::policy::Decision;
-use common::record::{read_jsonl, InputEvent};
-use common::Source;
+use crossing_core::policy::Decision;
+use crossing_data::record::{read_jsonl, InputEvent};
+use crossing_core::Source;
 
 use crate::{bin, free_port, temp_dir, Proc};
 
@@ -187,7 +187,7 @@ impl Recording {
     }
 
     /// Accepted-or-not measurements of `source`, with their arrival times.
-    pub fn measurements(&self, source: Source) -> Vec<(i64, common::policy::Measurement)> {
+    pub fn measurements(&self, source: Source) -> Vec<(i64, crossing_core::policy::Measurement)> {
         self.inputs
             .iter()
             .filter_map(|e| match e {

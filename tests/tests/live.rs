@@ -9,9 +9,9 @@
 use std::sync::Mutex;
 use std::time::Duration;
 
-use common::policy::Mode;
-use common::record::InputEvent;
-use common::{Source, Verdict};
+use crossing_core::policy::Mode;
+use crossing_data::record::InputEvent;
+use crossing_core::{Source, Verdict};
 use crossing_tests::rig::{Recording, Rig};
 use crossing_tests::{dataset_path, sleep_until_wall};
 
@@ -294,36 +294,36 @@ fn hostile_input_is_counted_and_changes_nothing() {
     // change nothing: dropping them from the log gives the same decisions.
     assert_offline_equal(&rec);
     let events: Vec<InputEvent> = rec.inputs.clone();
-    let cfg = common::policy::PolicyConfig::default();
-    let (with, d) = common::record::replay_inputs(&events, cfg);
-    let refused_by_decider = d.counters().rejected.0.iter().flatten().sum::<u64>();
+    let cfg = crossing_core::policy::PolicyConfig::default();
+    let (with, counters) = wheelchair::agent_core::replay(&events, cfg, |_| {});
+    let refused_by_decider = counters.rejected.0.iter().flatten().sum::<u64>();
     assert!(refused_by_decider >= 4);
-    let mut probe = common::policy::Decider::new(cfg);
+    let mut probe = crossing_core::policy::Decider::new(cfg);
     let kept: Vec<InputEvent> = events
         .into_iter()
         .filter(|e| match e {
             InputEvent::Refused { .. } => false,
             InputEvent::Measurement { now_ns, m } => probe
-                .on_measurement(m, common::TimeNs(*now_ns))
+                .on_measurement(m, crossing_core::TimeNs(*now_ns))
                 .rejected
                 .is_none(),
             _ => true,
         })
         .collect();
-    let (without, _) = common::record::replay_inputs(&kept, cfg);
+    let (without, _) = wheelchair::agent_core::replay(&kept, cfg, |_| {});
     assert_eq!(with, without, "refused samples changed a decision");
     // The hostile ordering attack (epoch 1): a valid sample, an exact copy
     // and an older one. The copy and the older one must never be used. (The
     // valid one itself may lose a race against the real stream and be
     // refused as out of order; then all three are refused.)
-    let mut probe = common::policy::Decider::new(cfg);
+    let mut probe = crossing_core::policy::Decider::new(cfg);
     for s in [Source::Range, Source::DroneCamera] {
-        let outcomes: Vec<(u64, Option<common::policy::Rejection>)> = rec
+        let outcomes: Vec<(u64, Option<crossing_core::policy::Rejection>)> = rec
             .inputs
             .iter()
             .filter_map(|e| match e {
                 InputEvent::Measurement { now_ns, m } => {
-                    let r = probe.on_measurement(m, common::TimeNs(*now_ns)).rejected;
+                    let r = probe.on_measurement(m, crossing_core::TimeNs(*now_ns)).rejected;
                     (m.source == s && m.epoch == 1).then_some((m.seq, r))
                 }
                 _ => None,
@@ -334,7 +334,7 @@ fn hostile_input_is_counted_and_changes_nothing() {
             3,
             "{s}: the three ordering probes arrived: {outcomes:?}"
         );
-        use common::policy::Rejection::{Duplicate, OutOfOrder};
+        use crossing_core::policy::Rejection::{Duplicate, OutOfOrder};
         let (valid, copy, older) = (outcomes[0], outcomes[1], outcomes[2]);
         assert_eq!(copy.0, valid.0);
         assert!(older.0 < valid.0);
@@ -346,7 +346,7 @@ fn hostile_input_is_counted_and_changes_nothing() {
             ),
         }
         assert_eq!(older.1, Some(OutOfOrder), "{s}: {outcomes:?}");
-        probe = common::policy::Decider::new(cfg);
+        probe = crossing_core::policy::Decider::new(cfg);
     }
     // The live agent counted what the offline replay refused.
     let live = &st["decider"]["rejected"];

@@ -2,10 +2,10 @@
 //! library and by the `wheelchair evaluate` binary; and the streaming
 //! engine checked against an independent batch computation.
 
-use common::dataset;
-use common::evaluate::evaluate;
-use common::fusion::{FusionConfig, FusionEngine, SourceInput, TickInput};
-use common::{DangerParams, DangerVariant, PerSource, Source, SourceSet};
+use crossing_data::dataset;
+use crossing_data::evaluate::evaluate;
+use crossing_core::fusion::{FusionConfig, FusionEngine, SourceInput, TickInput};
+use crossing_core::{DangerParams, DangerVariant, PerSource, Source, SourceSet};
 use crossing_tests::{bin, dataset_path};
 
 const PAPER_RMSE: [(&str, f64); 5] = [
@@ -116,7 +116,7 @@ fn streaming_engine_equals_a_batch_computation() {
     let prm = DangerParams::default();
     let n = run.rows.len();
     let t: Vec<f64> = run.rows.iter().map(|r| r.time_s).collect();
-    let g = |k: &common::Kinematics| prm.published(k).level().unwrap_or(f64::NAN);
+    let g = |k: &crossing_core::Kinematics| prm.published(k).level().unwrap_or(f64::NAN);
 
     // Danger fusion: per-row mean of defined per-source g, then rolling(20).mean().
     let g_mean: Vec<f64> = run
@@ -169,10 +169,10 @@ fn streaming_engine_equals_a_batch_computation() {
             j = Some(j.map_or(0, |x| x + 1));
         }
         if let (Some(j), false) = (j, d_f[i].is_nan()) {
-            g_f[i] = g(&common::Kinematics {
-                distance: common::Meters(d_f[i]),
-                speed: common::MetersPerSecond(v_at[j]),
-                acceleration: common::MetersPerSecond2(a_at[j]),
+            g_f[i] = g(&crossing_core::Kinematics {
+                distance: crossing_core::Meters(d_f[i]),
+                speed: crossing_core::MetersPerSecond(v_at[j]),
+                acceleration: crossing_core::MetersPerSecond2(a_at[j]),
             });
         }
     }

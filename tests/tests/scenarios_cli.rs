@@ -17,12 +17,12 @@ use std::path::Path;
 use std::process::Command;
 use std::time::Duration;
 
-use common::danger::{Danger, DangerParams, Verdict};
-use common::dataset;
-use common::dataset_write::to_csv_string;
-use common::evaluate::{evaluate, Series};
-use common::scenario::{simulate, ScenarioConfig, ScenarioKind};
-use common::DangerVariant;
+use crossing_core::danger::{Danger, DangerParams, Verdict};
+use crossing_data::dataset;
+use crossing_data::dataset_write::to_csv_string;
+use crossing_data::evaluate::{evaluate, Series};
+use crossing_data::scenario::{simulate, ScenarioConfig, ScenarioKind};
+use crossing_core::DangerVariant;
 use crossing_tests::rig::Rig;
 use crossing_tests::{bin, temp_dir, Proc};
 
@@ -244,7 +244,7 @@ fn published_scenario_reaches_the_wheelchair_sample_for_sample() {
         .wait_json("replay_start", Duration::from_secs(15))
         .unwrap();
     let sc = simulate(&ScenarioConfig::new(ScenarioKind::Braking, 3));
-    let streams = common::replay_streams::streams(&sc.run);
+    let streams = crossing_data::replay_streams::streams(&sc.run);
     assert_eq!(start["samples"].as_u64(), Some(streams.len() as u64));
     assert!(sb.wait_exit(Duration::from_secs(30)).unwrap().success());
     std::thread::sleep(Duration::from_millis(300));
@@ -253,10 +253,10 @@ fn published_scenario_reaches_the_wheelchair_sample_for_sample() {
     let want = streams
         .iter()
         .filter(|s| {
-            s.source == common::replay_streams::StreamSource::Onboard(common::Source::Range)
+            s.source == crossing_data::replay_streams::StreamSource::Onboard(crossing_core::Source::Range)
         })
         .count();
-    let got = rec.measurements(common::Source::Range).len();
+    let got = rec.measurements(crossing_core::Source::Range).len();
     assert_eq!(got, want, "every RSU sample of the scenario arrived");
     assert!(rec.decisions.iter().any(|d| d.verdict == Verdict::Wait));
 }

@@ -1,19 +1,20 @@
 //! Camera-derived distances end to end, on real pixels: `sim-bridge render`
-//! makes the frames (MP4 or JPEG over Zenoh), the real `drone` and
-//! `wheelchair` binaries run OpenCV on them, and the results are read back
-//! from their `--dump` files and recordings. Each test has its own ports and
+//! makes the frames (MP4 or JPEG over Zenoh), the real `crossing-camera`
+//! nodes run OpenCV on them and publish estimates to the real `drone` and
+//! `wheelchair` agents, and the results are read back from the nodes'
+//! `--dump` files and the agents' recordings. Each test has its own ports and
 //! prefix; they run one at a time (a lock) because they share two cores,
 //! and every wait is bounded.
 //!
-//! Not here: unit tests of the detectors and filters (in `common::vision`).
+//! Not here: unit tests of the detectors and filters (in `crossing_vision`).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::Mutex;
 use std::time::Duration;
 
-use common::policy::{Mode, PolicyConfig};
-use common::Source;
+use crossing_core::policy::{Mode, PolicyConfig};
+use crossing_core::Source;
 use crossing_tests::rig::{Endpoints, Recording};
 use crossing_tests::{bin, dataset_path, temp_dir, wait_until, Proc};
 use serde_json::Value;
@@ -49,16 +50,18 @@ fn wait_status(dir: &Path, timeout: Duration, f: impl Fn(&Value) -> bool) -> Val
     v
 }
 
+/// A drone camera node listening on `listen`, dumping its estimates to
+/// `<dir>/<name>.jsonl` and its status to `<dir>/<name>/status.json`.
 fn drone(name: &str, listen: &str, prefix: &str, camera: &str, dir: &Path) -> Proc {
     let mut a = s(&[
-        "run", "--listen", listen, "--prefix", prefix, "--camera", camera,
+        "run", "--robot", "drone", "--listen", listen, "--prefix", prefix, "--camera", camera,
     ]);
     a.extend([
         "--dump".into(),
         dir.join(format!("{name}.jsonl")).display().to_string(),
     ]);
     a.extend(["--record".into(), dir.join(name).display().to_string()]);
-    Proc::start(name, &bin("drone"), &a, dir).unwrap()
+    Proc::start(name, &bin("crossing-camera"), &a, dir).unwrap()
 }
 
 fn timing_line(status: &Value) -> String {
@@ -186,7 +189,7 @@ fn mp4_read_back_equals_zenoh_frames() {
     assert!(mean_rel < 0.01, "mean distance difference {mean_rel}");
 
     // The same video calibrates the renderer's focal length back.
-    let out = Command::new(bin("drone"))
+    let out = Command::new(bin("crossing-camera"))
         .args(["calibrate", "--json", "--frames"])
         .arg(format!("video:{video}"))
         .arg("--truth")
@@ -239,15 +242,23 @@ fn recorded_run_on_rendered_frames_end_to_end() {
 
     let record = dir.join("wheelchair");
     let mut wa = s(&["run", "--listen", &ep.wheelchair, "--prefix", &ep.prefix]);
-    wa.extend(s(&["--camera", "zenoh", "--record"]));
+    wa.push("--record".into());
     wa.push(record.display().to_string());
     let mut wheelchair = Proc::start("wheelchair", &bin("wheelchair"), &wa, &dir).unwrap();
     let mut da = s(&["run", "--listen", &ep.drone, "--connect", &ep.wheelchair]);
-    da.extend(s(&[
-        "--prefix", &ep.prefix, "--camera", "zenoh", "--record",
-    ]));
+    da.extend(s(&["--prefix", &ep.prefix, "--record"]));
     da.push(dir.join("drone").display().to_string());
     let mut drone = Proc::start("drone", &bin("drone"), &da, &dir).unwrap();
+    // Each robot's camera is a process of its own, fed by the frame keys.
+    let mut cameras = Vec::new();
+    for robot in ["wheelchair", "drone"] {
+        let mut ca = s(&["run", "--robot", robot, "--camera", "zenoh", "--prefix", &ep.prefix]);
+        ca.extend(s(&connect));
+        ca.push("--record".into());
+        ca.push(dir.join(format!("{robot}-camera")).display().to_string());
+        let name = format!("{robot}-camera");
+        cameras.push(Proc::start(&name, &bin("crossing-camera"), &ca, &dir).unwrap());
+    }
 
     let mut ra = vec!["replay".to_string(), csv.display().to_string()];
     ra.extend(s(&connect));
@@ -268,6 +279,9 @@ fn recorded_run_on_rendered_frames_end_to_end() {
     assert!(replay.wait_exit(Duration::from_secs(30)).unwrap().success());
     assert!(render.wait_exit(Duration::from_secs(30)).unwrap().success());
     std::thread::sleep(Duration::from_millis(500));
+    for c in &mut cameras {
+        c.stop(Duration::from_secs(10)).unwrap();
+    }
     drone.stop(Duration::from_secs(10)).unwrap();
     wheelchair.stop(Duration::from_secs(10)).unwrap();
     let render_log = std::fs::read_to_string(&render.log).unwrap();
@@ -307,8 +321,8 @@ fn recorded_run_on_rendered_frames_end_to_end() {
         "full fusion"
     );
 
-    let st_w = &rec.status;
-    let st_d = read_json(&dir.join("drone/status.json")).unwrap();
+    let st_w = &read_json(&dir.join("wheelchair-camera/status.json")).unwrap();
+    let st_d = read_json(&dir.join("drone-camera/status.json")).unwrap();
     println!("wheelchair camera: {}", timing_line(st_w));
     println!("drone camera:      {}", timing_line(&st_d));
     println!(
@@ -318,8 +332,8 @@ fn recorded_run_on_rendered_frames_end_to_end() {
 
     let s = &report["score"];
     let cfg = PolicyConfig::default();
-    let run = common::dataset::load(&csv).unwrap();
-    let ev = common::evaluate::evaluate(&run, &cfg.danger, cfg.variant);
+    let run = crossing_data::dataset::load(&csv).unwrap();
+    let ev = crossing_data::evaluate::evaluate(&run, &cfg.danger, cfg.variant);
     let fmt = |v: Option<f64>| v.map_or("–".into(), |x| format!("{x:.3}"));
     println!("| row | RMSE | accuracy | recall | precision |");
     println!("| --- | ---: | ---: | ---: | ---: |");
@@ -386,8 +400,8 @@ fn calibrate(bin_name: &str, csv: &PathBuf) -> std::process::Output {
         .unwrap()
 }
 
-/// `calibrate` recovers a known focal length from a generated CSV, in both
-/// binaries, and names the line of a bad row.
+/// `crossing-camera calibrate` recovers a known focal length from a
+/// generated CSV, and names the line of a bad row.
 #[test]
 fn calibrate_recovers_a_known_focal_length() {
     let dir = temp_dir("vision-calibrate");
@@ -401,7 +415,8 @@ fn calibrate_recovers_a_known_focal_length() {
     }
     let csv = dir.join("pairs.csv");
     std::fs::write(&csv, &text).unwrap();
-    for b in ["drone", "wheelchair"] {
+    {
+        let b = "crossing-camera";
         let out = calibrate(b, &csv);
         assert!(
             out.status.success(),
@@ -417,14 +432,14 @@ fn calibrate_recovers_a_known_focal_length() {
     }
     let bad = dir.join("bad.csv");
     std::fs::write(&bad, "box_width_px,distance_m\n100,1.0\n120,0.9\n-5,2\n").unwrap();
-    let out = calibrate("drone", &bad);
+    let out = calibrate("crossing-camera", &bad);
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("line 4"), "{err}");
 }
 
-/// Unreadable frames are counted, never fatal: the drone keeps running and
-/// reports them and the end of its source in its status.
+/// Unreadable frames are counted, never fatal: the camera node keeps
+/// running and reports them and the end of its source in its status.
 #[test]
 fn unreadable_frames_are_counted_not_fatal() {
     let _g = serial();
@@ -440,7 +455,7 @@ fn unreadable_frames_are_counted_not_fatal() {
     let st = wait_status(&dir.join("drone"), Duration::from_secs(20), |v| {
         v["camera"]["ended"] == true
     });
-    assert!(d.alive(), "the drone survived unreadable frames");
+    assert!(d.alive(), "the camera node survived unreadable frames");
     d.stop(Duration::from_secs(10)).unwrap();
     assert_eq!(st["camera"]["errors"], 2, "{st}");
     assert_eq!(st["camera"]["frames"], 0, "{st}");

@@ -12,15 +12,15 @@
 //! [policy.degraded]
 //! policy = "single"            # or "local"
 //! source = "range"
-//! [vision]                     # the wheelchair camera's pipeline
-//! camera = "zenoh"             # or video:PATH, images:DIR, device:N
 //! ```
+//!
+//! The camera's own settings (`[vision]`) belong to `crossing-camera`.
 
 use std::path::Path;
 
 use anyhow::{bail, Context, Result};
-use common::policy::PolicyConfig;
-use common::DangerVariant;
+use crossing_core::policy::PolicyConfig;
+use crossing_core::DangerVariant;
 use serde::Deserialize;
 
 /// Everything the agent reads from its settings file.
@@ -29,8 +29,6 @@ use serde::Deserialize;
 pub struct AgentConfig {
     /// The decision policy.
     pub policy: PolicyConfig,
-    /// The wheelchair camera's pipeline (used with `--camera` or `vision.camera`).
-    pub vision: common::vision::agent::CameraSettings,
 }
 
 impl AgentConfig {
@@ -49,7 +47,6 @@ impl AgentConfig {
             .danger
             .validate()
             .context("refusing unsafe danger parameters")?;
-        cfg.vision.validate().context("in the [vision] settings")?;
         Ok(cfg)
     }
 

@@ -1,22 +1,23 @@
 //! `wheelchair evaluate`: the paper's table from a recorded CSV table, or
 //! the live policy applied to an agent's input recording.
 //!
-//! Both paths only drive the shared core: [`common::evaluate`] for tables,
-//! [`common::record::replay_inputs`] (the live [`common::policy::Decider`])
-//! for input recordings, and [`common::score`] to score against truth.
+//! Both paths only drive shared code: [`crossing_data::evaluate`] for tables,
+//! [`wheelchair::agent_core::replay`] (the live agent's own core) for input
+//! recordings, and [`crossing_data::score`] to score against truth.
 
 use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
-use common::dataset;
-use common::evaluate::evaluate;
-use common::policy::Decision;
-use common::record::{read_jsonl, replay_inputs_with_progress, InputEvent};
-use common::score::{score, LiveScore};
-use common::{DangerVariant, TimeNs};
+use crossing_data::dataset;
+use crossing_data::evaluate::evaluate;
+use crossing_core::policy::Decision;
+use crossing_data::record::{read_jsonl, InputEvent};
+use wheelchair::agent_core::replay;
+use crossing_data::score::{score, LiveScore};
+use crossing_core::{DangerVariant, TimeNs};
 use serde::Serialize;
 
-use crate::config::AgentConfig;
+use wheelchair::config::AgentConfig;
 
 /// Output format.
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
@@ -98,7 +99,7 @@ struct LogReport {
     events: usize,
     ticks: usize,
     score: LiveScore,
-    counters: common::policy::DeciderCounters,
+    counters: crossing_core::policy::DeciderCounters,
     /// Present with `--decisions`.
     comparison: Option<Comparison>,
 }
@@ -119,10 +120,9 @@ fn evaluate_log(a: &EvaluateArgs) -> Result<()> {
     let events: Vec<InputEvent> = read_jsonl(&a.input)?;
     let bar = indicatif::ProgressBar::new(events.len() as u64);
     bar.set_message("replaying");
-    let (decisions, decider) =
-        replay_inputs_with_progress(&events, cfg.policy, |i| bar.set_position(i as u64));
+    let (decisions, counters) = replay(&events, cfg.policy, |i| bar.set_position(i as u64));
     bar.finish_and_clear();
-    let truth: Vec<(TimeNs, common::Kinematics)> = events
+    let truth: Vec<(TimeNs, crossing_core::Kinematics)> = events
         .iter()
         .filter_map(|e| match e {
             InputEvent::Truth { truth, .. } => Some((TimeNs(truth.time_ns), truth.kinematics())),
@@ -143,7 +143,7 @@ fn evaluate_log(a: &EvaluateArgs) -> Result<()> {
         events: events.len(),
         ticks: decisions.len(),
         score: s,
-        counters: *decider.counters(),
+        counters,
         comparison,
     };
     match a.format {

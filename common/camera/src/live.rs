@@ -1,0 +1,110 @@
+//! Starting a camera: frames from Zenoh (or a local source) through the
+//! pipeline on a thread of their own, each estimate handed to a callback.
+//!
+//! Not here: the pipeline itself ([`crossing_vision::agent::run_camera_loop`])
+//! and what is done with an estimate (see `main.rs`: it is published).
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+use anyhow::{anyhow, Context, Result};
+
+use crossing_vision::agent::{
+    open_camera, run_camera_loop, CameraEstimate, CameraSettings, CameraSpec, CameraStats,
+};
+use crossing_vision::EncodedFrame;
+use crossing_net::session::wall_now;
+use crossing_wire::wire::{self, FrameMsg};
+use crossing_core::{Source, TimeNs};
+
+/// A running camera; dropping it stops the frame feed and the loop.
+pub struct CameraHandle {
+    stop: Arc<AtomicBool>,
+    _subscriber: Option<zenoh::pubsub::Subscriber<()>>,
+}
+
+impl Drop for CameraHandle {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::Relaxed);
+    }
+}
+
+/// Which camera an agent starts.
+#[derive(Debug, Clone)]
+pub struct CameraFeed {
+    /// Key its frames arrive on when the spec is `zenoh`.
+    pub frame_key: String,
+    /// The camera's source (frames of other cameras are refused).
+    pub source: Source,
+    /// Name of the pipeline's thread.
+    pub thread_name: &'static str,
+}
+
+/// Opens the camera and runs its loop on a thread of its own. A Zenoh
+/// camera subscribes to `feed.frame_key`; frames that do not decode, or come
+/// from another camera, are counted as refused, and frames the pipeline has
+/// no room for are counted as dropped (`stats`). Each detection with a
+/// distance goes to `on_estimate`.
+pub async fn start_camera(
+    session: &zenoh::Session,
+    feed: CameraFeed,
+    spec: &CameraSpec,
+    settings: &CameraSettings,
+    stats: impl Fn(&mut dyn FnMut(&mut CameraStats)) + Clone + Send + Sync + 'static,
+    on_estimate: impl FnMut(CameraEstimate) + Send + 'static,
+) -> Result<CameraHandle> {
+    let CameraFeed {
+        frame_key,
+        source,
+        thread_name,
+    } = feed;
+    let cam = open_camera(spec, settings, wall_now())?;
+    let subscriber = match cam.frames {
+        None => None,
+        Some(tx) => {
+            let count = stats.clone();
+            Some(
+                session
+                    .declare_subscriber(&frame_key)
+                    .callback(move |sample| {
+                        let bytes = sample.payload().to_bytes();
+                        let frame = match wire::decode::<FrameMsg>(&bytes) {
+                            Ok(f) if f.source == source => f,
+                            _ => return count(&mut |s| s.refused += 1),
+                        };
+                        let ef = EncodedFrame {
+                            capture_time: TimeNs(frame.time_ns),
+                            jpeg: frame.jpeg,
+                        };
+                        if tx.try_send(ef).is_err() {
+                            count(&mut |s| s.dropped += 1);
+                        }
+                    })
+                    .await
+                    .map_err(|e| anyhow!("subscribing to {frame_key}: {e}"))?,
+            )
+        }
+    };
+    let stop = Arc::new(AtomicBool::new(false));
+    let st = stop.clone();
+    let (pace, max_errors) = (cam.pace, cam.max_consecutive_errors);
+    let pipeline = cam.pipeline;
+    std::thread::Builder::new()
+        .name(thread_name.into())
+        .spawn(move || {
+            run_camera_loop(
+                pipeline,
+                pace,
+                max_errors,
+                &st,
+                wall_now,
+                stats,
+                on_estimate,
+            )
+        })
+        .context("starting the camera thread")?;
+    Ok(CameraHandle {
+        stop,
+        _subscriber: subscriber,
+    })
+}

@@ -1,0 +1,279 @@
+//! `crossing-camera`: one robot's camera pipeline as a process of its own.
+//!
+//! Frames (from Zenoh, a video, an image directory or a device) go through
+//! the detector and triangle similarity; each usable frame becomes a
+//! `DistanceEstimate` on the robot's camera estimate key — the same key a
+//! recorded or simulated camera uses:
+//!
+//! * `--robot wheelchair`: frames on `<p>/wheelchair/camera/frame`,
+//!   estimates on `<p>/wheelchair/camera/estimate` (to the wheelchair's
+//!   decider, which runs the per-source estimator);
+//! * `--robot drone`: frames on `<p>/drone/camera/frame`, estimates on
+//!   `<p>/drone/camera/estimate` (to the drone agent, which adds speed and
+//!   acceleration).
+//!
+//! Keeping OpenCV here means a hang or crash in image decoding cannot stop
+//! a decision, and the deciding processes start in milliseconds.
+//! `crossing-camera calibrate` fits the focal length.
+
+mod calibrate;
+mod live;
+
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use anyhow::{anyhow, Context, Result};
+use clap::{Parser, Subcommand, ValueEnum};
+use crossing_core::Source;
+use crossing_net::agent::{declare_status, write_json_atomic, Lifetime, Wake};
+use crossing_net::session::{process_epoch, wall_now, NetArgs};
+use crossing_vision::agent::{CameraSettings, CameraSpec, CameraStats, CameraStatus};
+use crossing_data::record::write_line;
+use crossing_wire::wire::{self, DistanceEstimate};
+use serde::{Deserialize, Serialize};
+use zenoh::qos::{CongestionControl, Priority};
+use zenoh::Wait;
+
+#[derive(Parser)]
+#[command(version, about = "A robot's camera: frames in, distance estimates out")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run the camera node.
+    Run(RunArgs),
+    /// Fit the camera's focal length from box widths and true distances.
+    Calibrate(calibrate::CalibrateArgs),
+}
+
+/// Which robot's camera this is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Robot {
+    Wheelchair,
+    Drone,
+}
+
+/// `crossing-camera run` options.
+#[derive(Debug, clap::Args)]
+struct RunArgs {
+    #[command(flatten)]
+    net: NetArgs,
+    /// Whose camera: its frame and estimate keys.
+    #[arg(long, value_enum)]
+    robot: Robot,
+    /// Frames from `zenoh` (the robot's frame key), `video:PATH`,
+    /// `images:DIR` or `device:N`; default: the settings' `vision.camera`.
+    #[arg(long, value_name = "SPEC")]
+    camera: Option<CameraSpec>,
+    /// Settings file (TOML) with a `[vision]` table (detector, focal length...).
+    #[arg(short, long, value_name = "FILE")]
+    config: Option<PathBuf>,
+    /// Write status.json (frames, detections, timings) here every second.
+    #[arg(long, value_name = "DIR")]
+    record: Option<PathBuf>,
+    /// Stop after this many seconds (default: until SIGINT/SIGTERM or the
+    /// end of a file source).
+    #[arg(long)]
+    duration: Option<f64>,
+    /// Status key id (default: `<robot>-camera`).
+    #[arg(long)]
+    id: Option<String>,
+    /// Append every published estimate to FILE as a JSON line (with its frame index).
+    #[arg(long, value_name = "FILE")]
+    dump: Option<PathBuf>,
+}
+
+/// The node's status: the pipeline's counters and what was published.
+#[derive(Debug, Clone, Serialize)]
+struct Status {
+    id: String,
+    camera: CameraStatus,
+    published: u64,
+    publish_errors: u64,
+}
+
+/// One line of `--dump`: the published estimate and its frame index.
+#[derive(Serialize)]
+struct DumpLine<'a> {
+    frame: u64,
+    #[serde(flatten)]
+    estimate: &'a DistanceEstimate,
+}
+
+/// Where estimates go, and what happened to them.
+struct Out {
+    publisher: zenoh::pubsub::Publisher<'static>,
+    dump: Option<std::io::BufWriter<std::fs::File>>,
+    published: u64,
+    publish_errors: u64,
+}
+
+/// The camera node's settings file.
+///
+/// ```toml
+/// [vision]
+/// camera = "zenoh"
+/// [vision.detector]
+/// kind = "marker"
+/// [vision.distance]
+/// focal_px = 1400.0   # real RoboMaster cameras; default: sim-bridge's renderer
+/// ```
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CameraConfig {
+    /// Camera pipeline settings.
+    pub vision: CameraSettings,
+}
+
+impl CameraConfig {
+    /// Reads a settings file; `None` gives the defaults.
+    pub fn load(path: Option<&Path>) -> Result<Self> {
+        let Some(p) = path else {
+            return Ok(CameraConfig::default());
+        };
+        let text = std::fs::read_to_string(p)
+            .with_context(|| format!("reading settings file {}", p.display()))?;
+        let c: CameraConfig =
+            toml::from_str(&text).with_context(|| format!("in settings file {}", p.display()))?;
+        c.vision
+            .validate()
+            .with_context(|| format!("in settings file {}", p.display()))?;
+        Ok(c)
+    }
+}
+
+fn main() -> Result<()> {
+    crossing_net::init_logging();
+    match Cli::parse().command {
+        Command::Run(a) => crossing_net::agent::runtime()?.block_on(run(a)),
+        Command::Calibrate(a) => {
+            let cfg = CameraConfig::load(a.config.as_deref())?;
+            calibrate::calibrate_command(&a, &cfg.vision)
+        }
+    }
+}
+
+fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|p| p.into_inner())
+}
+
+async fn run(args: RunArgs) -> Result<()> {
+    let cfg = CameraConfig::load(args.config.as_deref())?;
+    let spec = cfg
+        .vision
+        .spec(args.camera.as_ref())?
+        .ok_or_else(|| anyhow!("no camera: give --camera SPEC or vision.camera in --config"))?;
+    let keys = args.net.keys();
+    let (source, frame_key, estimate_key, name) = match args.robot {
+        Robot::Wheelchair => (
+            Source::WheelchairCamera,
+            keys.wheelchair_camera_frame(),
+            keys.wheelchair_camera_estimate(),
+            "wheelchair-camera",
+        ),
+        Robot::Drone => (
+            Source::DroneCamera,
+            keys.drone_camera_frame(),
+            keys.drone_camera_input(),
+            "drone-camera",
+        ),
+    };
+    let id = args.id.clone().unwrap_or_else(|| name.to_owned());
+    let session = args.net.open().await?;
+    let publisher = session
+        .declare_publisher(estimate_key.clone())
+        .congestion_control(CongestionControl::Drop)
+        .priority(Priority::RealTime)
+        .express(true)
+        .await
+        .map_err(|e| anyhow!("declaring the estimate publisher on {estimate_key}: {e}"))?;
+    let dump = match &args.dump {
+        Some(p) => Some(std::io::BufWriter::new(
+            std::fs::File::create(p).with_context(|| format!("creating {}", p.display()))?,
+        )),
+        None => None,
+    };
+    let out = Arc::new(Mutex::new(Out {
+        publisher,
+        dump,
+        published: 0,
+        publish_errors: 0,
+    }));
+    let stats = Arc::new(Mutex::new(CameraStats::default()));
+    let epoch = process_epoch();
+    let st = stats.clone();
+    let o = out.clone();
+    let _camera = live::start_camera(
+        &session,
+        live::CameraFeed {
+            frame_key,
+            source,
+            thread_name: name,
+        },
+        &spec,
+        &cfg.vision,
+        move |f| f(&mut lock(&st)),
+        move |e| {
+            let (w, conf) = (e.detection.bbox.w as f32, e.detection.confidence);
+            let msg = DistanceEstimate {
+                source,
+                epoch,
+                seq: e.estimate.frame_index,
+                time_ns: e.estimate.capture_time.0,
+                published_ns: wall_now().0,
+                distance: e.distance.0,
+                rates: None,
+                detection: Some((w, conf.clamp(0.0, 1.0))),
+            };
+            let o = &mut *lock(&o);
+            match o.publisher.put(wire::encode(&msg)).wait() {
+                Ok(()) => o.published += 1,
+                Err(err) => {
+                    o.publish_errors += 1;
+                    tracing::warn!("publishing a camera estimate failed: {err}");
+                }
+            }
+            if let Some(w) = &mut o.dump {
+                let line = DumpLine {
+                    frame: e.estimate.frame_index,
+                    estimate: &msg,
+                };
+                if write_line(w, &line).is_err() {
+                    tracing::error!("writing the estimate dump failed; dump stopped");
+                    o.dump = None;
+                }
+            }
+        },
+    )
+    .await?;
+    let status = {
+        let (stats, out, id) = (stats.clone(), out.clone(), id.clone());
+        move || {
+            let o = lock(&out);
+            Status {
+                id: id.clone(),
+                camera: lock(&stats).status(),
+                published: o.published,
+                publish_errors: o.publish_errors,
+            }
+        }
+    };
+    let _status = declare_status(&session, keys.status(&id), status.clone()).await?;
+    tracing::info!(prefix = %args.net.prefix, robot = ?args.robot, camera = ?spec, "camera node up");
+    let write_status = || {
+        if let Some(dir) = &args.record {
+            write_json_atomic(&dir.join("status.json"), &status());
+        }
+    };
+    let mut lifetime = Lifetime::new(args.duration)?;
+    while lifetime.wait(Duration::from_secs(1)).await == Wake::Timer {
+        write_status();
+    }
+    write_status();
+    let _ = session.close().await;
+    Ok(())
+}

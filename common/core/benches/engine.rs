@@ -1,0 +1,94 @@
+//! Benchmarks of the decision core: one fusion-engine tick with three
+//! sources, one decider event, and the whole evaluation of the recorded run
+//! (skipped with a note when the dataset is not beside the checkout).
+
+use std::hint::black_box;
+use std::path::PathBuf;
+
+use crossing_core::danger::{DangerParams, DangerVariant, Kinematics};
+use crossing_core::fusion::{FusionConfig, FusionEngine, SourceInput, TickInput};
+use crossing_core::policy::{Decider, Measurement, PolicyConfig};
+use crossing_core::{Meters, MetersPerSecond, MetersPerSecond2, PerSource, Source, SourceSet, TimeNs};
+use criterion::{criterion_group, criterion_main, Criterion};
+
+fn state(d: f64) -> Option<Kinematics> {
+    Some(Kinematics {
+        distance: Meters(d),
+        speed: MetersPerSecond(0.4),
+        acceleration: MetersPerSecond2(0.3),
+    })
+}
+
+fn engine_tick(c: &mut Criterion) {
+    let mut e = FusionEngine::new(FusionConfig {
+        params: DangerParams::default(),
+        variant: DangerVariant::Guarded,
+        members: SourceSet::ALL,
+    });
+    let mut t = 0i64;
+    c.bench_function("engine tick, three sources", |b| {
+        b.iter(|| {
+            t += 10_000_000;
+            let d = 3.0 - (t % 1_000_000_000) as f64 * 1e-9;
+            let input = TickInput {
+                time: TimeNs(t),
+                sources: PerSource([
+                    SourceInput {
+                        state: state(d),
+                        delivered: true,
+                    },
+                    SourceInput {
+                        state: state(d + 0.05),
+                        delivered: t % 30_000_000 == 0,
+                    },
+                    SourceInput {
+                        state: state(d - 0.05),
+                        delivered: t % 30_000_000 == 0,
+                    },
+                ]),
+            };
+            black_box(e.step(black_box(&input)))
+        })
+    });
+}
+
+fn decider_event(c: &mut Criterion) {
+    let mut d = Decider::new(PolicyConfig::default());
+    let mut t = 0i64;
+    let mut seq = 0u64;
+    c.bench_function("decider: measurement in, decision out", |b| {
+        b.iter(|| {
+            t += 10_000_000;
+            seq += 1;
+            let m = Measurement {
+                source: Source::ALL[(seq % 3) as usize],
+                epoch: 1,
+                seq,
+                time: TimeNs(t),
+                distance: Meters(2.0),
+                kinematics: state(2.0),
+            };
+            black_box(d.on_measurement(&m, TimeNs(t + 1_000_000)))
+        })
+    });
+}
+
+fn whole_run(c: &mut Criterion) {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    let Some(p) = crossing_data::dataset::recorded_run_for_tests(&root) else {
+        return;
+    };
+    c.bench_function("load + evaluate the recorded run", |b| {
+        b.iter(|| {
+            let run = crossing_data::dataset::load(&p).unwrap();
+            black_box(crossing_data::evaluate::evaluate(
+                &run,
+                &DangerParams::default(),
+                DangerVariant::Published,
+            ))
+        })
+    });
+}
+
+criterion_group!(benches, engine_tick, decider_event, whole_run);
+criterion_main!(benches);

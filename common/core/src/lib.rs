@@ -1,0 +1,35 @@
+//! The decision core of the safe road-crossing system: what the wheelchair
+//! decides, and nothing about how data reaches it.
+//!
+//! * [`danger`] — the danger function `g(d, v, a)` and its verdict;
+//! * [`kinematics`] — the per-source streaming estimator (distance, speed,
+//!   acceleration from stamped distances);
+//! * [`fusion`] — the streaming fusion engine on the 100 Hz grid (distance,
+//!   danger and voting fusion, exactly as published);
+//! * [`policy`] — the live `Decider`: freshness, modes, degradation, the
+//!   verdict of every tick;
+//! * [`metrics`] — RMSE and confusion counts;
+//! * [`triangle`] — distance from a box width by triangle similarity, and the
+//!   focal-length fit (pure arithmetic; the cameras' image work is
+//!   `crossing-vision`'s).
+//!
+//! It is pure: no I/O, no clock reads, no logging, no Zenoh, no OpenCV; its
+//! only dependencies are `serde` and `thiserror`, and Cargo keeps it so. The
+//! same events give the same decisions offline on a recording and live on a
+//! robot. Not here: wire formats (`crossing-wire`), files and simulation
+//! (`crossing-data`), transport (`crossing-net`).
+
+#![warn(missing_docs)]
+
+pub mod danger;
+pub mod fusion;
+pub mod kinematics;
+pub mod metrics;
+pub mod policy;
+pub mod source;
+pub mod triangle;
+pub mod units;
+
+pub use danger::{Danger, DangerParams, DangerVariant, Kinematics, Verdict};
+pub use source::{PerSource, Source, SourceSet};
+pub use units::{Meters, MetersPerSecond, MetersPerSecond2, Seconds, Tick, TimeNs};

@@ -1,0 +1,348 @@
+//! The paper's table recomputed from a recorded run: per-source and fused
+//! dangers scored against the tracker's.
+//!
+//! This module only drives the shared pieces — [`DangerParams`] for the
+//! per-source rows and [`FusionEngine`] for the fusions — over the rows of a
+//! [`Run`] and scores them with [`crossing_core::metrics`]. It has no fusion code
+//! of its own.
+
+use serde::Serialize;
+
+use crossing_core::danger::{Danger, DangerParams, DangerVariant, Verdict};
+use crate::dataset::Run;
+use crossing_core::fusion::{FusedTick, FusionConfig, FusionEngine, SourceInput, TickInput};
+use crossing_core::metrics::{Confusion, Rmse, CONVENTION};
+use crossing_core::source::{PerSource, Source, SourceSet};
+
+/// The paper's figures for one row of its table.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PaperFigures {
+    /// RMSE of the danger against the tracker's (none for voting).
+    pub rmse: Option<f64>,
+    /// Accuracy.
+    pub accuracy: f64,
+    /// Recall.
+    pub recall: f64,
+    /// Precision.
+    pub precision: f64,
+}
+
+/// One row of the table: what is scored.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RowKind {
+    /// The range sensor unit alone.
+    Range,
+    /// The wheelchair camera alone.
+    WheelchairCamera,
+    /// The drone camera alone.
+    DroneCamera,
+    /// Distance fusion.
+    DistanceFusion,
+    /// Danger fusion.
+    DangerFusion,
+    /// Voting fusion.
+    VotingFusion,
+}
+
+impl RowKind {
+    /// All rows in the paper's order.
+    pub const ALL: [RowKind; 6] = [
+        RowKind::Range,
+        RowKind::WheelchairCamera,
+        RowKind::DroneCamera,
+        RowKind::DistanceFusion,
+        RowKind::DangerFusion,
+        RowKind::VotingFusion,
+    ];
+
+    /// Stable machine name (the JSON `name`).
+    pub fn name(self) -> &'static str {
+        match self {
+            RowKind::Range => "range",
+            RowKind::WheelchairCamera => "wheelchair_camera",
+            RowKind::DroneCamera => "drone_camera",
+            RowKind::DistanceFusion => "distance_fusion",
+            RowKind::DangerFusion => "danger_fusion",
+            RowKind::VotingFusion => "voting_fusion",
+        }
+    }
+
+    /// The paper's label.
+    pub fn label(self) -> &'static str {
+        match self {
+            RowKind::Range => "Range sensors",
+            RowKind::WheelchairCamera => "AW camera",
+            RowKind::DroneCamera => "Drone camera",
+            RowKind::DistanceFusion => "Distance fusion",
+            RowKind::DangerFusion => "Danger fusion",
+            RowKind::VotingFusion => "Voting fusion",
+        }
+    }
+
+    /// The paper's table (DECSoS 2024, table of results).
+    pub fn paper(self) -> PaperFigures {
+        let f = |rmse, accuracy, recall, precision| PaperFigures {
+            rmse,
+            accuracy,
+            recall,
+            precision,
+        };
+        match self {
+            RowKind::Range => f(Some(0.582), 0.92, 0.89, 0.99),
+            RowKind::WheelchairCamera => f(Some(0.948), 0.77, 1.0, 0.59),
+            RowKind::DroneCamera => f(Some(1.923), 0.51, 0.63, 0.32),
+            RowKind::DistanceFusion => f(Some(0.4475), 0.92, 0.91, 0.95),
+            RowKind::DangerFusion => f(Some(0.361), 0.83, 0.78, 0.96),
+            RowKind::VotingFusion => f(None, 0.67, 0.50, 0.38),
+        }
+    }
+}
+
+/// One computed row with the paper's figures beside it.
+#[derive(Debug, Clone, Serialize)]
+pub struct TableRow {
+    /// Machine name of the row.
+    pub name: &'static str,
+    /// The paper's label.
+    pub label: &'static str,
+    /// Our RMSE (none for voting).
+    pub rmse: Option<f64>,
+    /// Our accuracy.
+    pub accuracy: Option<f64>,
+    /// Our recall.
+    pub recall: Option<f64>,
+    /// Our precision.
+    pub precision: Option<f64>,
+    /// Confusion counts behind the three ratios.
+    pub confusion: Confusion,
+    /// Ticks in the RMSE.
+    pub rmse_ticks: usize,
+    /// Time of the first tick of the row's window (s).
+    pub window_start_s: Option<f64>,
+    /// The paper's figures.
+    pub paper: PaperFigures,
+}
+
+/// Per-tick series, for plots and for checking.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct Series {
+    /// Tick times (s).
+    pub time_s: Vec<f64>,
+    /// Each source's distance (m), per tick.
+    pub distance: [Vec<Option<f64>>; 3],
+    /// The tracker's distance (m).
+    pub tracker_distance: Vec<Option<f64>>,
+    /// Each source's danger.
+    pub danger: [Vec<Option<f64>>; 3],
+    /// The tracker's danger.
+    pub tracker_danger: Vec<Option<f64>>,
+    /// Distance fusion.
+    pub distance_fusion: Vec<Option<f64>>,
+    /// Danger fusion.
+    pub danger_fusion: Vec<Option<f64>>,
+    /// Voting fusion: true when WAIT.
+    pub voting_wait: Vec<bool>,
+}
+
+/// The whole evaluation of a run.
+#[derive(Debug, Clone, Serialize)]
+pub struct Evaluation {
+    /// The file evaluated.
+    pub input: String,
+    /// Danger function variant used.
+    pub variant: DangerVariant,
+    /// Decision threshold.
+    pub threshold: f64,
+    /// How accuracy, recall and precision were computed.
+    pub convention: &'static str,
+    /// The table.
+    pub rows: Vec<TableRow>,
+    /// Per-tick values (not printed in JSON output by default).
+    #[serde(skip)]
+    pub series: Series,
+}
+
+/// Runs the published pipeline over `run` and scores every row.
+///
+/// Per-source dangers come from each row's recorded state; the fusions come
+/// from feeding each row, with its delivery flags, through one
+/// [`FusionEngine`] over the three onboard sources.
+pub fn evaluate(run: &Run, params: &DangerParams, variant: DangerVariant) -> Evaluation {
+    let mut engine = FusionEngine::new(FusionConfig {
+        params: *params,
+        variant,
+        members: SourceSet::ALL,
+    });
+    let mut series = Series::default();
+    let opt = |g: Danger| g.level();
+    for row in &run.rows {
+        let input = TickInput {
+            time: row.time(),
+            sources: PerSource(Source::ALL.map(|s| SourceInput {
+                state: row.sources[s].state,
+                delivered: row.sources[s].flag,
+            })),
+        };
+        let out: FusedTick = engine.step(&input);
+        series.time_s.push(row.time_s);
+        for s in Source::ALL {
+            series.distance[s.index()].push(row.sources[s].state.map(|k| k.distance.0));
+            series.danger[s.index()].push(opt(out.per_source[s]));
+        }
+        series
+            .tracker_distance
+            .push(row.tracker.state.map(|k| k.distance.0));
+        series.tracker_danger.push(
+            row.tracker
+                .state
+                .and_then(|k| params.danger(variant, &k).level()),
+        );
+        series.distance_fusion.push(opt(out.distance_fusion));
+        series.danger_fusion.push(opt(out.danger_fusion));
+        series.voting_wait.push(out.voting == Verdict::Wait);
+    }
+
+    let rows = RowKind::ALL
+        .iter()
+        .map(|&kind| {
+            let (values, informed): (Vec<Option<f64>>, Vec<bool>) = match kind {
+                RowKind::Range | RowKind::WheelchairCamera | RowKind::DroneCamera => {
+                    let s = match kind {
+                        RowKind::Range => Source::Range,
+                        RowKind::WheelchairCamera => Source::WheelchairCamera,
+                        _ => Source::DroneCamera,
+                    };
+                    let v = series.danger[s.index()].clone();
+                    let inf = v.iter().map(Option::is_some).collect();
+                    (v, inf)
+                }
+                RowKind::DistanceFusion => {
+                    let v = series.distance_fusion.clone();
+                    let inf = v.iter().map(Option::is_some).collect();
+                    (v, inf)
+                }
+                RowKind::DangerFusion => {
+                    let v = series.danger_fusion.clone();
+                    let inf = v.iter().map(Option::is_some).collect();
+                    (v, inf)
+                }
+                RowKind::VotingFusion => {
+                    let inf = (0..series.time_s.len())
+                        .map(|i| series.danger.iter().any(|d| d[i].is_some()))
+                        .collect();
+                    (vec![None; series.time_s.len()], inf)
+                }
+            };
+            score_row(kind, &values, &informed, &series, params)
+        })
+        .collect();
+
+    Evaluation {
+        input: run.path.display().to_string(),
+        variant,
+        threshold: params.threshold,
+        convention: CONVENTION,
+        rows,
+        series,
+    }
+}
+
+fn score_row(
+    kind: RowKind,
+    values: &[Option<f64>],
+    informed: &[bool],
+    series: &Series,
+    params: &DangerParams,
+) -> TableRow {
+    let start = informed.iter().position(|&b| b);
+    let mut rmse = Rmse::default();
+    let mut confusion = Confusion::default();
+    if let Some(start) = start {
+        for (i, value) in values.iter().enumerate().skip(start) {
+            let Some(truth) = series.tracker_danger[i] else {
+                continue;
+            };
+            let truly = truth >= params.threshold;
+            let predicted = match kind {
+                RowKind::VotingFusion => series.voting_wait[i],
+                _ => value.is_none_or(|g| g >= params.threshold),
+            };
+            confusion.add(predicted, truly);
+            if let Some(g) = *value {
+                rmse.add(g, truth);
+            }
+        }
+    }
+    TableRow {
+        name: kind.name(),
+        label: kind.label(),
+        rmse: if kind == RowKind::VotingFusion {
+            None
+        } else {
+            rmse.value()
+        },
+        accuracy: confusion.accuracy(),
+        recall: confusion.recall(),
+        precision: confusion.precision(),
+        confusion,
+        rmse_ticks: rmse.count(),
+        window_start_s: start.map(|i| series.time_s[i]),
+        paper: kind.paper(),
+    }
+}
+
+impl Evaluation {
+    /// The row with this machine name.
+    pub fn row(&self, name: &str) -> Option<&TableRow> {
+        self.rows.iter().find(|r| r.name == name)
+    }
+
+    /// The table as aligned text, ours beside the paper's.
+    pub fn to_text(&self) -> String {
+        use std::fmt::Write;
+        let f = |x: Option<f64>, p: usize| x.map_or("-".to_string(), |v| format!("{v:.p$}"));
+        let mut out = String::new();
+        let _ = writeln!(
+            out,
+            "{} | danger function: {:?} | threshold g* = {}",
+            self.input, self.variant, self.threshold
+        );
+        let _ = writeln!(
+            out,
+            "{:<16} {:>8} {:>7}   {:>8} {:>6}   {:>8} {:>6}   {:>9} {:>6}   {:>16}",
+            "source/fusion",
+            "RMSE",
+            "paper",
+            "accuracy",
+            "paper",
+            "recall",
+            "paper",
+            "precision",
+            "paper",
+            "TP/FP/TN/FN"
+        );
+        for r in &self.rows {
+            let c = r.confusion;
+            let _ = writeln!(
+                out,
+                "{:<16} {:>8} {:>7}   {:>8} {:>6}   {:>8} {:>6}   {:>9} {:>6}   {:>16}",
+                r.label,
+                f(r.rmse, 4),
+                f(r.paper.rmse, 4),
+                f(r.accuracy, 3),
+                format!("{:.2}", r.paper.accuracy),
+                f(r.recall, 3),
+                format!("{:.2}", r.paper.recall),
+                f(r.precision, 3),
+                format!("{:.2}", r.paper.precision),
+                format!(
+                    "{}/{}/{}/{}",
+                    c.true_positive, c.false_positive, c.true_negative, c.false_negative
+                ),
+            );
+        }
+        let _ = writeln!(out, "metrics: {}", self.convention);
+        out
+    }
+}

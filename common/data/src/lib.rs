@@ -1,0 +1,24 @@
+//! Recorded and simulated data, and the offline evaluation of it.
+//!
+//! * [`dataset`] / [`dataset_write`] — the published synchronised CSV table
+//!   (errors name file, line and column);
+//! * [`record`] — the agents' JSON Lines recordings (inputs and decisions);
+//! * [`replay_streams`] — a table turned back into the sensor streams that
+//!   produced it;
+//! * [`scenario`] — the seeded scenario simulator with ground truth;
+//! * [`evaluate`] — the paper's table recomputed from a run;
+//! * [`score`] — live decisions scored against the truth.
+//!
+//! File formats and numbers about runs: it reads and writes files but opens
+//! no socket and makes no decision of its own (the decisions are
+//! `crossing-core`'s, called exactly as the live agent calls them).
+
+#![warn(missing_docs)]
+
+pub mod dataset;
+pub mod dataset_write;
+pub mod evaluate;
+pub mod record;
+pub mod replay_streams;
+pub mod scenario;
+pub mod score;

@@ -1,0 +1,169 @@
+//! Recording formats: the wheelchair's input log and its decision log, as
+//! JSON Lines (one self-describing event per line, exact `f64` round trip).
+//!
+//! The input log holds every event the wheelchair's decider saw, with the
+//! local time at which it saw it, plus every payload it refused. Feeding it
+//! back through the wheelchair's agent core (`wheelchair::agent_core::replay`)
+//! reproduces the live decisions exactly: that is how `wheelchair evaluate`
+//! applies the live policy offline. This module reads and writes; it
+//! decides nothing itself.
+
+use std::io::{BufRead, Write};
+use std::path::Path;
+
+use serde::{de::DeserializeOwned, Deserialize, Serialize};
+
+use crossing_core::policy::{Decision, Measurement};
+use crossing_core::source::Source;
+use crossing_core::units::TimeNs;
+use crossing_wire::wire::TruthSample;
+
+/// One line of the wheelchair's input log.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "event", rename_all = "snake_case")]
+pub enum InputEvent {
+    /// A decoded measurement (accepted or refused by the decider).
+    Measurement {
+        /// Local time of arrival (ns).
+        now_ns: i64,
+        /// The measurement.
+        m: Measurement,
+    },
+    /// A liveliness change of a peer's source.
+    Liveliness {
+        /// Local time (ns).
+        now_ns: i64,
+        /// Whose token.
+        source: Source,
+        /// Present or gone.
+        alive: bool,
+    },
+    /// Ground truth, recorded for scoring; never used to decide.
+    Truth {
+        /// Local time (ns).
+        now_ns: i64,
+        /// The sample.
+        truth: TruthSample,
+    },
+    /// A payload that did not decode.
+    Refused {
+        /// Local time (ns).
+        now_ns: i64,
+        /// Key it arrived on.
+        key: String,
+        /// The decode error's name.
+        reason: String,
+        /// Size of the payload.
+        bytes: usize,
+    },
+    /// A clock reading with no other event (written at shutdown so that the
+    /// trailing ticks replay too).
+    Clock {
+        /// Local time (ns).
+        now_ns: i64,
+    },
+}
+
+/// Why a log could not be read.
+#[derive(Debug, thiserror::Error)]
+pub enum ReadError {
+    /// I/O failure.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The error.
+        source: std::io::Error,
+    },
+    /// A line that is not a valid event.
+    #[error("{path}:{line}: {message}")]
+    Line {
+        /// The file.
+        path: String,
+        /// 1-based line.
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+/// Reads a JSON Lines file of `T`. A torn last line (the writer was killed
+/// mid-line) is skipped with a warning; any other bad line is an error.
+pub fn read_jsonl<T: DeserializeOwned>(path: &Path) -> Result<Vec<T>, ReadError> {
+    let p = path.display().to_string();
+    let f = std::fs::File::open(path).map_err(|source| ReadError::Io {
+        path: p.clone(),
+        source,
+    })?;
+    let lines: Vec<String> = std::io::BufReader::new(f)
+        .lines()
+        .collect::<Result<_, _>>()
+        .map_err(|source| ReadError::Io {
+            path: p.clone(),
+            source,
+        })?;
+    let mut out = Vec::with_capacity(lines.len());
+    let n = lines.len();
+    for (i, line) in lines.iter().enumerate() {
+        if line.trim().is_empty() {
+            continue;
+        }
+        match serde_json::from_str(line) {
+            Ok(v) => out.push(v),
+            Err(e) if i + 1 == n && e.is_eof() => {
+                tracing::warn!("{p}:{}: torn last line skipped", i + 1);
+            }
+            Err(e) => {
+                return Err(ReadError::Line {
+                    path: p,
+                    line: i + 1,
+                    message: e.to_string(),
+                })
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Writes one value as a line and flushes, so a killed process loses nothing written.
+pub fn write_line<T: Serialize>(w: &mut impl Write, v: &T) -> std::io::Result<()> {
+    serde_json::to_writer(&mut *w, v)?;
+    w.write_all(b"\n")?;
+    w.flush()
+}
+
+/// Keeps the last decision of each tick, in tick order.
+pub fn last_per_tick(decisions: impl IntoIterator<Item = Decision>) -> Vec<Decision> {
+    let mut out: Vec<Decision> = Vec::new();
+    for d in decisions {
+        match out.last_mut() {
+            Some(l) if l.tick == d.tick => *l = d,
+            _ => out.push(d),
+        }
+    }
+    out
+}
+
+/// One line of the drone's input log: what reached the drone agent, with
+/// the local time at which it did. Replaying it through the drone's core
+/// gives the estimates it published.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "event", rename_all = "snake_case")]
+pub enum DroneInputEvent {
+    /// A decoded camera estimate.
+    Estimate {
+        /// Local time of arrival (ns).
+        now_ns: i64,
+        /// The estimate as received.
+        estimate: crossing_wire::wire::DistanceEstimate,
+    },
+    /// A payload that did not decode, or came from another camera.
+    Refused {
+        /// Local time (ns).
+        now_ns: i64,
+        /// The decode error's name.
+        reason: String,
+        /// Size of the payload.
+        bytes: usize,
+    },
+}

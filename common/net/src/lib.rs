@@ -1,0 +1,17 @@
+//! Zenoh wiring shared by every binary of the project.
+//!
+//! * [`session`] — the command-line network options, the Zenoh
+//!   configuration they describe, opening a session, the wall clock and
+//!   logging set-up;
+//! * [`agent`] — the runtime, run lifetime (signals, `--duration`),
+//!   liveliness token and status queryable every agent declares.
+//!
+//! Transport only: what the agents decide lives in their own crates'
+//! Zenoh-free cores; this crate never looks inside a payload.
+
+#![warn(missing_docs)]
+
+pub mod agent;
+pub mod session;
+
+pub use session::{init_logging, process_epoch, wall_now, NetArgs};

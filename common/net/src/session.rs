@@ -1,0 +1,143 @@
+//! Opening a Zenoh session the way every binary of the project does.
+//!
+//! One set of command-line options ([`NetArgs`]) for all three binaries:
+//! `--listen` / `--connect` endpoints, `--mode`, `--zenoh-config FILE` in
+//! Zenoh's own JSON5 format for anything else, and multicast scouting off
+//! unless `--multicast` asks for it (parallel tests and neighbouring
+//! deployments must never find each other by accident).
+
+use std::path::PathBuf;
+
+use anyhow::{anyhow, Context, Result};
+
+/// Network options shared by every binary.
+#[derive(Debug, Clone, clap::Args)]
+pub struct NetArgs {
+    /// Zenoh mode: `peer` (default) or `client` (through a router).
+    #[arg(long, default_value = "peer")]
+    pub mode: String,
+    /// Endpoint(s) to listen on, e.g. `tcp/0.0.0.0:7447` (repeatable).
+    #[arg(short, long)]
+    pub listen: Vec<String>,
+    /// Endpoint(s) to connect to, e.g. `tcp/192.168.1.10:7447` (repeatable).
+    #[arg(short = 'e', long)]
+    pub connect: Vec<String>,
+    /// A Zenoh configuration file (JSON5); the options above override it.
+    #[arg(long, value_name = "FILE")]
+    pub zenoh_config: Option<PathBuf>,
+    /// Enable multicast scouting (off by default).
+    #[arg(long)]
+    pub multicast: bool,
+    /// Key-expression prefix of this deployment.
+    #[arg(long, default_value = crossing_wire::keys::DEFAULT_PREFIX)]
+    pub prefix: String,
+}
+
+fn json_list(v: &[String]) -> String {
+    serde_json::to_string(v).unwrap_or_else(|_| "[]".into())
+}
+
+impl NetArgs {
+    /// The Zenoh configuration these options describe.
+    ///
+    /// Defaults chosen for two robots on a lossy radio link (see the README):
+    /// a 2 s lease with 4 keep-alives (a silent peer is dropped by Zenoh
+    /// itself within 2 s; the wheelchair's own 100 ms deadline acts much
+    /// sooner), and reconnection retried from 50 ms, doubling, at most every
+    /// 250 ms, so a healed link is used again quickly.
+    ///
+    /// Measured in the fault laboratory (`sim-bridge faultlab`, TCP between
+    /// namespaces): a partition longer than the lease closes the session,
+    /// and the time from the heal to full fusion is then the wait for the
+    /// next reconnection attempt plus one handshake. With the earlier
+    /// 1 s retry ceiling it reached 0.58 s (of a 1 s budget); the 250 ms
+    /// ceiling bounds that wait at a quarter second, for one connection
+    /// attempt every 250 ms to an absent peer. The lease stays at 2 s: at
+    /// 10 % and 30 % loss over TCP it never expired and the drone's data
+    /// stayed fresh; a shorter lease would close healthy-but-lossy sessions
+    /// and make recovery, not detection, the bottleneck (detection is the
+    /// decider's 100 ms deadline, not the lease).
+    pub fn zenoh_config(&self) -> Result<zenoh::Config> {
+        let mut c = match &self.zenoh_config {
+            Some(p) => zenoh::Config::from_file(p)
+                .map_err(|e| anyhow!("{e}"))
+                .with_context(|| format!("reading Zenoh configuration {}", p.display()))?,
+            None => {
+                let mut c = zenoh::Config::default();
+                for (k, v) in [
+                    ("transport/link/tx/lease", "2000"),
+                    ("transport/link/tx/keep_alive", "4"),
+                    (
+                        "connect/retry",
+                        "{ period_init_ms: 50, period_max_ms: 250, period_increase_factor: 2 }",
+                    ),
+                    ("connect/timeout_ms", "-1"),
+                    ("connect/exit_on_failure", "false"),
+                ] {
+                    c.insert_json5(k, v)
+                        .map_err(|e| anyhow!("zenoh config {k}: {e}"))?;
+                }
+                c
+            }
+        };
+        let set = |c: &mut zenoh::Config, k: &str, v: String| {
+            c.insert_json5(k, &v)
+                .map_err(|e| anyhow!("zenoh config {k} = {v}: {e}"))
+        };
+        if self.mode != "peer" && self.mode != "client" {
+            anyhow::bail!("--mode must be `peer` or `client`, not `{}`", self.mode);
+        }
+        set(&mut c, "mode", format!("\"{}\"", self.mode))?;
+        if !self.listen.is_empty() {
+            set(&mut c, "listen/endpoints", json_list(&self.listen))?;
+        }
+        if !self.connect.is_empty() {
+            set(&mut c, "connect/endpoints", json_list(&self.connect))?;
+        }
+        set(
+            &mut c,
+            "scouting/multicast/enabled",
+            self.multicast.to_string(),
+        )?;
+        Ok(c)
+    }
+
+    /// Opens the session.
+    pub async fn open(&self) -> Result<zenoh::Session> {
+        let c = self.zenoh_config()?;
+        zenoh::open(c).await.map_err(|e| {
+            anyhow!(
+                "cannot open the Zenoh session ({e}); check --listen/--connect \
+                 endpoints (is the port free? is the peer's address right?)"
+            )
+        })
+    }
+
+    /// The key expressions under `--prefix`.
+    pub fn keys(&self) -> crossing_wire::keys::Keys {
+        crossing_wire::keys::Keys::new(&self.prefix)
+    }
+}
+
+/// Wall-clock time on the robots' shared clock, as nanoseconds since the UNIX epoch.
+pub fn wall_now() -> crossing_core::units::TimeNs {
+    let d = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .unwrap_or_default();
+    crossing_core::units::TimeNs(d.as_nanos() as i64)
+}
+
+/// A process epoch: distinguishes this run's sequence numbers from a previous run's.
+pub fn process_epoch() -> u64 {
+    wall_now().0 as u64
+}
+
+/// Initialises `tracing` logging to stderr (`RUST_LOG` sets the level; default `info`).
+pub fn init_logging() {
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info,zenoh=warn"));
+    let _ = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .try_init();
+}

@@ -1,0 +1,16 @@
+//! What crosses the network between the robots, and where.
+//!
+//! * [`wire`] — the messages: `[version, kind, postcard body]`, validated on
+//!   decode, every refusal a counted [`wire::DecodeError`];
+//! * [`keys`] — the Zenoh key expressions under a deployment's prefix.
+//!
+//! Bytes in, typed messages out (and back): no transport, no clock, no
+//! decisions. Not here: opening sessions (`crossing-net`), what a message
+//! means for a decision (`crossing-core`).
+
+#![warn(missing_docs)]
+
+pub mod keys;
+pub mod wire;
+
+pub use keys::Keys;

@@ -1,0 +1,448 @@
+//! Messages on the wire: versioned, postcard-encoded, validated on decode.
+//!
+//! Every payload is `[version, kind, postcard body...]`. Decoding refuses,
+//! with a [`DecodeError`] that the receiver counts, anything that is not a
+//! well-formed message of the expected kind and version: empty, oversized,
+//! truncated or padded payloads, unknown versions, and values that are NaN,
+//! infinite or negative where a distance is meant. It never panics: the
+//! radio link and the sensor drivers are not trusted.
+
+use serde::{de::DeserializeOwned, Deserialize, Serialize};
+
+use crossing_core::danger::{Danger, Kinematics, Verdict};
+use crossing_core::policy::{Decision, Measurement, Mode, SourceUse};
+use crossing_core::source::{PerSource, Source};
+use crossing_core::units::{Meters, MetersPerSecond, MetersPerSecond2, Tick, TimeNs};
+
+/// Version of the message layout; bumped on any incompatible change.
+pub const WIRE_VERSION: u8 = 1;
+
+/// Largest payload accepted for the small messages (everything but frames).
+pub const MAX_MESSAGE_BYTES: usize = 1024;
+
+/// Largest encoded camera frame accepted.
+pub const MAX_FRAME_BYTES: usize = 8 << 20;
+
+/// Kinds of message, the second byte of every payload.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u8)]
+pub enum Kind {
+    /// [`DistanceEstimate`].
+    Estimate = 1,
+    /// [`RsuReading`].
+    Rsu = 2,
+    /// [`DecisionMsg`].
+    Decision = 3,
+    /// [`TruthSample`].
+    Truth = 4,
+    /// [`FrameMsg`].
+    Frame = 5,
+}
+
+/// A message type with its kind tag and validation.
+pub trait Message: Serialize + DeserializeOwned {
+    /// Its kind tag.
+    const KIND: Kind;
+    /// Largest accepted payload.
+    const MAX_BYTES: usize = MAX_MESSAGE_BYTES;
+    /// Checks values after decoding.
+    fn validate(&self) -> Result<(), DecodeError>;
+}
+
+/// Why a payload was refused.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, thiserror::Error, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DecodeError {
+    /// No bytes at all.
+    #[error("empty payload")]
+    Empty,
+    /// Larger than the kind allows.
+    #[error("payload larger than allowed")]
+    TooLarge,
+    /// Unknown layout version.
+    #[error("wrong wire version")]
+    WrongVersion,
+    /// Another kind of message than the key carries.
+    #[error("wrong message kind for this key")]
+    WrongKind,
+    /// The body does not decode (truncated or garbage).
+    #[error("malformed or truncated body")]
+    Malformed,
+    /// Bytes left after the body.
+    #[error("trailing bytes after the body")]
+    TrailingBytes,
+    /// A value is out of its domain (NaN, infinite, negative distance...).
+    #[error("value out of range")]
+    BadValue,
+}
+
+impl DecodeError {
+    /// All reasons, for counters.
+    pub const ALL: [DecodeError; 7] = [
+        DecodeError::Empty,
+        DecodeError::TooLarge,
+        DecodeError::WrongVersion,
+        DecodeError::WrongKind,
+        DecodeError::Malformed,
+        DecodeError::TrailingBytes,
+        DecodeError::BadValue,
+    ];
+    /// Stable name.
+    pub fn name(self) -> &'static str {
+        match self {
+            DecodeError::Empty => "empty",
+            DecodeError::TooLarge => "too_large",
+            DecodeError::WrongVersion => "wrong_version",
+            DecodeError::WrongKind => "wrong_kind",
+            DecodeError::Malformed => "malformed",
+            DecodeError::TrailingBytes => "trailing_bytes",
+            DecodeError::BadValue => "bad_value",
+        }
+    }
+    /// Position in [`DecodeError::ALL`].
+    pub fn index(self) -> usize {
+        DecodeError::ALL
+            .iter()
+            .position(|e| *e == self)
+            .unwrap_or(0)
+    }
+}
+
+/// Encodes a message with its header.
+pub fn encode<M: Message>(m: &M) -> Vec<u8> {
+    let mut out = vec![WIRE_VERSION, M::KIND as u8];
+    // Serialising these plain structs into a Vec cannot fail.
+    out.extend(postcard::to_allocvec(m).unwrap_or_default());
+    out
+}
+
+/// Decodes and validates a message of kind `M`.
+pub fn decode<M: Message>(bytes: &[u8]) -> Result<M, DecodeError> {
+    match bytes {
+        [] => Err(DecodeError::Empty),
+        b if b.len() > M::MAX_BYTES => Err(DecodeError::TooLarge),
+        [v, ..] if *v != WIRE_VERSION => Err(DecodeError::WrongVersion),
+        [_] => Err(DecodeError::Malformed),
+        [_, k, ..] if *k != M::KIND as u8 => Err(DecodeError::WrongKind),
+        [_, _, body @ ..] => {
+            let (m, rest) =
+                postcard::take_from_bytes::<M>(body).map_err(|_| DecodeError::Malformed)?;
+            if !rest.is_empty() {
+                return Err(DecodeError::TrailingBytes);
+            }
+            m.validate()?;
+            Ok(m)
+        }
+    }
+}
+
+fn finite(x: f64) -> bool {
+    x.is_finite()
+}
+fn distance_ok(x: f64) -> bool {
+    x.is_finite() && x >= 0.0
+}
+fn check(ok: bool) -> Result<(), DecodeError> {
+    if ok {
+        Ok(())
+    } else {
+        Err(DecodeError::BadValue)
+    }
+}
+
+/// A source's estimate of the car: from a camera pipeline or a range driver.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct DistanceEstimate {
+    /// Who measured.
+    pub source: Source,
+    /// Sender's process epoch (sequence numbers restart with it).
+    pub epoch: u64,
+    /// Sequence number within the epoch.
+    pub seq: u64,
+    /// When the measurement was taken (shared clock, ns).
+    pub time_ns: i64,
+    /// When the sender published it (sender's clock, ns): for latency.
+    pub published_ns: i64,
+    /// Distance (m).
+    pub distance: f64,
+    /// Approach speed (m/s) and acceleration (m/s^2), where the sender computed them.
+    pub rates: Option<(f64, f64)>,
+    /// Camera only: bounding-box width (px) and detector confidence.
+    pub detection: Option<(f32, f32)>,
+}
+
+impl Message for DistanceEstimate {
+    const KIND: Kind = Kind::Estimate;
+    fn validate(&self) -> Result<(), DecodeError> {
+        check(distance_ok(self.distance))?;
+        check(self.rates.is_none_or(|(v, a)| finite(v) && finite(a)))?;
+        check(
+            self.detection
+                .is_none_or(|(w, c)| w.is_finite() && w > 0.0 && (0.0..=1.0).contains(&c)),
+        )
+    }
+}
+
+impl DistanceEstimate {
+    /// As a measurement for the decider.
+    pub fn measurement(&self) -> Measurement {
+        Measurement {
+            source: self.source,
+            epoch: self.epoch,
+            seq: self.seq,
+            time: TimeNs(self.time_ns),
+            distance: Meters(self.distance),
+            kinematics: self.rates.map(|(v, a)| Kinematics {
+                distance: Meters(self.distance),
+                speed: MetersPerSecond(v),
+                acceleration: MetersPerSecond2(a),
+            }),
+        }
+    }
+}
+
+/// The four raw infrared ranges of the wheelchair's range sensor unit.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RsuReading {
+    /// Driver's process epoch.
+    pub epoch: u64,
+    /// Sequence number.
+    pub seq: u64,
+    /// When the ranges were read (ns).
+    pub time_ns: i64,
+    /// The four ranges (m); the RSU's distance is their minimum.
+    pub ranges: [f64; 4],
+}
+
+impl Message for RsuReading {
+    const KIND: Kind = Kind::Rsu;
+    fn validate(&self) -> Result<(), DecodeError> {
+        check(self.ranges.iter().all(|r| distance_ok(*r)))
+    }
+}
+
+impl RsuReading {
+    /// As a measurement: the minimum range, rates left to the wheelchair's estimator.
+    pub fn measurement(&self) -> Measurement {
+        Measurement {
+            source: Source::Range,
+            epoch: self.epoch,
+            seq: self.seq,
+            time: TimeNs(self.time_ns),
+            distance: Meters(self.ranges.iter().copied().fold(f64::INFINITY, f64::min)),
+            kinematics: None,
+        }
+    }
+}
+
+/// The crossing decision of one tick, as published.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct DecisionMsg {
+    /// The tick index (10 ms grid).
+    pub tick: i64,
+    /// The tick's instant (ns).
+    pub time_ns: i64,
+    /// The deciding danger, if known.
+    pub danger: Option<f64>,
+    /// CROSS or WAIT.
+    pub verdict: Verdict,
+    /// Operating mode.
+    pub mode: Mode,
+    /// Per source: the newest sample used and its age.
+    pub used: [Option<SourceUse>; 3],
+    /// Revision of this tick's decision (0 first).
+    pub revision: u32,
+    /// When the wheelchair published it (ns, its clock).
+    pub published_ns: i64,
+}
+
+impl Message for DecisionMsg {
+    const KIND: Kind = Kind::Decision;
+    fn validate(&self) -> Result<(), DecodeError> {
+        check(self.danger.is_none_or(|g| !g.is_nan()))?;
+        // A CROSS must rest on some data.
+        check(!(self.verdict == Verdict::Cross && self.used.iter().all(Option::is_none)))
+    }
+}
+
+impl DecisionMsg {
+    /// From a decision, stamped with the publication time.
+    pub fn new(d: &Decision, published_ns: i64) -> Self {
+        DecisionMsg {
+            tick: d.tick.0,
+            time_ns: d.time.0,
+            danger: d.danger.level(),
+            verdict: d.verdict,
+            mode: d.mode,
+            used: d.used.0,
+            revision: d.revision,
+            published_ns,
+        }
+    }
+
+    /// Back to a decision.
+    pub fn decision(&self) -> Decision {
+        Decision {
+            tick: Tick(self.tick),
+            time: TimeNs(self.time_ns),
+            danger: self.danger.map_or(Danger::Unknown, Danger::Level),
+            verdict: self.verdict,
+            mode: self.mode,
+            used: PerSource(self.used),
+            revision: self.revision,
+        }
+    }
+}
+
+/// Ground truth from the motion tracker (or a simulator), for scoring only.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TruthSample {
+    /// Sequence number.
+    pub seq: u64,
+    /// When (ns).
+    pub time_ns: i64,
+    /// The true kinematics.
+    pub distance: f64,
+    /// Approach speed (m/s).
+    pub speed: f64,
+    /// Acceleration (m/s^2).
+    pub acceleration: f64,
+}
+
+impl Message for TruthSample {
+    const KIND: Kind = Kind::Truth;
+    fn validate(&self) -> Result<(), DecodeError> {
+        check(distance_ok(self.distance) && finite(self.speed) && finite(self.acceleration))
+    }
+}
+
+impl TruthSample {
+    /// The kinematics.
+    pub fn kinematics(&self) -> Kinematics {
+        Kinematics {
+            distance: Meters(self.distance),
+            speed: MetersPerSecond(self.speed),
+            acceleration: MetersPerSecond2(self.acceleration),
+        }
+    }
+}
+
+/// An encoded camera frame with its capture time.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FrameMsg {
+    /// Which camera.
+    pub source: Source,
+    /// Sequence number.
+    pub seq: u64,
+    /// Capture time (ns).
+    pub time_ns: i64,
+    /// JPEG bytes.
+    pub jpeg: Vec<u8>,
+}
+
+impl Message for FrameMsg {
+    const KIND: Kind = Kind::Frame;
+    const MAX_BYTES: usize = MAX_FRAME_BYTES;
+    fn validate(&self) -> Result<(), DecodeError> {
+        check(!self.jpeg.is_empty())
+    }
+}
+
+/// Counts of refused payloads by reason.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct DecodeCounters(pub [u64; 7]);
+
+impl DecodeCounters {
+    /// Counts one refusal.
+    pub fn count(&mut self, e: DecodeError) {
+        self.0[e.index()] += 1;
+    }
+    /// Refusals for `e`.
+    pub fn get(&self, e: DecodeError) -> u64 {
+        self.0[e.index()]
+    }
+    /// All refusals.
+    pub fn total(&self) -> u64 {
+        self.0.iter().sum()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn est() -> DistanceEstimate {
+        DistanceEstimate {
+            source: Source::DroneCamera,
+            epoch: 7,
+            seq: 42,
+            time_ns: 1_000_000_000,
+            published_ns: 1_000_100_000,
+            distance: 1.5,
+            rates: Some((0.4, -0.1)),
+            detection: Some((220.0, 0.9)),
+        }
+    }
+
+    #[test]
+    fn round_trip() {
+        let e = est();
+        assert_eq!(decode::<DistanceEstimate>(&encode(&e)), Ok(e));
+        let r = RsuReading {
+            epoch: 1,
+            seq: 2,
+            time_ns: 3,
+            ranges: [1.0, 2.0, 0.5, 9.0],
+        };
+        assert_eq!(decode::<RsuReading>(&encode(&r)), Ok(r));
+        assert_eq!(r.measurement().distance, Meters(0.5));
+    }
+
+    #[test]
+    fn refusals_have_reasons() {
+        let good = encode(&est());
+        assert_eq!(decode::<DistanceEstimate>(&[]), Err(DecodeError::Empty));
+        let mut v = good.clone();
+        v[0] = 9;
+        assert_eq!(
+            decode::<DistanceEstimate>(&v),
+            Err(DecodeError::WrongVersion)
+        );
+        assert_eq!(decode::<RsuReading>(&good), Err(DecodeError::WrongKind));
+        assert_eq!(
+            decode::<DistanceEstimate>(&good[..good.len() - 3]),
+            Err(DecodeError::Malformed)
+        );
+        let mut long = good.clone();
+        long.push(0);
+        assert_eq!(
+            decode::<DistanceEstimate>(&long),
+            Err(DecodeError::TrailingBytes)
+        );
+        assert_eq!(
+            decode::<DistanceEstimate>(&vec![1u8; MAX_MESSAGE_BYTES + 1]),
+            Err(DecodeError::TooLarge)
+        );
+        for d in [f64::NAN, -0.1, f64::INFINITY] {
+            let bad = DistanceEstimate {
+                distance: d,
+                ..est()
+            };
+            assert_eq!(
+                decode::<DistanceEstimate>(&encode(&bad)),
+                Err(DecodeError::BadValue)
+            );
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn garbage_never_panics(bytes in proptest::collection::vec(any::<u8>(), 0..300)) {
+            let _ = decode::<DistanceEstimate>(&bytes);
+            let _ = decode::<RsuReading>(&bytes);
+            let _ = decode::<DecisionMsg>(&bytes);
+            let _ = decode::<FrameMsg>(&bytes);
+        }
+    }
+}

@@ -1,0 +1,376 @@
+//! The wheelchair agent without its transport: every input, whether it
+//! arrives live over Zenoh or is read back from a recording, goes through
+//! [`AgentCore::apply`] — the one place where events meet the
+//! [`Decider`]. The live agent and `wheelchair evaluate` on an input
+//! recording therefore cannot drift apart: they run the same function on
+//! the same events.
+//!
+//! Live, [`AgentCore::on_payload`] decodes a payload (refusals counted by
+//! key and reason), turns it into the [`InputEvent`] that is recorded, and
+//! applies that event; [`AgentCore::on_timer`] closes ticks without
+//! arrivals. Offline, [`replay`] applies the recorded events. Neither reads
+//! a clock: the caller passes `now`.
+//!
+//! Not here: Zenoh sessions, threads, files (see the `wheelchair` binary).
+
+use std::collections::BTreeMap;
+
+use crossing_core::policy::{Decider, DeciderCounters, Decision, Measurement, Mode, PolicyConfig};
+use crossing_core::units::TimeNs;
+use crossing_core::Source;
+use crossing_data::record::{last_per_tick, InputEvent};
+use crossing_wire::wire::{
+    self, DecodeCounters, DecodeError, DistanceEstimate, RsuReading, TruthSample,
+};
+use serde::Serialize;
+
+/// Which input key a payload arrived on, and so how to read it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum InputKey {
+    /// `<p>/wheelchair/rsu/ranges`: an [`RsuReading`].
+    RsuRanges,
+    /// A [`DistanceEstimate`] that must come from this source.
+    Estimate(Source),
+    /// `<p>/truth/tracker`: recorded for scoring, never used to decide.
+    Truth,
+}
+
+/// Where the core's results go: the live agent publishes and records, a
+/// replay collects.
+pub trait Outputs {
+    /// A decision to publish (first versions and revisions, in order).
+    fn decision(&mut self, d: &Decision);
+    /// An event to append to the input recording.
+    fn input(&mut self, e: &InputEvent);
+}
+
+/// Counters of the core, for the status key and `status.json`.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct CoreStatus {
+    /// The decider's own counters.
+    pub decider: DeciderCounters,
+    /// Refused payloads per key, by reason.
+    pub refused: BTreeMap<String, BTreeMap<&'static str, u64>>,
+    /// Mode of the newest decision.
+    pub last_mode: Option<Mode>,
+    /// Drone liveliness tokens currently present.
+    pub drone_tokens: i64,
+}
+
+/// The wheelchair's decision loop, minus its transport; see the module docs.
+#[derive(Debug)]
+pub struct AgentCore {
+    decider: Decider,
+    refused: BTreeMap<String, DecodeCounters>,
+    drone_tokens: i64,
+    last_clock_record: Option<TimeNs>,
+}
+
+/// How often a plain clock reading is recorded even when nothing else
+/// happens: often enough that a replay never sees a silent stretch long
+/// enough to look like a clock gap.
+const CLOCK_RECORD_PERIOD_NS: i64 = 1_000_000_000;
+
+impl AgentCore {
+    /// A core with no history.
+    pub fn new(cfg: PolicyConfig) -> Self {
+        AgentCore {
+            decider: Decider::new(cfg),
+            refused: BTreeMap::new(),
+            drone_tokens: 0,
+            last_clock_record: None,
+        }
+    }
+
+    /// The decider (for its configuration and counters).
+    pub fn decider(&self) -> &Decider {
+        &self.decider
+    }
+
+    /// Decodes a payload that arrived on `key` at `now`, records what it
+    /// was (or why it was refused) and applies it.
+    pub fn on_payload(
+        &mut self,
+        input: InputKey,
+        key: &str,
+        bytes: &[u8],
+        now: TimeNs,
+        out: &mut impl Outputs,
+    ) {
+        let event = match decode(input, bytes) {
+            Ok(Decoded::Measurement(m)) => InputEvent::Measurement { now_ns: now.0, m },
+            Ok(Decoded::Truth(truth)) => InputEvent::Truth {
+                now_ns: now.0,
+                truth,
+            },
+            Err(e) => {
+                self.refused.entry(key.to_owned()).or_default().count(e);
+                InputEvent::Refused {
+                    now_ns: now.0,
+                    key: key.to_owned(),
+                    reason: e.name().to_owned(),
+                    bytes: bytes.len(),
+                }
+            }
+        };
+        out.input(&event);
+        self.apply(&event, &mut |d| out.decision(&d));
+    }
+
+    /// A drone liveliness token appeared (`present`) or vanished. The drone
+    /// is alive while at least one of its tokens is present.
+    pub fn on_liveliness(&mut self, present: bool, now: TimeNs, out: &mut impl Outputs) {
+        self.drone_tokens += if present { 1 } else { -1 };
+        let event = InputEvent::Liveliness {
+            now_ns: now.0,
+            source: Source::DroneCamera,
+            alive: self.drone_tokens > 0,
+        };
+        out.input(&event);
+        self.apply(&event, &mut |d| out.decision(&d));
+    }
+
+    /// The tick timer fired at `now`. The reading is recorded when it
+    /// shapes the tick grid (the first one, one that restarted the history
+    /// after a clock jump) and once a second, so the offline replay steps
+    /// the same ticks.
+    pub fn on_timer(&mut self, now: TimeNs, out: &mut impl Outputs) {
+        let before = *self.decider.counters();
+        let event = InputEvent::Clock { now_ns: now.0 };
+        let mut decisions = Vec::new();
+        self.apply(&event, &mut |d| decisions.push(d));
+        let after = self.decider.counters();
+        let due = self
+            .last_clock_record
+            .is_none_or(|t| now.0.saturating_sub(t.0) >= CLOCK_RECORD_PERIOD_NS);
+        if before.decisions == 0 || after.clock_jumps != before.clock_jumps || due {
+            out.input(&event);
+            self.last_clock_record = Some(now);
+        }
+        for d in &decisions {
+            out.decision(d);
+        }
+    }
+
+    /// The last clock reading before shutdown: recorded and applied alike,
+    /// so the replay ends on the same tick as the live run.
+    pub fn on_shutdown(&mut self, now: TimeNs, out: &mut impl Outputs) {
+        let event = InputEvent::Clock { now_ns: now.0 };
+        out.input(&event);
+        self.apply(&event, &mut |d| out.decision(&d));
+    }
+
+    /// Applies one event to the decider: the only mapping of events onto
+    /// decisions, live and offline.
+    pub fn apply(&mut self, e: &InputEvent, sink: &mut impl FnMut(Decision)) {
+        let decisions = match e {
+            InputEvent::Measurement { now_ns, m } => {
+                self.decider.on_measurement(m, TimeNs(*now_ns)).decisions
+            }
+            InputEvent::Liveliness {
+                now_ns,
+                source: Source::DroneCamera,
+                alive,
+            } => self.decider.on_drone_liveliness(*alive, TimeNs(*now_ns)),
+            InputEvent::Liveliness { now_ns, .. }
+            | InputEvent::Truth { now_ns, .. }
+            | InputEvent::Refused { now_ns, .. }
+            | InputEvent::Clock { now_ns } => self.decider.on_clock(TimeNs(*now_ns)),
+        };
+        for d in decisions {
+            sink(d);
+        }
+    }
+
+    /// What has been counted so far.
+    pub fn status(&self) -> CoreStatus {
+        CoreStatus {
+            decider: *self.decider.counters(),
+            refused: self
+                .refused
+                .iter()
+                .map(|(k, c)| {
+                    let by = DecodeError::ALL
+                        .iter()
+                        .filter(|e| c.get(**e) > 0)
+                        .map(|e| (e.name(), c.get(*e)))
+                        .collect();
+                    (k.clone(), by)
+                })
+                .collect(),
+            last_mode: self.decider.last_decision().map(|d| d.mode),
+            drone_tokens: self.drone_tokens,
+        }
+    }
+}
+
+enum Decoded {
+    Measurement(Measurement),
+    Truth(TruthSample),
+}
+
+fn decode(input: InputKey, bytes: &[u8]) -> Result<Decoded, DecodeError> {
+    match input {
+        InputKey::RsuRanges => {
+            wire::decode::<RsuReading>(bytes).map(|r| Decoded::Measurement(r.measurement()))
+        }
+        InputKey::Estimate(src) => wire::decode::<DistanceEstimate>(bytes).and_then(|e| {
+            if e.source == src {
+                Ok(Decoded::Measurement(e.measurement()))
+            } else {
+                Err(DecodeError::WrongKind)
+            }
+        }),
+        InputKey::Truth => wire::decode::<TruthSample>(bytes).map(Decoded::Truth),
+    }
+}
+
+/// Runs an input recording through a fresh core and returns the last
+/// decision of every tick (as the live agent recorded them) and the
+/// decider's counters. `progress(events done)` is called every 4096 events.
+pub fn replay(
+    events: &[InputEvent],
+    cfg: PolicyConfig,
+    mut progress: impl FnMut(usize),
+) -> (Vec<Decision>, DeciderCounters) {
+    let mut core = AgentCore::new(cfg);
+    let mut all = Vec::new();
+    for (i, e) in events.iter().enumerate() {
+        if i % 4096 == 0 {
+            progress(i);
+        }
+        core.apply(e, &mut |d| all.push(d));
+    }
+    (last_per_tick(all), *core.decider.counters())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crossing_core::danger::Verdict;
+
+    #[derive(Default)]
+    struct Collect {
+        decisions: Vec<Decision>,
+        inputs: Vec<InputEvent>,
+    }
+    impl Outputs for Collect {
+        fn decision(&mut self, d: &Decision) {
+            self.decisions.push(*d);
+        }
+        fn input(&mut self, e: &InputEvent) {
+            self.inputs.push(e.clone());
+        }
+    }
+
+    fn ms(t: i64) -> TimeNs {
+        TimeNs(t * 1_000_000)
+    }
+
+    fn rsu(seq: u64, t_ms: i64, d: f64) -> Vec<u8> {
+        wire::encode(&RsuReading {
+            epoch: 1,
+            seq,
+            time_ns: ms(t_ms).0,
+            ranges: [d; 4],
+        })
+    }
+
+    /// A live session of payloads, liveliness changes and timer wakes.
+    fn live_session(core: &mut AgentCore, out: &mut Collect) {
+        for t in 0..2000i64 {
+            if t % 10 == 0 {
+                core.on_timer(ms(t), out);
+            }
+            if t % 100 == 0 {
+                core.on_payload(InputKey::RsuRanges, "p/rsu", &rsu(t as u64, t, 4.0), ms(t), out);
+            }
+            if t == 500 {
+                core.on_liveliness(true, ms(t), out);
+                core.on_payload(InputKey::RsuRanges, "p/rsu", b"\x07junk", ms(t), out);
+            }
+            if t == 1500 {
+                core.on_liveliness(false, ms(t), out);
+            }
+        }
+        core.on_shutdown(ms(2000), out);
+    }
+
+    #[test]
+    fn the_recorded_inputs_replay_to_the_live_decisions() {
+        let mut core = AgentCore::new(PolicyConfig::default());
+        let mut out = Collect::default();
+        live_session(&mut core, &mut out);
+        let (replayed, counters) = replay(&out.inputs, PolicyConfig::default(), |_| {});
+        assert_eq!(replayed, last_per_tick(out.decisions.clone()));
+        assert_eq!(counters, *core.decider().counters());
+        assert!(replayed.iter().any(|d| d.verdict == Verdict::Cross));
+    }
+
+    #[test]
+    fn a_refused_payload_is_counted_by_key_and_reason_and_recorded() {
+        let mut core = AgentCore::new(PolicyConfig::default());
+        let mut out = Collect::default();
+        core.on_payload(InputKey::RsuRanges, "p/rsu", &[], ms(0), &mut out);
+        let wrong_source = wire::encode(&DistanceEstimate {
+            source: Source::DroneCamera,
+            epoch: 1,
+            seq: 1,
+            time_ns: 0,
+            published_ns: 0,
+            distance: 3.0,
+            rates: None,
+            detection: None,
+        });
+        core.on_payload(
+            InputKey::Estimate(Source::WheelchairCamera),
+            "p/cam",
+            &wrong_source,
+            ms(1),
+            &mut out,
+        );
+        let s = core.status();
+        assert_eq!(s.refused["p/rsu"]["empty"], 1);
+        assert_eq!(s.refused["p/cam"]["wrong_kind"], 1);
+        assert!(matches!(out.inputs[1], InputEvent::Refused { ref reason, .. } if reason == "wrong_kind"));
+    }
+
+    #[test]
+    fn timer_readings_are_recorded_first_then_once_a_second() {
+        let mut core = AgentCore::new(PolicyConfig::default());
+        let mut out = Collect::default();
+        for t in 0..2500i64 {
+            core.on_timer(ms(t), &mut out);
+        }
+        let clocks: Vec<i64> = out
+            .inputs
+            .iter()
+            .map(|e| match e {
+                InputEvent::Clock { now_ns } => *now_ns,
+                _ => panic!("only clock readings expected"),
+            })
+            .collect();
+        assert_eq!(clocks, vec![0, ms(1000).0, ms(2000).0]);
+    }
+
+    #[test]
+    fn drone_tokens_are_counted_and_the_drone_lives_while_one_is_present() {
+        let mut core = AgentCore::new(PolicyConfig::default());
+        let mut out = Collect::default();
+        core.on_liveliness(true, ms(0), &mut out);
+        core.on_liveliness(true, ms(1), &mut out);
+        core.on_liveliness(false, ms(2), &mut out);
+        let alive: Vec<bool> = out
+            .inputs
+            .iter()
+            .filter_map(|e| match e {
+                InputEvent::Liveliness { alive, .. } => Some(*alive),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(alive, vec![true, true, true]);
+        core.on_liveliness(false, ms(3), &mut out);
+        assert!(matches!(out.inputs.last(), Some(InputEvent::Liveliness { alive: false, .. })));
+        assert_eq!(core.status().drone_tokens, 0);
+    }
+}
