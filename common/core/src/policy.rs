@@ -507,11 +507,6 @@ impl Decider {
         }
         if target.0 - current.0 > i64::from(self.cfg.max_catchup_ticks) {
             self.counters.clock_jumps += 1;
-            tracing::warn!(
-                from = current.0,
-                to = target.0,
-                "clock gap: fusion history restarted"
-            );
             self.pending = Self::fresh_state(&self.cfg);
             self.current = Some(target);
             self.committed = self.pending.clone();
@@ -601,9 +596,6 @@ impl Decider {
             .is_some_and(|w| t.0 - w.0 <= i64::from(self.cfg.hold_wait_ticks));
         let verdict = if held { Verdict::Wait } else { Verdict::Cross };
         if st.mode != Some(mode) {
-            if st.mode.is_some() {
-                tracing::info!(tick = t.0, from = ?st.mode, to = ?mode, "mode change");
-            }
             if revision == 0 || self.committed.mode != Some(mode) {
                 self.counters.mode_changes += 1;
             }
