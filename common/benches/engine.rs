@@ -24,6 +24,7 @@ fn engine_tick(c: &mut Criterion) {
         params: DangerParams::default(),
         variant: DangerVariant::Guarded,
         members: SourceSet::ALL,
+        options: common::fusion::FusionOptions::LIVE,
     });
     let mut t = 0i64;
     c.bench_function("engine tick, three sources", |b| {
@@ -56,6 +57,8 @@ fn decider_event(c: &mut Criterion) {
     let mut d = Decider::new(PolicyConfig::default());
     let mut t = 0i64;
     let mut seq = 0u64;
+    // The caller's sink, reused: no allocation per event.
+    let mut out = Vec::with_capacity(64);
     c.bench_function("decider: measurement in, decision out", |b| {
         b.iter(|| {
             t += 10_000_000;
@@ -68,7 +71,9 @@ fn decider_event(c: &mut Criterion) {
                 distance: Meters(2.0),
                 kinematics: state(2.0),
             };
-            black_box(d.on_measurement(&m, TimeNs(t + 1_000_000)))
+            out.clear();
+            let r = d.on_measurement(&m, TimeNs(t + 1_000_000), &mut out);
+            black_box((r, out.len()))
         })
     });
 }

@@ -173,6 +173,7 @@ pub fn evaluate(run: &Run, params: &DangerParams, variant: DangerVariant) -> Eva
         params: *params,
         variant,
         members: SourceSet::ALL,
+        options: crate::fusion::FusionOptions::PUBLISHED,
     });
     let mut series = Series::default();
     let opt = |g: Danger| g.level();

@@ -81,7 +81,7 @@ pub struct FusedTick {
     pub fused_distance: Option<Meters>,
     /// Kinematics of the fused distance (carried forward between deliveries).
     pub fused_speed: MetersPerSecond,
-    /// Acceleration of the fused distance, with the published sign.
+    /// Acceleration of the fused distance, with the configured sign.
     pub fused_acceleration: MetersPerSecond2,
     /// Distance fusion: 20-tick trailing mean of g(fused kinematics).
     pub distance_fusion: Danger,
@@ -163,6 +163,54 @@ struct FusedKinematics {
     acceleration: f64,
 }
 
+/// How the members' distances are combined into the fused distance.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DistanceCombine {
+    /// Mean of the defined distances (published; one outlier moves it).
+    #[default]
+    Mean,
+    /// Robust to one outlier: the median of three, the smaller of two, the
+    /// only one of one. One implausibly large value cannot make the fused
+    /// distance larger than an honest one (live use).
+    Robust,
+}
+
+/// Sign convention of the fused acceleration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AccelerationSign {
+    /// `-(Δv)/Δt`, as the published code computed it (a car speeding up
+    /// looks *safer*). For reproducing the paper only.
+    #[default]
+    Published,
+    /// `Δv/Δt`: positive when the approach speed grows (live use).
+    Physical,
+}
+
+/// Options that differ between the paper's evaluator and the live decider.
+/// The default is the published behaviour.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct FusionOptions {
+    /// How distances are combined.
+    pub distance: DistanceCombine,
+    /// Sign of the fused acceleration.
+    pub acceleration_sign: AccelerationSign,
+}
+
+impl FusionOptions {
+    /// Exactly as published (the evaluator's setting).
+    pub const PUBLISHED: FusionOptions = FusionOptions {
+        distance: DistanceCombine::Mean,
+        acceleration_sign: AccelerationSign::Published,
+    };
+    /// The live decider's setting: robust distance, physical sign.
+    pub const LIVE: FusionOptions = FusionOptions {
+        distance: DistanceCombine::Robust,
+        acceleration_sign: AccelerationSign::Physical,
+    };
+}
+
 /// Configuration of one engine.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FusionConfig {
@@ -172,6 +220,22 @@ pub struct FusionConfig {
     pub variant: DangerVariant,
     /// Which sources this engine fuses; the others are ignored.
     pub members: SourceSet,
+    /// Published or live combination rules.
+    pub options: FusionOptions,
+}
+
+/// The robust combination of up to three distances (see [`DistanceCombine::Robust`]).
+pub fn robust_distance(values: &[f64]) -> Option<f64> {
+    let mut v = [0.0f64; 3];
+    let n = values.len().min(3);
+    v[..n].copy_from_slice(&values[..n]);
+    let v = &mut v[..n];
+    v.sort_by(f64::total_cmp);
+    match n {
+        0 => None,
+        1 | 2 => Some(v[0]),
+        _ => Some(v[1]),
+    }
 }
 
 /// The streaming fusion engine. `Clone` is cheap (a few hundred bytes), which
@@ -212,10 +276,12 @@ impl FusionEngine {
         let mut defined = SourceSet::EMPTY;
         let mut delivered = false;
         let (mut d_sum, mut g_sum, mut g_n, mut safe_votes) = (0.0, 0.0, 0usize, 0usize);
+        let mut ds = [0.0f64; 3];
         for s in members.iter() {
             let inp = input.sources[s];
             delivered |= inp.delivered && inp.state.is_some();
             let Some(k) = inp.state else { continue };
+            ds[defined.len()] = k.distance.0;
             defined = defined.with(s);
             d_sum += k.distance.0;
             let g = p.danger(self.cfg.variant, &k);
@@ -229,7 +295,10 @@ impl FusionEngine {
             }
         }
 
-        let fused_distance = (!defined.is_empty()).then(|| d_sum / defined.len() as f64);
+        let fused_distance = match self.cfg.options.distance {
+            DistanceCombine::Mean => (!defined.is_empty()).then(|| d_sum / defined.len() as f64),
+            DistanceCombine::Robust => robust_distance(&ds[..defined.len()]),
+        };
         if let (true, Some(d)) = (delivered, fused_distance) {
             self.update_fused_kinematics(input.time, d);
         }
@@ -268,7 +337,7 @@ impl FusionEngine {
 
     /// Published: speed `-(Δd)/(Δt)` between consecutive delivery instants,
     /// clipped to [0, 3.5]; acceleration `-(Δv)/(Δt)` (the published code's
-    /// sign); both 0 at the first instant, carried forward until the next.
+    /// sign) or `Δv/Δt` ([`AccelerationSign::Physical`]); both 0 at the first instant, carried forward until the next.
     fn update_fused_kinematics(&mut self, t: TimeNs, d: f64) {
         let (speed, acceleration) = match self.kin.last {
             None => (0.0, 0.0),
@@ -281,7 +350,11 @@ impl FusionEngine {
                     return;
                 }
                 let v = (-(d - d0) / dt).clamp(0.0, MAX_APPROACH_SPEED);
-                (v, -(v - v0) / dt)
+                let a = (v - v0) / dt;
+                match self.cfg.options.acceleration_sign {
+                    AccelerationSign::Published => (v, -a),
+                    AccelerationSign::Physical => (v, a),
+                }
             }
         };
         self.kin.last = Some((t, d, speed));
@@ -299,6 +372,7 @@ mod tests {
             params: DangerParams::default(),
             variant: DangerVariant::Published,
             members,
+            options: FusionOptions::PUBLISHED,
         })
     }
 
@@ -360,6 +434,59 @@ mod tests {
         assert_eq!(c.fused_speed.0, MAX_APPROACH_SPEED);
         let d = feed(300, 1.5); // backing away: clipped to 0
         assert_eq!(d.fused_speed.0, 0.0);
+    }
+
+    #[test]
+    fn live_options_robust_distance_and_physical_sign() {
+        let mut e = FusionEngine::new(FusionConfig {
+            params: DangerParams::default(),
+            variant: DangerVariant::Guarded,
+            members: SourceSet::ALL,
+            options: FusionOptions::LIVE,
+        });
+        let mut input = TickInput::default();
+        input.sources[Source::Range] = SourceInput {
+            state: state(0.4),
+            delivered: true,
+        };
+        input.sources[Source::WheelchairCamera] = SourceInput {
+            state: state(0.4),
+            delivered: true,
+        };
+        input.sources[Source::DroneCamera] = SourceInput {
+            state: state(336.0),
+            delivered: true,
+        };
+        assert_eq!(e.step(&input).fused_distance, Some(Meters(0.4)));
+        input.sources[Source::WheelchairCamera].state = None;
+        assert_eq!(
+            e.step(&input).fused_distance,
+            Some(Meters(0.4)),
+            "two: the smaller"
+        );
+        // Physical sign: a car speeding up has a positive acceleration.
+        let mut e = FusionEngine::new(FusionConfig {
+            params: DangerParams::default(),
+            variant: DangerVariant::Guarded,
+            members: SourceSet::only(Source::Range),
+            options: FusionOptions::LIVE,
+        });
+        let mut feed = |t_ms: i64, d: f64| {
+            let mut input = TickInput {
+                time: TimeNs(t_ms * 1_000_000),
+                ..TickInput::default()
+            };
+            input.sources[Source::Range] = SourceInput {
+                state: state(d),
+                delivered: true,
+            };
+            e.step(&input)
+        };
+        feed(0, 3.0);
+        let b = feed(100, 2.9);
+        assert!((b.fused_acceleration.0 - 10.0).abs() < 1e-6, "{b:?}");
+        assert_eq!(robust_distance(&[5.0, 1.0, 3.0]), Some(3.0));
+        assert_eq!(robust_distance(&[]), None);
     }
 
     #[test]

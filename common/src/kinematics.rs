@@ -93,7 +93,7 @@ impl KinematicsEstimator {
             return Err(SampleError::BadDistance);
         }
         match self.group {
-            Some((t0, sum, n)) if time.0 - t0.0 < self.cfg.merge_within_ns => {
+            Some((t0, sum, n)) if time.saturating_since(t0) < self.cfg.merge_within_ns => {
                 if time < t0 {
                     return Err(SampleError::OutOfOrder);
                 }

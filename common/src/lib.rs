@@ -1,7 +1,7 @@
 //! Everything the wheelchair, the drone and sim-bridge share.
 //!
 //! The **decision core** — [`danger`], [`kinematics`], [`fusion`],
-//! [`policy`] and [`metrics`] — is pure: no I/O, no clock reads, no Zenoh,
+//! [`admission`], [`policy`], [`safety`] and [`metrics`] — is pure: no I/O, no clock reads, no Zenoh,
 //! no OpenCV. Given the same inputs it gives the same answers, offline on a
 //! recording or live on a robot. Around it: [`dataset`] (the published CSV
 //! table), [`evaluate`] (the paper's table recomputed), and the I/O pieces
@@ -9,6 +9,7 @@
 
 #![warn(missing_docs)]
 
+pub mod admission;
 pub mod danger;
 pub mod dataset;
 pub mod dataset_write;
@@ -20,6 +21,8 @@ pub mod metrics;
 pub mod policy;
 pub mod record;
 pub mod replay_streams;
+pub mod safety;
+pub mod safety_cases;
 pub mod scenario;
 pub mod score;
 #[cfg(feature = "net")]

@@ -1,42 +1,67 @@
 //! The wheelchair's decision state machine: which sources are fresh, which
-//! mode the system is in, and the verdict of every 10 ms tick.
+//! mode the system is in, and the verdict of every 10 ms tick — a stated
+//! fail-safe policy on top of the published fusion engine.
 //!
 //! [`Decider`] turns a stream of events — measurements, drone liveliness
 //! changes and clock readings, each with the local time `now` at which it
-//! happened — into one [`Decision`] per tick. It is pure and deterministic:
-//! the live agent feeds it from Zenoh and the wall clock, `wheelchair
-//! evaluate` feeds it the same events from the agent's input recording, and
-//! both get the same decisions.
+//! happened — into one [`Decision`] per tick, written into a sink the
+//! caller provides (no heap allocation on the event path once the sink has
+//! capacity). It is pure and deterministic: the live agent feeds it from
+//! Zenoh and the wall clock, `wheelchair evaluate` feeds it the same events
+//! from the agent's input recording, and both get the same decisions.
 //!
-//! Safety rules it enforces:
-//! * a source whose newest sample is older than its deadline is *stale* and
-//!   feeds nothing; a sample already stale on arrival is dropped and counted;
-//! * the drone is *lost* when its liveliness token disappears or its data is
-//!   stale; the decision then comes from the degraded policy (the RSU alone
-//!   by default, or local fusion of the wheelchair's two sensors), computed
-//!   by an engine whose history never held drone data;
-//! * with no fresh source the verdict is WAIT, and WAIT is held for
-//!   `hold_wait_ticks` after any dangerous tick (the published hysteresis).
+//! The live policy (see also `docs/safety.md`):
+//! * **admission** ([`crate::admission`]): a sample is checked for value,
+//!   plausibility, time window and order before it touches the estimator;
+//!   its age counts from `min(stamp, arrival)`; every refusal is counted;
+//! * **freshness**: a source whose newest sample is older than its deadline
+//!   feeds nothing; the drone is *lost* when its liveliness token
+//!   disappears or its data is stale (it then feeds no engine);
+//! * **speed known**: a source's speed is known only once it has two
+//!   samples of one gap-free run (a gap longer than its deadline restarts
+//!   its estimator); an unknown speed never supports CROSS;
+//! * **worst case in time**: a sample's distance is reduced by
+//!   `worst_case_speed × age` before it is judged;
+//! * **veto**: any fresh source (the drone too) that on its own sees the car
+//!   at or below `min_distance`, or whose own guarded danger is at or above
+//!   the threshold, makes the tick WAIT;
+//! * **support**: CROSS needs at least one fresh *local* source (RSU or
+//!   wheelchair camera) with a known speed that on its own says CROSS, and
+//!   the mode's fusion (robust fused distance, physical acceleration sign)
+//!   must say CROSS too; the drone alone never yields CROSS;
+//! * **hold**: a WAIT is held at least `max(hold_wait_ticks, deadline of the
+//!   slowest fresh source)`; after every change of mode the verdict is WAIT
+//!   for `settle_ms`;
+//! * **clock**: a jump of `now` forward beyond `max_catchup_ticks`, or
+//!   backwards by more than one tick, restarts the grid, forgets every
+//!   sample and emits WAIT at once ([`Mode::ClockFault`]);
+//! * every [`Decision`] carries `valid_until`: a consumer must treat
+//!   silence past it as WAIT.
 //!
 //! The fusions themselves are [`crate::fusion`]'s; per-source kinematics for
 //! raw measurements are [`crate::kinematics`]'s.
 
 use serde::{Deserialize, Serialize};
 
-use crate::danger::{Danger, DangerParams, DangerVariant, Kinematics, Verdict};
-use crate::fusion::{FusedTick, FusionConfig, FusionEngine, FusionMethod, SourceInput, TickInput};
+use crate::admission::{self, Plausibility, StreamOrder};
+use crate::danger::{Danger, DangerParams, DangerVariant, Kinematics, ParamsError, Verdict};
+use crate::fusion::{
+    FusionConfig, FusionEngine, FusionMethod, FusionOptions, SourceInput, TickInput,
+    MAX_APPROACH_SPEED,
+};
 use crate::kinematics::{EstimatorConfig, KinematicsEstimator};
 use crate::source::{PerSource, Source, SourceSet};
-use crate::units::{Meters, Tick, TimeNs, TICK_NS};
+use crate::units::{Meters, MetersPerSecond, MetersPerSecond2, Tick, TimeNs, TICK_NS};
 
 /// What the wheelchair falls back to when the drone is lost.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case", tag = "policy")]
 pub enum Degraded {
-    /// Decide on one source's own danger (the RSU by default: the table's
-    /// most accurate single source).
+    /// Decide on one local source's own danger (the RSU by default: the
+    /// table's most accurate single source). Every other fresh source can
+    /// still veto.
     Single {
-        /// The source.
+        /// The source (must not be the drone).
         source: Source,
     },
     /// Fuse the wheelchair's own two sensors with the configured method.
@@ -82,6 +107,15 @@ impl Deadlines {
             Source::DroneCamera => self.drone_camera_ms,
         }) * 1_000_000
     }
+
+    /// The longest deadline, in nanoseconds.
+    pub fn max_ns(&self) -> i64 {
+        Source::ALL
+            .map(|s| self.of(s))
+            .into_iter()
+            .max()
+            .unwrap_or(0)
+    }
 }
 
 /// Everything that shapes the decisions; loaded from the agent's TOML file.
@@ -90,7 +124,8 @@ impl Deadlines {
 pub struct PolicyConfig {
     /// Danger function parameters and threshold.
     pub danger: DangerParams,
-    /// Danger function variant. Live use must keep `guarded`.
+    /// Danger function variant of the fusion engines. Live use must keep
+    /// `guarded`; the per-source vetoes always use the guarded function.
     pub variant: DangerVariant,
     /// Which fusion decides in full and local mode.
     pub fusion: FusionMethod,
@@ -98,17 +133,27 @@ pub struct PolicyConfig {
     pub deadlines: Deadlines,
     /// Fallback when the drone is lost.
     pub degraded: Degraded,
-    /// Ticks a WAIT is held after any dangerous tick (published: 10).
+    /// Ticks a WAIT is held after any dangerous tick (published: 10). The
+    /// hold is never shorter than the deadline of the slowest fresh source.
     pub hold_wait_ticks: u32,
     /// How long after a tick's end the clock emits it if no sample did (ms).
     pub tick_grace_ms: u32,
-    /// Samples stamped further ahead of `now` than this are refused (ms). A
-    /// peer whose clock runs ahead would otherwise keep its data "fresh"
-    /// past the deadline; synchronised robots are well inside 50 ms.
+    /// Samples stamped further ahead of `now` than this are refused (ms):
+    /// the clock skew allowed between synchronised robots.
     pub max_future_ms: u32,
-    /// A clock gap longer than this many ticks restarts the fusion history
-    /// instead of emitting every missed tick.
+    /// Samples stamped further in the past than this are refused (ms).
+    pub max_age_ms: u32,
+    /// A forward clock gap longer than this many ticks restarts the grid
+    /// (a clock fault) instead of emitting every missed tick.
     pub max_catchup_ticks: u32,
+    /// WAIT for this long after every change of mode (ms).
+    pub settle_ms: u32,
+    /// Largest plausible approach speed (m/s): a sample's distance is
+    /// reduced by this times its age before it is judged. At least the
+    /// pipeline's `MAX_APPROACH_SPEED` (3.5).
+    pub worst_case_speed: f64,
+    /// What each sensor can physically report.
+    pub plausibility: Plausibility,
 }
 
 impl Default for PolicyConfig {
@@ -121,9 +166,77 @@ impl Default for PolicyConfig {
             degraded: Degraded::default(),
             hold_wait_ticks: 10,
             tick_grace_ms: 5,
-            max_future_ms: 50,
+            max_future_ms: 5,
+            max_age_ms: 1000,
             max_catchup_ticks: 500,
+            settle_ms: 200,
+            worst_case_speed: MAX_APPROACH_SPEED,
+            plausibility: Plausibility::default(),
         }
+    }
+}
+
+/// Why a policy configuration was refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ConfigError {
+    /// The danger parameters are refused.
+    #[error(transparent)]
+    Danger(#[from] ParamsError),
+    /// A staleness deadline of 0 ms: the source could never be fresh.
+    #[error("deadline of {0} must be at least 1 ms")]
+    ZeroDeadline(Source),
+    /// A WAIT hold of 0 ticks.
+    #[error("hold_wait_ticks must be at least 1")]
+    ZeroHold,
+    /// `max_age_ms` shorter than a deadline, or 0.
+    #[error("max_age_ms must be at least the longest deadline")]
+    MaxAgeTooShort,
+    /// `max_catchup_ticks` of 0 (every tick would be a clock fault).
+    #[error("max_catchup_ticks must be at least 1")]
+    ZeroCatchup,
+    /// `worst_case_speed` not finite or below `MAX_APPROACH_SPEED`.
+    #[error("worst_case_speed must be finite and at least 3.5 m/s")]
+    WorstCaseSpeed,
+    /// A plausibility bound is not a finite positive number.
+    #[error("plausibility bounds must be finite positive numbers")]
+    Plausibility,
+    /// The degraded single source is the drone (the drone alone never crosses).
+    #[error("the degraded single source must be a local source (range or wheelchair_camera)")]
+    DroneAsDegraded,
+}
+
+impl PolicyConfig {
+    /// Refuses configurations that would weaken the policy's guarantees.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        self.danger.validate()?;
+        for s in Source::ALL {
+            if self.deadlines.of(s) == 0 {
+                return Err(ConfigError::ZeroDeadline(s));
+            }
+        }
+        if self.hold_wait_ticks == 0 {
+            return Err(ConfigError::ZeroHold);
+        }
+        if i64::from(self.max_age_ms) * 1_000_000 < self.deadlines.max_ns() {
+            return Err(ConfigError::MaxAgeTooShort);
+        }
+        if self.max_catchup_ticks == 0 {
+            return Err(ConfigError::ZeroCatchup);
+        }
+        if !(self.worst_case_speed.is_finite() && self.worst_case_speed >= MAX_APPROACH_SPEED) {
+            return Err(ConfigError::WorstCaseSpeed);
+        }
+        if !self.plausibility.is_valid() {
+            return Err(ConfigError::Plausibility);
+        }
+        if self.degraded
+            == (Degraded::Single {
+                source: Source::DroneCamera,
+            })
+        {
+            return Err(ConfigError::DroneAsDegraded);
+        }
+        Ok(())
     }
 }
 
@@ -139,9 +252,20 @@ pub enum Mode {
     LocalFusion,
     /// Nothing fresh to decide on: WAIT.
     NoFreshSource,
+    /// The wheelchair's own clock jumped: grid restarted, every sample
+    /// forgotten: WAIT.
+    ClockFault,
 }
 
 impl Mode {
+    /// Every mode, in wire-code order.
+    pub const ALL: [Mode; 5] = [
+        Mode::Full,
+        Mode::SingleSensor,
+        Mode::LocalFusion,
+        Mode::NoFreshSource,
+        Mode::ClockFault,
+    ];
     /// Wire code.
     pub fn code(self) -> u8 {
         match self {
@@ -149,18 +273,12 @@ impl Mode {
             Mode::SingleSensor => 1,
             Mode::LocalFusion => 2,
             Mode::NoFreshSource => 3,
+            Mode::ClockFault => 4,
         }
     }
     /// From a wire code.
     pub fn from_code(c: u8) -> Option<Mode> {
-        [
-            Mode::Full,
-            Mode::SingleSensor,
-            Mode::LocalFusion,
-            Mode::NoFreshSource,
-        ]
-        .get(c as usize)
-        .copied()
+        Mode::ALL.get(c as usize).copied()
     }
 }
 
@@ -169,7 +287,7 @@ impl Mode {
 pub struct Measurement {
     /// Who measured.
     pub source: Source,
-    /// Sender's process epoch: sequence numbers are ordered within it.
+    /// Sender's process epoch: duplicates are detected within it.
     pub epoch: u64,
     /// Sender's sequence number.
     pub seq: u64,
@@ -188,27 +306,39 @@ pub struct Measurement {
 pub enum Rejection {
     /// NaN, infinite or negative distance, or non-finite rates.
     BadValue,
-    /// Same sequence number as one already used.
+    /// Same epoch and sequence number as the last sample used.
     Duplicate,
-    /// Older sequence number or timestamp than one already used.
+    /// Admitted time not newer than the last sample used.
     OutOfOrder,
     /// Older than the source's deadline when it arrived.
     Stale,
     /// Stamped further in the future than `max_future_ms`.
     FromTheFuture,
+    /// Stamped further in the past than `max_age_ms` (e.g. `i64::MIN`).
+    TooOld,
+    /// A distance the sensor cannot report (beyond its range or calibration).
+    Implausible,
+    /// A sender-supplied speed or acceleration beyond physical bounds.
+    ImplausibleRate,
 }
 
 impl Rejection {
+    /// Number of reasons.
+    pub const COUNT: usize = 8;
     /// All reasons, for counters.
-    pub const ALL: [Rejection; 5] = [
+    pub const ALL: [Rejection; Rejection::COUNT] = [
         Rejection::BadValue,
         Rejection::Duplicate,
         Rejection::OutOfOrder,
         Rejection::Stale,
         Rejection::FromTheFuture,
+        Rejection::TooOld,
+        Rejection::Implausible,
+        Rejection::ImplausibleRate,
     ];
-    fn index(self) -> usize {
-        Rejection::ALL.iter().position(|r| *r == self).unwrap_or(0)
+    /// Position in [`Rejection::ALL`].
+    pub fn index(self) -> usize {
+        self as usize
     }
     /// Stable name.
     pub fn name(self) -> &'static str {
@@ -218,6 +348,9 @@ impl Rejection {
             Rejection::OutOfOrder => "out_of_order",
             Rejection::Stale => "stale",
             Rejection::FromTheFuture => "from_the_future",
+            Rejection::TooOld => "too_old",
+            Rejection::Implausible => "implausible",
+            Rejection::ImplausibleRate => "implausible_rate",
         }
     }
 }
@@ -227,7 +360,7 @@ impl Rejection {
 pub struct SourceUse {
     /// Sequence number of the newest sample used.
     pub seq: u64,
-    /// Age of that sample at the tick's instant (ns).
+    /// Age of that sample at the tick's instant (ns), from its admitted time.
     pub age_ns: i64,
 }
 
@@ -249,6 +382,10 @@ pub struct Decision {
     /// 0 for the first decision of the tick, then 1, 2, ... as later
     /// samples of the same tick revise it.
     pub revision: u32,
+    /// The decision stands until this instant: the tick's instant plus the
+    /// tick grace plus two ticks. A consumer that has heard nothing newer by
+    /// then must act as if WAIT had been decided.
+    pub valid_until: TimeNs,
 }
 
 impl Decision {
@@ -267,17 +404,26 @@ pub struct DeciderCounters {
     /// Measurements used, per source.
     pub accepted: PerSource<u64>,
     /// Measurements refused, per source and [`Rejection`] (in `Rejection::ALL` order).
-    pub rejected: PerSource<[u64; 5]>,
+    pub rejected: PerSource<[u64; Rejection::COUNT]>,
     /// Accepted measurements whose own tick had already been decided.
     pub late: u64,
     /// Decisions issued (first versions).
     pub decisions: u64,
     /// Revised decisions issued.
     pub revisions: u64,
-    /// Clock gaps that restarted the fusion history.
+    /// Forward clock gaps beyond `max_catchup_ticks` (each a clock fault).
     pub clock_jumps: u64,
+    /// Backward steps of the clock by more than a tick (each a clock fault).
+    pub clock_steps_back: u64,
     /// Mode changes.
     pub mode_changes: u64,
+    /// Per source: estimator restarts after a gap longer than its deadline.
+    pub estimator_resets: PerSource<u64>,
+    /// Per source: ticks (first versions) on which it vetoed CROSS.
+    pub vetoes: PerSource<u64>,
+    /// Ticks (first versions) where nothing vetoed but no fresh local
+    /// source with a known speed supported CROSS.
+    pub unsupported: u64,
 }
 
 impl DeciderCounters {
@@ -287,20 +433,49 @@ impl DeciderCounters {
     }
 }
 
-#[derive(Debug, Clone, PartialEq)]
-struct Slot {
-    latest: Option<(TimeNs, u64, Kinematics)>,
-    last_seq: Option<(u64, u64)>,
-    delivered_at: Option<Tick>,
-    estimator: KinematicsEstimator,
+/// The newest admitted sample of a source.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Latest {
+    /// Admitted time: `min(stamp, arrival)`.
+    time: TimeNs,
+    seq: u64,
+    k: Kinematics,
+    speed_known: bool,
 }
 
-/// Per-tick state that a revision recomputes.
+#[derive(Debug, Clone, PartialEq)]
+struct Slot {
+    latest: Option<Latest>,
+    order: StreamOrder,
+    delivered_at: Option<Tick>,
+    estimator: KinematicsEstimator,
+    /// First and last admitted time of the current gap-free run, and how
+    /// many samples it holds.
+    run: Option<(TimeNs, TimeNs, u32)>,
+}
+
+impl Slot {
+    fn new(s: Source) -> Self {
+        Slot {
+            latest: None,
+            order: StreamOrder::default(),
+            delivered_at: None,
+            estimator: KinematicsEstimator::new(EstimatorConfig::published(s)),
+            run: None,
+        }
+    }
+}
+
+/// Per-tick state that a revision recomputes. Fixed size: cloning it never
+/// allocates.
 #[derive(Debug, Clone, PartialEq)]
 struct TickState {
     full: FusionEngine,
     local: FusionEngine,
-    last_raw_wait: Option<Tick>,
+    /// Last tick of the WAIT hold in force.
+    hold_until: Option<Tick>,
+    /// First tick after the settling period in force.
+    settle_until: Option<Tick>,
     mode: Option<Mode>,
 }
 
@@ -311,52 +486,52 @@ pub struct Decider {
     slots: PerSource<Slot>,
     drone_alive: bool,
     current: Option<Tick>,
+    last_now: Option<TimeNs>,
     committed: TickState,
     pending: TickState,
     last: Option<Decision>,
     counters: DeciderCounters,
 }
 
-/// Decisions to publish, in tick order.
-pub type Decisions = Vec<Decision>;
-
-/// What one measurement produced.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Outcome {
-    /// Decisions to publish, in tick order (possibly none).
-    pub decisions: Decisions,
-    /// Why the measurement was refused, if it was.
-    pub rejected: Option<Rejection>,
+/// How each source was judged on one tick.
+#[derive(Debug, Clone, Copy, Default)]
+struct Judged {
+    fresh: SourceSet,
+    vetoes: SourceSet,
+    supports: SourceSet,
 }
 
-impl Outcome {
-    /// The refusal as a `Result`, for tests.
-    pub fn result(&self) -> Result<(), Rejection> {
-        self.rejected.map_or(Ok(()), Err)
-    }
+/// Whole ticks covering `ns` (non-negative).
+fn ceil_ticks(ns: i64) -> i64 {
+    (ns.max(0) + TICK_NS - 1) / TICK_NS
+}
+
+fn emit(out: &mut impl Extend<Decision>, d: Decision) {
+    out.extend(std::iter::once(d));
 }
 
 impl Decider {
-    /// A decider with no history. The configuration must have been validated
-    /// ([`DangerParams::validate`]) by the caller.
+    /// A decider with no history. The configuration should have been
+    /// validated ([`PolicyConfig::validate`]); see [`Decider::try_new`].
     pub fn new(cfg: PolicyConfig) -> Self {
         let state = Self::fresh_state(&cfg);
-        let slot = |s| Slot {
-            latest: None,
-            last_seq: None,
-            delivered_at: None,
-            estimator: KinematicsEstimator::new(EstimatorConfig::published(s)),
-        };
         Decider {
             cfg,
-            slots: PerSource(Source::ALL.map(slot)),
+            slots: PerSource(Source::ALL.map(Slot::new)),
             drone_alive: true,
             current: None,
+            last_now: None,
             committed: state.clone(),
             pending: state,
             last: None,
             counters: DeciderCounters::default(),
         }
+    }
+
+    /// A decider with no history, after validating `cfg`.
+    pub fn try_new(cfg: PolicyConfig) -> Result<Self, ConfigError> {
+        cfg.validate()?;
+        Ok(Self::new(cfg))
     }
 
     fn fresh_state(cfg: &PolicyConfig) -> TickState {
@@ -365,12 +540,14 @@ impl Decider {
                 params: cfg.danger,
                 variant: cfg.variant,
                 members,
+                options: FusionOptions::LIVE,
             })
         };
         TickState {
             full: engine(SourceSet::ALL),
             local: engine(SourceSet::ALL.without(Source::DroneCamera)),
-            last_raw_wait: None,
+            hold_until: None,
+            settle_until: None,
             mode: None,
         }
     }
@@ -390,231 +567,344 @@ impl Decider {
         self.last.as_ref()
     }
 
-    /// Emits the decisions of every tick whose end lies at least the grace
-    /// period before `now` and that has none yet. Call it from a timer, and
-    /// before every other event with the same `now`.
-    pub fn on_clock(&mut self, now: TimeNs) -> Decisions {
-        let target =
-            Tick((now.0 - i64::from(self.cfg.tick_grace_ms) * 1_000_000).div_euclid(TICK_NS));
-        self.advance_to(target)
+    fn ms_ns(ms: u32) -> i64 {
+        i64::from(ms) * 1_000_000
+    }
+
+    /// Emits into `out` the decisions of every tick whose end lies at least
+    /// the grace period before `now` and that has none yet. Call it from a
+    /// timer, and before every other event with the same `now`. A backward
+    /// step of `now` by more than a tick, or a forward gap beyond
+    /// `max_catchup_ticks`, is a clock fault: WAIT at once, grid restarted,
+    /// every sample forgotten.
+    pub fn on_clock(&mut self, now: TimeNs, out: &mut impl Extend<Decision>) {
+        let target = Tick(
+            now.saturating_add_ns(-Self::ms_ns(self.cfg.tick_grace_ms))
+                .0
+                .div_euclid(TICK_NS),
+        );
+        if let Some(last) = self.last_now {
+            if now < last.saturating_add_ns(-TICK_NS) {
+                self.counters.clock_steps_back += 1;
+                self.last_now = Some(now);
+                self.clock_fault(target, out);
+                return;
+            }
+        }
+        self.last_now = Some(self.last_now.map_or(now, |l| l.max(now)));
+        self.advance_to(target, out);
     }
 
     /// The drone's liveliness token appeared (`true`) or vanished (`false`).
-    pub fn on_drone_liveliness(&mut self, alive: bool, now: TimeNs) -> Decisions {
-        let mut out = self.on_clock(now);
+    pub fn on_drone_liveliness(
+        &mut self,
+        alive: bool,
+        now: TimeNs,
+        out: &mut impl Extend<Decision>,
+    ) {
+        self.on_clock(now, out);
         if self.drone_alive != alive {
             self.drone_alive = alive;
-            out.extend(self.revise());
+            self.revise(out);
         }
-        out
     }
 
-    /// Takes one measurement. Returns the decisions it caused — those of
-    /// ticks the clock closed first, then the revised decision of its own
-    /// tick — and, when it was refused, why.
-    pub fn on_measurement(&mut self, m: &Measurement, now: TimeNs) -> Outcome {
-        let mut decisions = self.on_clock(now);
+    /// Takes one measurement received at `now`. Writes the decisions it
+    /// caused into `out` — those of ticks the clock closed first, then the
+    /// revised decision of its own tick — and returns why it was refused,
+    /// if it was.
+    pub fn on_measurement(
+        &mut self,
+        m: &Measurement,
+        now: TimeNs,
+        out: &mut impl Extend<Decision>,
+    ) -> Result<(), Rejection> {
+        self.on_clock(now, out);
         match self.accept(m, now) {
-            Ok(tick) => {
+            Ok((tick, admitted)) => {
                 if Some(tick) > self.current {
                     let before = self.current;
-                    decisions.extend(self.advance_to(tick.plus(-1)));
-                    self.record_delivery(m, tick);
-                    decisions.extend(self.advance_to(tick));
-                    // `advance_to` declined (a clock jump restarted the grid).
+                    self.advance_to(tick.plus(-1), out);
+                    self.record_delivery(m, admitted, tick);
+                    self.advance_to(tick, out);
+                    // `advance_to` declined (a clock fault restarted the grid).
                     if self.current == before {
-                        decisions.extend(self.revise());
+                        self.revise(out);
                     }
                 } else {
                     let t = self.current.unwrap_or(tick);
                     if tick < t {
                         self.counters.late += 1;
                     }
-                    self.record_delivery(m, t);
-                    decisions.extend(self.revise());
+                    self.record_delivery(m, admitted, t);
+                    self.revise(out);
                 }
                 self.counters.accepted[m.source] += 1;
-                Outcome {
-                    decisions,
-                    rejected: None,
-                }
+                Ok(())
             }
             Err(r) => {
                 self.counters.rejected[m.source][r.index()] += 1;
-                Outcome {
-                    decisions,
-                    rejected: Some(r),
-                }
+                Err(r)
             }
         }
     }
 
-    /// Validates a measurement and returns the tick it belongs to.
-    fn accept(&mut self, m: &Measurement, now: TimeNs) -> Result<Tick, Rejection> {
-        let finite_rates = m.kinematics.is_none_or(|k| {
-            k.speed.is_finite() && k.acceleration.is_finite() && k.distance.is_finite()
-        });
-        if !(m.distance.is_finite() && m.distance.0 >= 0.0 && finite_rates) {
-            return Err(Rejection::BadValue);
-        }
-        if m.time.0 > now.0 + i64::from(self.cfg.max_future_ms) * 1_000_000 {
-            return Err(Rejection::FromTheFuture);
-        }
+    /// Admission: validates a measurement and returns the tick it belongs
+    /// to and its admitted time.
+    fn accept(&self, m: &Measurement, now: TimeNs) -> Result<(Tick, TimeNs), Rejection> {
+        admission::check_value(m, &self.cfg.plausibility)?;
+        let admitted = admission::check_time(
+            m.time,
+            now,
+            Self::ms_ns(self.cfg.max_age_ms),
+            Self::ms_ns(self.cfg.max_future_ms),
+        )?;
         let slot = &self.slots[m.source];
-        if let Some((epoch, seq)) = slot.last_seq {
-            if epoch == m.epoch && m.seq == seq {
-                return Err(Rejection::Duplicate);
-            }
-            if epoch == m.epoch && m.seq < seq {
-                return Err(Rejection::OutOfOrder);
-            }
-        }
-        if let Some((t, _, _)) = slot.latest {
-            if m.time <= t {
-                return Err(Rejection::OutOfOrder);
-            }
-        }
-        let tick = Tick::containing(m.time).max(self.current.unwrap_or(Tick(i64::MIN)));
-        if tick.time().0 - m.time.0 > self.cfg.deadlines.of(m.source) {
+        slot.order.check(m.epoch, m.seq, admitted)?;
+        let tick = Tick::containing(admitted).max(self.current.unwrap_or(Tick(i64::MIN)));
+        if tick.time().saturating_since(admitted) > self.cfg.deadlines.of(m.source) {
             return Err(Rejection::Stale);
         }
-        Ok(tick)
+        Ok((tick, admitted))
     }
 
-    fn record_delivery(&mut self, m: &Measurement, tick: Tick) {
+    fn record_delivery(&mut self, m: &Measurement, t: TimeNs, tick: Tick) {
+        let deadline = self.cfg.deadlines.of(m.source);
         let slot = &mut self.slots[m.source];
+        slot.order.record(m.epoch, m.seq, t);
+        let (first, n) = match slot.run {
+            Some((first, last, n)) if t.saturating_since(last) <= deadline => (first, n),
+            Some(_) => {
+                // A gap: the history spans it no longer.
+                slot.estimator = KinematicsEstimator::new(EstimatorConfig::published(m.source));
+                self.counters.estimator_resets[m.source] += 1;
+                (t, 0)
+            }
+            None => (t, 0),
+        };
         let state = match m.kinematics {
             Some(k) => Some(k),
-            None => slot.estimator.push(m.time, m.distance).ok(),
+            None => slot.estimator.push(t, m.distance).ok(),
         };
-        slot.last_seq = Some((m.epoch, m.seq));
-        if let Some(k) = state {
-            slot.latest = Some((m.time, m.seq, k));
-            slot.delivered_at = Some(tick);
-        }
+        let Some(k) = state else {
+            slot.run = Some((first, t, n));
+            return;
+        };
+        let n = n.saturating_add(1);
+        slot.run = Some((first, t, n));
+        let merge = EstimatorConfig::published(m.source).merge_within_ns;
+        slot.latest = Some(Latest {
+            time: t,
+            seq: m.seq,
+            k,
+            speed_known: n >= 2 && t.saturating_since(first) >= merge,
+        });
+        slot.delivered_at = Some(tick);
     }
 
-    fn advance_to(&mut self, target: Tick) -> Decisions {
-        let mut out = Vec::new();
+    fn clock_fault(&mut self, target: Tick, out: &mut impl Extend<Decision>) {
+        self.slots = PerSource(Source::ALL.map(Slot::new));
+        self.pending = Self::fresh_state(&self.cfg);
+        self.current = Some(target);
+        self.committed = self.pending.clone();
+        let d = self.fault_decision(target);
+        emit(out, d);
+    }
+
+    fn fault_decision(&mut self, t: Tick) -> Decision {
+        let mut st = self.committed.clone();
+        if st.mode != Some(Mode::ClockFault) {
+            self.counters.mode_changes += 1;
+        }
+        st.mode = Some(Mode::ClockFault);
+        self.pending = st;
+        self.counters.decisions += 1;
+        let time = t.time();
+        let d = Decision {
+            tick: t,
+            time,
+            danger: Danger::Unknown,
+            verdict: Verdict::Wait,
+            mode: Mode::ClockFault,
+            used: PerSource([None; 3]),
+            revision: 0,
+            valid_until: self.valid_until(time),
+        };
+        self.last = Some(d);
+        d
+    }
+
+    fn valid_until(&self, time: TimeNs) -> TimeNs {
+        time.saturating_add_ns(Self::ms_ns(self.cfg.tick_grace_ms) + 2 * TICK_NS)
+    }
+
+    fn advance_to(&mut self, target: Tick, out: &mut impl Extend<Decision>) {
         let Some(current) = self.current else {
             self.current = Some(target);
             self.committed = self.pending.clone();
-            out.push(self.compute(target, 0));
-            return out;
+            let d = self.compute(target, 0);
+            emit(out, d);
+            return;
         };
         if target <= current {
-            return out;
+            return;
         }
-        if target.0 - current.0 > i64::from(self.cfg.max_catchup_ticks) {
+        if i128::from(target.0) - i128::from(current.0) > i128::from(self.cfg.max_catchup_ticks) {
             self.counters.clock_jumps += 1;
-            tracing::warn!(
-                from = current.0,
-                to = target.0,
-                "clock gap: fusion history restarted"
-            );
-            self.pending = Self::fresh_state(&self.cfg);
-            self.current = Some(target);
-            self.committed = self.pending.clone();
-            out.push(self.compute(target, 0));
-            return out;
+            self.clock_fault(target, out);
+            return;
         }
         for t in current.0 + 1..=target.0 {
             self.committed = self.pending.clone();
             self.current = Some(Tick(t));
-            out.push(self.compute(Tick(t), 0));
+            let d = self.compute(Tick(t), 0);
+            emit(out, d);
         }
-        out
     }
 
-    fn revise(&mut self) -> Decisions {
+    fn revise(&mut self, out: &mut impl Extend<Decision>) {
         let Some(t) = self.current else {
-            return Vec::new();
+            return;
         };
         let revision = self
             .last
             .map_or(0, |d| if d.tick == t { d.revision + 1 } else { 0 });
-        vec![self.compute(t, revision)]
+        let d = self.compute(t, revision);
+        emit(out, d);
+    }
+
+    /// Judges every source on its own at instant `time`; fills the engines' input.
+    fn judge(&self, time: TimeNs, t: Tick, input: &mut TickInput) -> Judged {
+        let p = &self.cfg.danger;
+        let mut j = Judged::default();
+        for s in Source::ALL {
+            let slot = &self.slots[s];
+            let Some(l) = slot.latest else { continue };
+            let age = time.saturating_since(l.time).max(0);
+            if age > self.cfg.deadlines.of(s) {
+                continue;
+            }
+            j.fresh = j.fresh.with(s);
+            input.sources[s] = SourceInput {
+                state: Some(l.k),
+                delivered: slot.delivered_at == Some(t),
+            };
+            // Worst case in time: the car may have come this much closer.
+            let worst = (l.k.distance.0 - self.cfg.worst_case_speed * age as f64 * 1e-9).max(0.0);
+            let judged = Kinematics {
+                distance: Meters(worst),
+                speed: if l.speed_known {
+                    l.k.speed
+                } else {
+                    MetersPerSecond(0.0)
+                },
+                acceleration: if l.speed_known {
+                    l.k.acceleration
+                } else {
+                    MetersPerSecond2(0.0)
+                },
+            };
+            let g = p.guarded(&judged);
+            let veto =
+                worst <= p.min_distance || g.level().is_none_or(|x| x.is_nan() || x >= p.threshold);
+            if veto {
+                j.vetoes = j.vetoes.with(s);
+            } else if l.speed_known && s != Source::DroneCamera {
+                j.supports = j.supports.with(s);
+            }
+        }
+        j
     }
 
     /// Computes tick `t` from the committed state into `pending`.
     fn compute(&mut self, t: Tick, revision: u32) -> Decision {
         let mut st = self.committed.clone();
         let time = t.time();
-        let mut fresh = SourceSet::EMPTY;
         let mut input = TickInput {
             time,
             sources: PerSource::default(),
         };
-        for s in Source::ALL {
-            let slot = &self.slots[s];
-            if let Some((ts, _, k)) = slot.latest {
-                if time.0 - ts.0 <= self.cfg.deadlines.of(s) {
-                    fresh = fresh.with(s);
-                    input.sources[s] = SourceInput {
-                        state: Some(k),
-                        delivered: slot.delivered_at == Some(t),
-                    };
-                }
-            }
-        }
-        let drone_ok = self.drone_alive && fresh.contains(Source::DroneCamera);
+        let j = self.judge(time, t, &mut input);
+        let drone_ok = self.drone_alive && j.fresh.contains(Source::DroneCamera);
         if !drone_ok {
-            // A lost drone feeds neither engine, even if its last sample is young.
+            // A lost drone feeds neither engine, even if its last sample is
+            // young (it may still veto).
             input.sources[Source::DroneCamera] = SourceInput::default();
         }
-        let full: FusedTick = st.full.step(&input);
-        let local: FusedTick = st.local.step(&input);
+        let full = st.full.step(&input);
+        let local = st.local.step(&input);
         let p = &self.cfg.danger;
         let method = self.cfg.fusion;
-        let (mode, danger, raw, used) = if drone_ok {
+        let (mode, danger, fused) = if drone_ok {
             (
                 Mode::Full,
                 full.danger_of(method),
                 full.verdict_of(method, p),
-                full.defined,
             )
         } else {
             match self.cfg.degraded {
-                Degraded::Single { source } if fresh.contains(source) => {
-                    let g = full.per_source[source];
-                    (Mode::SingleSensor, g, p.verdict(g), SourceSet::only(source))
+                Degraded::Single { source } if j.fresh.contains(source) => {
+                    let v = if j.supports.contains(source) {
+                        Verdict::Cross
+                    } else {
+                        Verdict::Wait
+                    };
+                    (Mode::SingleSensor, full.per_source[source], v)
                 }
                 Degraded::Local if !local.defined.is_empty() => (
                     Mode::LocalFusion,
                     local.danger_of(method),
                     local.verdict_of(method, p),
-                    local.defined,
                 ),
-                _ => (
-                    Mode::NoFreshSource,
-                    Danger::Unknown,
-                    Verdict::Wait,
-                    SourceSet::EMPTY,
-                ),
+                _ => (Mode::NoFreshSource, Danger::Unknown, Verdict::Wait),
             }
         };
+        let vetoed = !j.vetoes.is_empty();
+        let supported = !j.supports.is_empty();
+        let raw = if mode != Mode::NoFreshSource && !vetoed && supported {
+            fused
+        } else {
+            Verdict::Wait
+        };
         if raw == Verdict::Wait {
-            st.last_raw_wait = Some(t);
+            let slowest = if j.fresh.is_empty() {
+                self.cfg.deadlines.max_ns()
+            } else {
+                j.fresh
+                    .iter()
+                    .map(|s| self.cfg.deadlines.of(s))
+                    .max()
+                    .unwrap_or(0)
+            };
+            let hold = i64::from(self.cfg.hold_wait_ticks).max(ceil_ticks(slowest));
+            let until = t.plus(hold);
+            st.hold_until = Some(st.hold_until.map_or(until, |u| u.max(until)));
         }
-        let held = st
-            .last_raw_wait
-            .is_some_and(|w| t.0 - w.0 <= i64::from(self.cfg.hold_wait_ticks));
-        let verdict = if held { Verdict::Wait } else { Verdict::Cross };
         if st.mode != Some(mode) {
-            if st.mode.is_some() {
-                tracing::info!(tick = t.0, from = ?st.mode, to = ?mode, "mode change");
-            }
             if revision == 0 || self.committed.mode != Some(mode) {
                 self.counters.mode_changes += 1;
             }
+            let settle = ceil_ticks(Self::ms_ns(self.cfg.settle_ms));
+            st.settle_until = Some(t.plus(settle));
             st.mode = Some(mode);
+        }
+        let held = st.hold_until.is_some_and(|u| t <= u);
+        let settling = st.settle_until.is_some_and(|u| t < u);
+        let verdict = if raw == Verdict::Cross && !held && !settling {
+            Verdict::Cross
+        } else {
+            Verdict::Wait
+        };
+        let mut used = j.fresh;
+        if !drone_ok && !j.vetoes.contains(Source::DroneCamera) {
+            used = used.without(Source::DroneCamera);
         }
         let mut uses = PerSource([None; 3]);
         for s in used.iter() {
-            if let Some((ts, seq, _)) = self.slots[s].latest {
+            if let Some(l) = self.slots[s].latest {
                 uses[s] = Some(SourceUse {
-                    seq,
-                    age_ns: time.0 - ts.0,
+                    seq: l.seq,
+                    age_ns: time.saturating_since(l.time),
                 });
             }
         }
@@ -626,10 +916,17 @@ impl Decider {
             mode,
             used: uses,
             revision,
+            valid_until: self.valid_until(time),
         };
         self.pending = st;
         if revision == 0 {
             self.counters.decisions += 1;
+            for s in j.vetoes.iter() {
+                self.counters.vetoes[s] += 1;
+            }
+            if !vetoed && !supported && mode != Mode::NoFreshSource {
+                self.counters.unsupported += 1;
+            }
         } else {
             self.counters.revisions += 1;
         }
@@ -639,155 +936,4 @@ impl Decider {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::units::{MetersPerSecond, MetersPerSecond2};
-
-    fn ms(t: i64) -> TimeNs {
-        TimeNs(t * 1_000_000)
-    }
-
-    fn m(source: Source, seq: u64, t_ms: i64, d: f64) -> Measurement {
-        Measurement {
-            source,
-            epoch: 1,
-            seq,
-            time: ms(t_ms),
-            distance: Meters(d),
-            kinematics: Some(Kinematics {
-                distance: Meters(d),
-                speed: MetersPerSecond(0.0),
-                acceleration: MetersPerSecond2(0.0),
-            }),
-        }
-    }
-
-    /// Feeds all three sources every 30 ms from 0 to `until_ms`, except the
-    /// drone after `drone_until_ms`; the clock ticks every ms.
-    fn run(d: &mut Decider, until_ms: i64, drone_until_ms: i64) -> Vec<Decision> {
-        let mut out = Vec::new();
-        let mut seq = 0;
-        for t in 0..=until_ms {
-            out.extend(d.on_clock(ms(t)));
-            if t % 30 == 0 {
-                seq += 1;
-                for s in Source::ALL {
-                    if s == Source::DroneCamera && t > drone_until_ms {
-                        continue;
-                    }
-                    let o = d.on_measurement(&m(s, seq, t, 5.0), ms(t));
-                    assert_eq!(o.rejected, None);
-                    out.extend(o.decisions);
-                }
-            }
-        }
-        out
-    }
-
-    fn last_per_tick(v: &[Decision]) -> Vec<Decision> {
-        let mut out: Vec<Decision> = Vec::new();
-        for d in v {
-            match out.last_mut() {
-                Some(l) if l.tick == d.tick => *l = *d,
-                _ => out.push(*d),
-            }
-        }
-        out
-    }
-
-    #[test]
-    fn starts_waiting_then_crosses_with_fresh_far_car() {
-        let mut d = Decider::new(PolicyConfig::default());
-        let ticks = last_per_tick(&run(&mut d, 1000, 1000));
-        assert_eq!(ticks[0].verdict, Verdict::Wait);
-        assert!(
-            ticks.windows(2).all(|w| w[1].tick.0 == w[0].tick.0 + 1),
-            "every tick decided"
-        );
-        let last = ticks.last().unwrap();
-        assert_eq!((last.mode, last.verdict), (Mode::Full, Verdict::Cross));
-        assert_eq!(last.sources(), SourceSet::ALL);
-    }
-
-    #[test]
-    fn drone_silence_degrades_within_deadline_plus_a_tick() {
-        let mut d = Decider::new(PolicyConfig::default());
-        let ticks = last_per_tick(&run(&mut d, 1000, 480));
-        let first_single = ticks.iter().find(|x| x.mode == Mode::SingleSensor).unwrap();
-        assert!(
-            first_single.time.0 <= ms(480 + 100 + 10).0,
-            "{first_single:?}"
-        );
-        for x in ticks.iter().filter(|x| x.time.0 > ms(480 + 100).0) {
-            assert!(x.used[Source::DroneCamera].is_none(), "{x:?}");
-            assert_eq!(x.mode, Mode::SingleSensor);
-        }
-    }
-
-    #[test]
-    fn lost_liveliness_degrades_at_once_and_nothing_fresh_waits() {
-        let mut d = Decider::new(PolicyConfig::default());
-        run(&mut d, 500, 500);
-        let out = d.on_drone_liveliness(false, ms(501));
-        assert_eq!(out.last().unwrap().mode, Mode::SingleSensor);
-        // Silence everywhere: WAIT once the RSU deadline passes, for good.
-        let later = d.on_clock(ms(2000));
-        let stale_from = ms(480 + 350 + 10);
-        for x in later.iter().filter(|x| x.time >= stale_from) {
-            assert_eq!((x.mode, x.verdict), (Mode::NoFreshSource, Verdict::Wait));
-        }
-        assert!(!later.is_empty());
-    }
-
-    #[test]
-    fn bad_duplicate_old_and_future_samples_are_counted_not_used() {
-        let mut d = Decider::new(PolicyConfig::default());
-        d.on_clock(ms(100));
-        let ok = m(Source::Range, 5, 100, 3.0);
-        assert!(d.on_measurement(&ok, ms(100)).result().is_ok());
-        let mut nan = m(Source::Range, 6, 101, f64::NAN);
-        assert_eq!(
-            d.on_measurement(&nan, ms(101)).result(),
-            Err(Rejection::BadValue)
-        );
-        nan.distance = Meters(-1.0);
-        assert_eq!(
-            d.on_measurement(&nan, ms(101)).result(),
-            Err(Rejection::BadValue)
-        );
-        assert_eq!(
-            d.on_measurement(&ok, ms(102)).result(),
-            Err(Rejection::Duplicate)
-        );
-        assert_eq!(
-            d.on_measurement(&m(Source::Range, 4, 99, 3.0), ms(102))
-                .result(),
-            Err(Rejection::OutOfOrder)
-        );
-        assert_eq!(
-            d.on_measurement(&m(Source::Range, 9, 5000, 3.0), ms(102))
-                .result(),
-            Err(Rejection::FromTheFuture)
-        );
-        assert_eq!(
-            d.on_measurement(&m(Source::DroneCamera, 1, -50, 3.0), ms(102))
-                .result(),
-            Err(Rejection::Stale)
-        );
-        let c = d.counters();
-        assert_eq!(c.rejected(Source::Range, Rejection::BadValue), 2);
-        assert_eq!(c.rejected(Source::Range, Rejection::Duplicate), 1);
-        assert_eq!(c.accepted[Source::Range], 1);
-        assert_eq!(
-            d.last_decision().unwrap().used[Source::Range].unwrap().seq,
-            5
-        );
-    }
-
-    #[test]
-    fn same_events_same_decisions() {
-        let mut a = Decider::new(PolicyConfig::default());
-        let mut b = Decider::new(PolicyConfig::default());
-        assert_eq!(run(&mut a, 700, 300), run(&mut b, 700, 300));
-    }
-}
+mod tests;

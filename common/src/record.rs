@@ -164,17 +164,18 @@ pub fn replay_inputs_with_progress(
         }
         match e {
             InputEvent::Measurement { now_ns, m } => {
-                all.extend(d.on_measurement(m, TimeNs(*now_ns)).decisions);
+                // A refusal is counted by the decider.
+                let _ = d.on_measurement(m, TimeNs(*now_ns), &mut all);
             }
             InputEvent::Liveliness {
                 now_ns,
                 source: Source::DroneCamera,
                 alive,
-            } => all.extend(d.on_drone_liveliness(*alive, TimeNs(*now_ns))),
+            } => d.on_drone_liveliness(*alive, TimeNs(*now_ns), &mut all),
             InputEvent::Liveliness { now_ns, .. }
             | InputEvent::Truth { now_ns, .. }
             | InputEvent::Refused { now_ns, .. }
-            | InputEvent::Clock { now_ns } => all.extend(d.on_clock(TimeNs(*now_ns))),
+            | InputEvent::Clock { now_ns } => d.on_clock(TimeNs(*now_ns), &mut all),
         }
     }
     (last_per_tick(all), d)

@@ -35,8 +35,8 @@ pub struct LiveScore {
     pub precision: Option<f64>,
     /// Confusion counts.
     pub confusion: Confusion,
-    /// Ticks per mode: full, single sensor, local fusion, no fresh source.
-    pub ticks_by_mode: [usize; 4],
+    /// Ticks per mode: full, single sensor, local fusion, no fresh source, clock fault.
+    pub ticks_by_mode: [usize; 5],
 }
 
 /// Scores `decisions` (one per tick, in order) against `truth` (in time order).
@@ -83,7 +83,7 @@ impl LiveScore {
         let c = self.confusion;
         format!(
             "ticks scored: {} | RMSE {} (over {} ticks) | accuracy {} | recall {} | precision {} | TP/FP/TN/FN {}/{}/{}/{}\n\
-             ticks by mode: full {} | single sensor {} | local fusion {} | no fresh source {}",
+             ticks by mode: full {} | single sensor {} | local fusion {} | no fresh source {} | clock fault {}",
             self.ticks,
             f(self.rmse),
             self.rmse_ticks,
@@ -98,6 +98,7 @@ impl LiveScore {
             self.ticks_by_mode[Mode::SingleSensor.code() as usize],
             self.ticks_by_mode[Mode::LocalFusion.code() as usize],
             self.ticks_by_mode[Mode::NoFreshSource.code() as usize],
+            self.ticks_by_mode[Mode::ClockFault.code() as usize],
         )
     }
 }

@@ -69,9 +69,17 @@ impl TimeNs {
     pub fn as_secs(self) -> f64 {
         self.0 as f64 * 1e-9
     }
-    /// `self - earlier`, in seconds.
+    /// `self - earlier`, in seconds (widened: never wraps).
     pub fn since(self, earlier: TimeNs) -> Seconds {
-        Seconds((self.0 - earlier.0) as f64 * 1e-9)
+        Seconds((i128::from(self.0) - i128::from(earlier.0)) as f64 * 1e-9)
+    }
+    /// `self - earlier` in nanoseconds, saturating at the `i64` range.
+    pub fn saturating_since(self, earlier: TimeNs) -> i64 {
+        self.0.saturating_sub(earlier.0)
+    }
+    /// `self + ns`, saturating at the `i64` range.
+    pub fn saturating_add_ns(self, ns: i64) -> TimeNs {
+        TimeNs(self.0.saturating_add(ns))
     }
 }
 
@@ -92,13 +100,14 @@ impl Tick {
     pub fn containing(t: TimeNs) -> Tick {
         Tick(t.0.div_euclid(TICK_NS) + i64::from(t.0.rem_euclid(TICK_NS) != 0))
     }
-    /// The end instant of this tick (the moment its decision refers to).
+    /// The end instant of this tick (the moment its decision refers to),
+    /// saturating at the `i64` range.
     pub fn time(self) -> TimeNs {
-        TimeNs(self.0 * TICK_NS)
+        TimeNs(self.0.saturating_mul(TICK_NS))
     }
-    /// The tick `n` ticks later.
+    /// The tick `n` ticks later (saturating).
     pub fn plus(self, n: i64) -> Tick {
-        Tick(self.0 + n)
+        Tick(self.0.saturating_add(n))
     }
 }
 
@@ -114,5 +123,13 @@ mod tests {
         assert_eq!(Tick::containing(TimeNs(TICK_NS + 1)), Tick(2));
         assert_eq!(Tick::containing(TimeNs(-1)), Tick(0));
         assert_eq!(Tick(7).time(), TimeNs(70_000_000));
+        // Extremes saturate instead of wrapping.
+        assert_eq!(Tick(i64::MAX).time(), TimeNs(i64::MAX));
+        assert_eq!(Tick(i64::MAX).plus(1), Tick(i64::MAX));
+        assert_eq!(
+            TimeNs(i64::MAX).saturating_since(TimeNs(i64::MIN)),
+            i64::MAX
+        );
+        assert!(TimeNs(i64::MAX).since(TimeNs(i64::MIN)).0 > 1.8e10);
     }
 }

@@ -15,7 +15,7 @@ use crate::source::{PerSource, Source};
 use crate::units::{Meters, MetersPerSecond, MetersPerSecond2, Tick, TimeNs};
 
 /// Version of the message layout; bumped on any incompatible change.
-pub const WIRE_VERSION: u8 = 1;
+pub const WIRE_VERSION: u8 = 2;
 
 /// Largest payload accepted for the small messages (everything but frames).
 pub const MAX_MESSAGE_BYTES: usize = 1024;
@@ -252,6 +252,8 @@ pub struct DecisionMsg {
     pub used: [Option<SourceUse>; 3],
     /// Revision of this tick's decision (0 first).
     pub revision: u32,
+    /// The decision stands until this instant (ns); silence past it means WAIT.
+    pub valid_until_ns: i64,
     /// When the wheelchair published it (ns, its clock).
     pub published_ns: i64,
 }
@@ -260,8 +262,20 @@ impl Message for DecisionMsg {
     const KIND: Kind = Kind::Decision;
     fn validate(&self) -> Result<(), DecodeError> {
         check(self.danger.is_none_or(|g| !g.is_nan()))?;
-        // A CROSS must rest on some data.
-        check(!(self.verdict == Verdict::Cross && self.used.iter().all(Option::is_none)))
+        // A CROSS must rest on some data and a local source.
+        check(!(self.verdict == Verdict::Cross && self.used.iter().all(Option::is_none)))?;
+        check(
+            !(self.verdict == Verdict::Cross
+                && self.used[Source::Range.index()].is_none()
+                && self.used[Source::WheelchairCamera.index()].is_none()),
+        )?;
+        // No CROSS in a mode that always waits.
+        check(
+            !(self.verdict == Verdict::Cross
+                && matches!(self.mode, Mode::NoFreshSource | Mode::ClockFault)),
+        )?;
+        // A decision is valid only after its own instant.
+        check(self.valid_until_ns >= self.time_ns)
     }
 }
 
@@ -276,6 +290,7 @@ impl DecisionMsg {
             mode: d.mode,
             used: d.used.0,
             revision: d.revision,
+            valid_until_ns: d.valid_until.0,
             published_ns,
         }
     }
@@ -290,6 +305,7 @@ impl DecisionMsg {
             mode: self.mode,
             used: PerSource(self.used),
             revision: self.revision,
+            valid_until: TimeNs(self.valid_until_ns),
         }
     }
 }
@@ -434,6 +450,69 @@ mod tests {
                 Err(DecodeError::BadValue)
             );
         }
+    }
+
+    fn decision_msg() -> DecisionMsg {
+        DecisionMsg {
+            tick: 100,
+            time_ns: 1_000_000_000,
+            danger: Some(0.2),
+            verdict: Verdict::Cross,
+            mode: Mode::Full,
+            used: [
+                Some(SourceUse { seq: 3, age_ns: 5 }),
+                None,
+                Some(SourceUse { seq: 9, age_ns: 7 }),
+            ],
+            revision: 1,
+            valid_until_ns: 1_025_000_000,
+            published_ns: 1_000_200_000,
+        }
+    }
+
+    #[test]
+    fn decision_round_trip_carries_valid_until_and_version_2() {
+        let m = decision_msg();
+        let bytes = encode(&m);
+        assert_eq!(bytes[0], 2);
+        assert_eq!(decode::<DecisionMsg>(&bytes), Ok(m));
+        let d = m.decision();
+        assert_eq!(d.valid_until, TimeNs(1_025_000_000));
+        assert_eq!(DecisionMsg::new(&d, m.published_ns), m);
+        let mut v1 = bytes.clone();
+        v1[0] = 1;
+        assert_eq!(decode::<DecisionMsg>(&v1), Err(DecodeError::WrongVersion));
+        assert_eq!(
+            Mode::from_code(Mode::ClockFault.code()),
+            Some(Mode::ClockFault)
+        );
+    }
+
+    #[test]
+    fn decision_validation_refuses_unsafe_cross() {
+        let bad = |m: DecisionMsg| decode::<DecisionMsg>(&encode(&m));
+        let drone_only = DecisionMsg {
+            used: [None, None, Some(SourceUse { seq: 9, age_ns: 7 })],
+            ..decision_msg()
+        };
+        assert_eq!(bad(drone_only), Err(DecodeError::BadValue));
+        let fault = DecisionMsg {
+            mode: Mode::ClockFault,
+            ..decision_msg()
+        };
+        assert_eq!(bad(fault), Err(DecodeError::BadValue));
+        let expired = DecisionMsg {
+            valid_until_ns: 0,
+            ..decision_msg()
+        };
+        assert_eq!(bad(expired), Err(DecodeError::BadValue));
+        let wait = DecisionMsg {
+            verdict: Verdict::Wait,
+            mode: Mode::ClockFault,
+            used: [None; 3],
+            ..decision_msg()
+        };
+        assert!(bad(wait).is_ok());
     }
 
     proptest! {

@@ -1,0 +1,74 @@
+//! The case list of the safety metric ([`crate::safety`]): the recorded run
+//! and every simulator scene with N seeds, each replayed through the live
+//! [`crate::policy::Decider`] exactly as sim-bridge publishes it (the
+//! streams of [`crate::replay_streams::streams`], sender-supplied rates,
+//! arriving 1 ms after their stamp).
+
+use crate::danger::Kinematics;
+use crate::dataset::Run;
+use crate::policy::{Measurement, PolicyConfig};
+use crate::replay_streams::{streams, StreamSource};
+use crate::safety::{assess, run_live, SafetyConfig, SafetyReport};
+use crate::scenario::{simulate, ScenarioConfig, ScenarioKind};
+use crate::units::TimeNs;
+
+/// Transport delay assumed between a sample's stamp and its arrival (ns).
+pub const ARRIVAL_DELAY_NS: i64 = 1_000_000;
+
+/// Measurements with their arrival times, in arrival order.
+pub type Arrivals = Vec<(TimeNs, Measurement)>;
+
+/// Truth samples in time order.
+pub type TruthSeries = Vec<(TimeNs, Kinematics)>;
+
+/// The measurements (with arrival times) and the truth of a run.
+pub fn events_of(run: &Run) -> (Arrivals, TruthSeries) {
+    let mut events = Vec::new();
+    let mut truth = Vec::new();
+    for s in streams(run) {
+        match s.source {
+            StreamSource::Onboard(src) => events.push((
+                s.time.saturating_add_ns(ARRIVAL_DELAY_NS),
+                Measurement {
+                    source: src,
+                    epoch: 1,
+                    seq: s.seq,
+                    time: s.time,
+                    distance: s.state.distance,
+                    kinematics: Some(s.state),
+                },
+            )),
+            StreamSource::Tracker => truth.push((s.time, s.state)),
+        }
+    }
+    events.sort_by_key(|e| e.0);
+    (events, truth)
+}
+
+/// Replays `run` through the live policy and scores it against its tracker.
+pub fn assess_run(case: &str, run: &Run, cfg: PolicyConfig, s: &SafetyConfig) -> SafetyReport {
+    let (events, truth) = events_of(run);
+    let end = run.rows.last().map_or(TimeNs(0), |r| r.time());
+    let (decisions, _) = run_live(&events, cfg, end);
+    assess(case, &decisions, &truth, &cfg.danger, s)
+}
+
+/// One simulator scene with one seed.
+pub fn assess_scene(
+    kind: ScenarioKind,
+    seed: u64,
+    cfg: PolicyConfig,
+    s: &SafetyConfig,
+) -> SafetyReport {
+    let sc = simulate(&ScenarioConfig::new(kind, seed));
+    assess_run(&format!("{kind}/{seed}"), &sc.run, cfg, s)
+}
+
+/// Every scene ([`ScenarioKind::ALL`]) with seeds `1..=seeds`.
+pub fn assess_scenes(seeds: u64, cfg: PolicyConfig, s: &SafetyConfig) -> Vec<SafetyReport> {
+    ScenarioKind::ALL
+        .into_iter()
+        .flat_map(|k| (1..=seeds).map(move |seed| (k, seed)))
+        .map(|(k, seed)| assess_scene(k, seed, cfg, s))
+        .collect()
+}

@@ -1,0 +1,68 @@
+//! The truth-based safety metric over the case list: the recorded run and
+//! every simulator scene, replayed through the live policy.
+
+use std::path::PathBuf;
+
+use common::dataset;
+use common::policy::PolicyConfig;
+use common::safety::{SafetyConfig, SafetyReport};
+use common::safety_cases::{assess_run, assess_scenes};
+
+fn summary(rs: &[SafetyReport]) -> (usize, f64, f64) {
+    let unsafe_ = rs.iter().map(|r| r.unsafe_cross_ticks).sum();
+    let worst = rs
+        .iter()
+        .filter_map(|r| r.worst_lateness_ms)
+        .fold(0.0, f64::max);
+    let needless: f64 =
+        rs.iter().filter_map(|r| r.needless_wait_share).sum::<f64>() / rs.len().max(1) as f64;
+    (unsafe_, worst, needless)
+}
+
+fn scenes(seeds: u64) {
+    let rs = assess_scenes(seeds, PolicyConfig::default(), &SafetyConfig::default());
+    for r in &rs {
+        println!("{}", r.to_text());
+    }
+    let (u, worst, needless) = summary(&rs);
+    println!(
+        "{} cases, {seeds} seeds per scene: unsafe CROSS ticks {u}, worst lateness {worst:.0} ms, mean needless WAIT share {needless:.3}",
+        rs.len()
+    );
+    let bad: Vec<&str> = rs
+        .iter()
+        .filter(|r| r.unsafe_cross_ticks > 0)
+        .map(|r| r.case.as_str())
+        .collect();
+    assert!(bad.is_empty(), "unsafe CROSS in {bad:?}");
+    assert!(rs.iter().all(|r| r.dangerous_ticks > 0 || r.ticks > 0));
+}
+
+#[test]
+fn no_unsafe_cross_in_any_scene_ten_seeds() {
+    scenes(10);
+}
+
+#[test]
+#[ignore = "50 seeds per scene: run with --ignored (about a second in release)"]
+fn no_unsafe_cross_in_any_scene_fifty_seeds() {
+    scenes(50);
+}
+
+#[test]
+fn no_unsafe_cross_on_the_recorded_run() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    let Some(p) = dataset::recorded_run_for_tests(&root) else {
+        return;
+    };
+    let run = dataset::load(&p).unwrap();
+    let r = assess_run(
+        "recorded",
+        &run,
+        PolicyConfig::default(),
+        &SafetyConfig::default(),
+    );
+    println!("{}", r.to_text());
+    assert!(r.dangerous_ticks > 0, "the recorded run has danger");
+    assert_eq!(r.unsafe_cross_ticks, 0, "{r:?}");
+}
