@@ -1,5 +1,6 @@
 //! The truth-based safety metric over the case list: the recorded run and
-//! every simulator scene, replayed through the live policy.
+//! every simulator scene, replayed through the live policy. (Every scene
+//! with 10 seeds runs in `scenarios.rs`; 50 seeds here, ignored.)
 
 use std::path::PathBuf;
 
@@ -36,11 +37,6 @@ fn scenes(seeds: u64) {
         .collect();
     assert!(bad.is_empty(), "unsafe CROSS in {bad:?}");
     assert!(rs.iter().all(|r| r.dangerous_ticks > 0 || r.ticks > 0));
-}
-
-#[test]
-fn no_unsafe_cross_in_any_scene_ten_seeds() {
-    scenes(10);
 }
 
 #[test]

@@ -8,7 +8,11 @@ use common::danger::{Danger, DangerParams, DangerVariant, Verdict};
 use common::dataset::{self, Run};
 use common::dataset_write::to_csv_string;
 use common::evaluate::{evaluate, Evaluation};
+use common::policy::PolicyConfig;
+use common::safety::{run_live, SafetyConfig};
+use common::safety_cases::{assess_scenes, events_of};
 use common::scenario::{simulate, Scenario, ScenarioConfig, ScenarioKind, SimSource};
+use common::TimeNs;
 
 fn scene(kind: ScenarioKind, seed: u64) -> (Scenario, Evaluation) {
     let sc = simulate(&ScenarioConfig::new(kind, seed));
@@ -37,22 +41,6 @@ fn same_rows(a: &Run, b: &Run) -> Result<(), String> {
 
 const SEEDS: std::ops::RangeInclusive<u64> = 1..=10;
 
-/// Ticks after the true danger's onset during which the fusions may still
-/// say CROSS. This is the lag of the published processing chain, not a few
-/// ticks: the RSU's 5-sample trailing mean at 10 Hz lags by about 0.2 s,
-/// a sample is held up to 0.1 s until the next, and the 20-tick trailing
-/// mean of the fused danger lags by about 0.1 s; the RSU reading hull to
-/// hull and the minimum of four noisy readings (both make it read short)
-/// win some of it back. Measured over seeds 1..=10: 4 to 28 ticks.
-const ONSET_LAG_TICKS: usize = 30;
-
-/// Seeds on which the distance fusion says CROSS later than the onset lag
-/// in the passing scene: the wheelchair camera joins while the car is
-/// close and reads it farther than the RSU, so the fused distance jumps up,
-/// its speed is clipped to 0 and the fused danger drops below the
-/// threshold for a while (see `known_hazard_distance_fusion_dips_when_a_camera_joins`).
-const DISTANCE_FUSION_DIP_SEEDS: [u64; 1] = [5];
-
 #[test]
 fn same_seed_same_csv_different_seed_different_csv() {
     for kind in ScenarioKind::ALL {
@@ -65,89 +53,78 @@ fn same_seed_same_csv_different_seed_different_csv() {
     }
 }
 
+/// The live policy over every scene, 10 seeds each (the CI budget; 50 in
+/// `tests/safety.rs`, ignored): no CROSS while the truth is dangerous, later
+/// than R = 100 ms after its onset.
 #[test]
-fn passing_fused_verdicts_wait_from_true_danger_until_the_car_has_passed() {
-    let p = DangerParams::default();
-    let mut worst = 0;
-    let mut dips = Vec::new();
-    for seed in SEEDS {
-        let (_, ev) = scene(ScenarioKind::Passing, seed);
-        let s = &ev.series;
-        let onset = s
-            .tracker_danger
-            .iter()
-            .position(|g| g.is_some_and(|g| g >= p.threshold))
-            .expect("the true danger crosses the threshold");
-        let closest = (0..s.time_s.len())
-            .filter(|&i| s.tracker_distance[i].is_some())
-            .min_by(|&i, &j| {
-                s.tracker_distance[i]
-                    .unwrap()
-                    .total_cmp(&s.tracker_distance[j].unwrap())
-            })
-            .unwrap();
-        assert!(onset < closest);
-        for (name, fused) in [
-            ("distance fusion", &s.distance_fusion),
-            ("danger fusion", &s.danger_fusion),
-        ] {
-            let late: Vec<usize> = (onset..=closest)
-                .filter(|&i| verdict(&p, fused[i]) != Verdict::Wait)
-                .collect();
-            let lag = late.iter().map(|&i| i - onset + 1).max().unwrap_or(0);
-            println!(
-                "seed {seed}: {name}: onset {:.2} s, closest {:.2} s, CROSS on {} ticks, last at +{lag}",
-                s.time_s[onset],
-                s.time_s[closest],
-                late.len()
-            );
-            if name == "distance fusion" && lag > ONSET_LAG_TICKS {
-                dips.push(seed);
-                continue;
-            }
-            assert!(
-                lag <= ONSET_LAG_TICKS,
-                "seed {seed}: {name} says CROSS at {:?} s while the truth is dangerous \
-                 (onset {:.2} s, closest {:.2} s)",
-                late.iter().map(|&i| s.time_s[i]).collect::<Vec<_>>(),
-                s.time_s[onset],
-                s.time_s[closest]
-            );
-            worst = worst.max(lag);
-        }
-    }
-    assert_eq!(
-        dips, DISTANCE_FUSION_DIP_SEEDS,
-        "distance fusion late CROSS beyond the onset lag"
+fn live_policy_no_unsafe_cross_in_any_scene() {
+    let rs = assess_scenes(
+        *SEEDS.end(),
+        PolicyConfig::default(),
+        &SafetyConfig::default(),
     );
-    println!("worst onset lag: {worst} ticks (allowed {ONSET_LAG_TICKS})");
+    assert_eq!(rs.len(), ScenarioKind::ALL.len() * SEEDS.count());
+    for r in &rs {
+        println!("{}", r.to_text());
+        assert_eq!(r.unsafe_cross_ticks, 0, "{}", r.to_text());
+    }
+    // The scenes do test something: each has truly dangerous ticks, and the
+    // policy crosses somewhere (it is not WAIT everywhere).
+    assert!(
+        rs.iter().all(|r| r.dangerous_ticks > 0),
+        "danger in every scene"
+    );
+    assert!(rs.iter().filter(|r| r.confusion.true_negative > 0).count() > rs.len() / 2);
 }
 
-/// Characterises a hazard of the published distance fusion rather than a
-/// wish: it fails once the hazard is gone, so that the allowance above is
-/// removed with it.
+/// Passing, seed 5: the wheelchair camera joins while the car is close and
+/// reads it farther than the RSU. The published mean distance jumped up, its
+/// speed was clipped to 0 and the fused danger dipped below the threshold
+/// (a CROSS up to 0.5 s late). The live policy (robust fused distance,
+/// per-source vetoes) waits on every dangerous tick of that half second.
 #[test]
-fn known_hazard_distance_fusion_dips_when_a_camera_joins() {
+fn camera_joining_close_causes_no_cross_in_the_live_policy() {
     let p = DangerParams::default();
-    let (sc, ev) = scene(ScenarioKind::Passing, DISTANCE_FUSION_DIP_SEEDS[0]);
-    let s = &ev.series;
+    let sc = simulate(&ScenarioConfig::new(ScenarioKind::Passing, 5));
     let joined = sc
         .samples_of(SimSource::WheelchairCamera)
         .next()
         .unwrap()
-        .time
-        .as_secs();
-    let cross: Vec<f64> = (0..s.time_s.len())
+        .time;
+    let (events, truth) = events_of(&sc.run);
+    let end = sc.run.rows.last().unwrap().time();
+    let (decisions, _) = run_live(&events, PolicyConfig::default(), end);
+    let window = |t: TimeNs| t > joined && t.0 < joined.0 + 500_000_000;
+    let mut checked = 0;
+    let mut j = 0;
+    let mut cur = None;
+    for d in &decisions {
+        while j < truth.len() && truth[j].0 <= d.time {
+            cur = Some(truth[j].1);
+            j += 1;
+        }
+        let dangerous =
+            cur.is_some_and(|k| p.guarded(&k).level().is_some_and(|g| g >= p.threshold));
+        if window(d.time) && dangerous {
+            checked += 1;
+            assert_eq!(d.verdict, Verdict::Wait, "{d:?}");
+        }
+    }
+    assert!(checked > 10, "the window holds dangerous ticks ({checked})");
+    // The published distance fusion still dips there (the paper's
+    // evaluator is kept exactly as published), which is why it is not the
+    // live policy.
+    let (_, ev) = scene(ScenarioKind::Passing, 5);
+    let s = &ev.series;
+    let dips = (0..s.time_s.len())
         .filter(|&i| {
-            s.time_s[i] > joined
-                && s.time_s[i] < joined + 0.5
+            let t = TimeNs::from_secs(s.time_s[i]);
+            window(t)
                 && s.tracker_danger[i].is_some_and(|g| g >= p.threshold)
                 && verdict(&p, s.distance_fusion[i]) == Verdict::Cross
         })
-        .map(|i| s.time_s[i])
-        .collect();
-    println!("wheelchair camera joins at {joined:.3} s; distance fusion CROSS at {cross:?} s");
-    assert!(!cross.is_empty(), "the dip is gone: remove the allowance");
+        .count();
+    println!("published distance fusion: {dips} CROSS ticks in the window");
 }
 
 #[test]
