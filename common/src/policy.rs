@@ -440,6 +440,8 @@ struct Latest {
     time: TimeNs,
     seq: u64,
     k: Kinematics,
+    /// The raw measured distance (the estimator's smoothed one may be larger).
+    raw: f64,
     speed_known: bool,
 }
 
@@ -697,6 +699,7 @@ impl Decider {
             time: t,
             seq: m.seq,
             k,
+            raw: m.distance.0,
             speed_known: n >= 2 && t.saturating_since(first) >= merge,
         });
         slot.delivered_at = Some(tick);
@@ -789,8 +792,11 @@ impl Decider {
                 state: Some(l.k),
                 delivered: slot.delivered_at == Some(t),
             };
-            // Worst case in time: the car may have come this much closer.
-            let worst = (l.k.distance.0 - self.cfg.worst_case_speed * age as f64 * 1e-9).max(0.0);
+            // The nearer of the raw and the smoothed distance (a trailing mean
+            // must not hide a close reading), and the worst case in time: the
+            // car may have come this much closer since.
+            let nearest = l.raw.min(l.k.distance.0);
+            let worst = (nearest - self.cfg.worst_case_speed * age as f64 * 1e-9).max(0.0);
             let judged = Kinematics {
                 distance: Meters(worst),
                 speed: if l.speed_known {
@@ -1397,6 +1403,21 @@ mod tests {
     }
 
     #[test]
+    fn a_trailing_mean_cannot_hide_a_close_raw_reading() {
+        // Found by the property test: raw RSU readings 9.4 m then 0.3 m; the
+        // 5-sample mean says 4.9 m. The raw 0.3 m must veto.
+        let mut d = Decider::new(PolicyConfig::default());
+        let mut s = Sink::default();
+        s.feed(&mut d, &raw(Source::Range, 0, 1001, 9.4), 1001)
+            .unwrap();
+        s.feed(&mut d, &raw(Source::Range, 1, 1030, 0.3), 1031)
+            .unwrap();
+        s.clock(&mut d, 1385);
+        assert!(s.0.iter().all(|x| x.verdict == Verdict::Wait));
+        assert!(d.counters().vetoes[Source::Range] > 0);
+    }
+
+    #[test]
     fn config_validation_refuses_zero_deadlines_and_holds() {
         assert_eq!(PolicyConfig::default().validate(), Ok(()));
         let mut c = PolicyConfig::default();
@@ -1469,5 +1490,192 @@ mod tests {
         }
         assert!(d2.counters().vetoes[Source::Range] > 0);
         assert_eq!(v0, 0);
+    }
+
+    mod properties {
+        use super::*;
+        use proptest::prelude::*;
+
+        #[derive(Debug, Clone)]
+        enum Ev {
+            Sample {
+                dt_ms: i64,
+                source: usize,
+                distance: f64,
+                speed: f64,
+                rates: bool,
+                stamp_offset_ms: i64,
+                seq: u64,
+            },
+            Clock {
+                dt_ms: i64,
+            },
+            StepBack {
+                ms: i64,
+            },
+            Liveliness {
+                alive: bool,
+            },
+        }
+
+        fn ev() -> impl Strategy<Value = Ev> {
+            prop_oneof![
+                8 => (
+                    0i64..40,
+                    0usize..3,
+                    prop_oneof![0.0f64..12.0, Just(0.3), Just(336.0)],
+                    0.0f64..4.0,
+                    any::<bool>(),
+                    -400i64..8,
+                    prop_oneof![any::<u64>(), Just(u64::MAX), 0u64..10],
+                )
+                    .prop_map(|(dt_ms, source, distance, speed, rates, stamp_offset_ms, seq)| {
+                        Ev::Sample {
+                            dt_ms,
+                            source,
+                            distance,
+                            speed,
+                            rates,
+                            stamp_offset_ms,
+                            seq,
+                        }
+                    }),
+                3 => (0i64..400).prop_map(|dt_ms| Ev::Clock { dt_ms }),
+                1 => (0i64..2000).prop_map(|ms| Ev::StepBack { ms }),
+                1 => any::<bool>().prop_map(|alive| Ev::Liveliness { alive }),
+            ]
+        }
+
+        /// Per source: the admitted time and distance of the newest accepted
+        /// sample, and how many were accepted since the last clock fault.
+        #[derive(Default, Clone, Copy)]
+        struct Model {
+            latest: Option<(TimeNs, f64)>,
+            since_fault: u32,
+        }
+
+        proptest! {
+            #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+            #[test]
+            fn live_policy_invariants(evs in proptest::collection::vec(ev(), 1..300)) {
+                let cfg = PolicyConfig::default();
+                let mut d = Decider::new(cfg);
+                let mut out: Vec<Decision> = Vec::new();
+                let mut model = [Model::default(); 3];
+                let mut now = 1_000_000_000i64;
+                let mut seen_fault = false;
+                for e in evs {
+                    out.clear();
+                    let mut accepted = None;
+                    match e {
+                        Ev::Sample { dt_ms, source, distance, speed, rates, stamp_offset_ms, seq } => {
+                            now += dt_ms * 1_000_000;
+                            let src = Source::ALL[source];
+                            let stamp = TimeNs(now + stamp_offset_ms * 1_000_000);
+                            let m = Measurement {
+                                source: src,
+                                epoch: 1,
+                                seq,
+                                time: stamp,
+                                distance: Meters(distance),
+                                kinematics: rates.then_some(kin(distance, speed)),
+                            };
+                            if d.on_measurement(&m, TimeNs(now), &mut out).is_ok() {
+                                accepted = Some((source, stamp.min(TimeNs(now)), distance));
+                            }
+                        }
+                        Ev::Clock { dt_ms } => {
+                            now += dt_ms * 1_000_000;
+                            d.on_clock(TimeNs(now), &mut out);
+                        }
+                        Ev::StepBack { ms } => {
+                            now -= ms * 1_000_000;
+                            d.on_clock(TimeNs(now), &mut out);
+                        }
+                        Ev::Liveliness { alive } => d.on_drone_liveliness(alive, TimeNs(now), &mut out),
+                    }
+                    // Decisions of one event: ticks in order, none skipped
+                    // except at a clock fault.
+                    for w in out.windows(2) {
+                        prop_assert!(
+                            w[1].mode == Mode::ClockFault
+                                || w[1].tick == w[0].tick
+                                || w[1].tick.0 == w[0].tick.0 + 1,
+                            "{:?} then {:?}", w[0], w[1]
+                        );
+                    }
+                    let fault_at = out.iter().rposition(|x| x.mode == Mode::ClockFault);
+                    for (i, x) in out.iter().enumerate() {
+                        if fault_at.is_some_and(|f| i >= f) {
+                            // The model forgets at the fault (below).
+                            prop_assert!(i != fault_at.unwrap() || x.verdict == Verdict::Wait);
+                            continue;
+                        }
+                        check(&cfg, &model, x, seen_fault)?;
+                    }
+                    if fault_at.is_some() {
+                        model = [Model::default(); 3];
+                        seen_fault = true;
+                    }
+                    if let Some((s, t, dist)) = accepted {
+                        model[s].latest = Some((t, dist));
+                        model[s].since_fault += 1;
+                        // The revision just issued saw this sample.
+                        if let Some(x) = out.last() {
+                            check(&cfg, &model, x, seen_fault)?;
+                        }
+                    }
+                    // A decision on every tick: the newest one is at most a
+                    // tick (plus grace) behind the clock.
+                    if let Some(last) = d.last_decision() {
+                        prop_assert!(
+                            now - last.time.0 <= TICK_NS + 5_000_000 || now < last.time.0,
+                            "clock {now} but last decision at {:?}", last.time
+                        );
+                    }
+                }
+            }
+        }
+
+        fn check(
+            cfg: &PolicyConfig,
+            model: &[Model; 3],
+            x: &Decision,
+            seen_fault: bool,
+        ) -> Result<(), TestCaseError> {
+            if x.verdict != Verdict::Cross {
+                return Ok(());
+            }
+            let fresh = |s: Source| {
+                model[s.index()].latest.is_some_and(|(t, _)| {
+                    let age = x.time.0 - t.0;
+                    (0..=cfg.deadlines.of(s)).contains(&age)
+                })
+            };
+            for s in Source::ALL {
+                if let (true, Some((_, dist))) = (fresh(s), model[s.index()].latest) {
+                    prop_assert!(
+                        dist > cfg.danger.min_distance,
+                        "CROSS while {s} sees the car at {dist} m: {x:?}"
+                    );
+                }
+            }
+            prop_assert!(
+                fresh(Source::Range) || fresh(Source::WheelchairCamera),
+                "CROSS without a fresh local source (drone alone): {x:?}"
+            );
+            prop_assert!(
+                x.used[Source::Range].is_some() || x.used[Source::WheelchairCamera].is_some()
+            );
+            prop_assert!(x.mode != Mode::NoFreshSource && x.mode != Mode::ClockFault);
+            if seen_fault {
+                // After a clock fault: fresh data (two local samples) first.
+                prop_assert!(
+                    model[0].since_fault >= 2 || model[1].since_fault >= 2,
+                    "CROSS after a clock fault without fresh data: {x:?}"
+                );
+            }
+            Ok(())
+        }
     }
 }
