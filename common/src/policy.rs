@@ -873,10 +873,14 @@ impl Decider {
             Verdict::Wait
         };
         if raw == Verdict::Wait {
-            let slowest = if j.fresh.is_empty() {
+            // The deciding sources: those that vetoed; without a veto, every
+            // fresh source (the fusion rests on them all); with none fresh,
+            // the slowest deadline of all.
+            let deciding = if vetoed { j.vetoes } else { j.fresh };
+            let slowest = if deciding.is_empty() {
                 self.cfg.deadlines.max_ns()
             } else {
-                j.fresh
+                deciding
                     .iter()
                     .map(|s| self.cfg.deadlines.of(s))
                     .max()
