@@ -1304,10 +1304,35 @@ mod tests {
                 .unwrap();
         }
         assert_eq!(d.counters().estimator_resets[Source::Range], 1);
-        let before = d.counters().unsupported;
+        // Sender-supplied rates: after a gap the first sample's speed is
+        // unknown again, so a far car with rates cannot support CROSS on it.
+        let mut d = Decider::new(PolicyConfig::default());
+        let mut s = Sink::default();
+        for t in (0..=600).step_by(10) {
+            s.clock(&mut d, t);
+            if t % 100 == 0 {
+                s.feed(&mut d, &m(Source::Range, t as u64, t, 5.0), t)
+                    .unwrap();
+            }
+        }
+        assert_eq!(d.last_decision().unwrap().verdict, Verdict::Cross);
+        // 500 ms of silence (RSU deadline 350 ms), then one sample.
+        for t in (610..=1100).step_by(10) {
+            s.clock(&mut d, t);
+        }
         s.0.clear();
-        s.clock(&mut d, 950);
-        let _ = before;
+        s.feed(&mut d, &m(Source::Range, 1100, 1100, 5.0), 1100)
+            .unwrap();
+        for t in (1101..=1190).step_by(1) {
+            s.clock(&mut d, t);
+        }
+        assert!(s.0.iter().all(|x| x.verdict == Verdict::Wait), "{:?}", s.0);
+        assert_eq!(d.counters().estimator_resets[Source::Range], 1);
+        let known = |d: &Decider| d.slots[Source::Range].latest.unwrap().speed_known;
+        assert!(!known(&d), "first sample after the gap");
+        s.feed(&mut d, &m(Source::Range, 1200, 1200, 5.0), 1200)
+            .unwrap();
+        assert!(known(&d), "second sample of the new run");
     }
 
     #[test]

@@ -62,3 +62,30 @@ fn no_unsafe_cross_on_the_recorded_run() {
     assert!(r.dangerous_ticks > 0, "the recorded run has danger");
     assert_eq!(r.unsafe_cross_ticks, 0, "{r:?}");
 }
+
+/// The paper's offline pipeline is untouched by the live policy: the RMSE
+/// column reproduces to the fourth decimal (published variant and fusion).
+#[test]
+fn published_rmse_column_unchanged() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    let Some(p) = dataset::recorded_run_for_tests(&root) else {
+        return;
+    };
+    let run = dataset::load(&p).unwrap();
+    let ev = common::evaluate::evaluate(
+        &run,
+        &common::DangerParams::default(),
+        common::DangerVariant::Published,
+    );
+    for (name, want) in [
+        ("range", 0.5817),
+        ("wheelchair_camera", 0.9477),
+        ("drone_camera", 1.9232),
+        ("distance_fusion", 0.4475),
+        ("danger_fusion", 0.3611),
+    ] {
+        let got = ev.row(name).unwrap().rmse.unwrap();
+        println!("{name}: RMSE {got:.4}");
+        assert!((got - want).abs() < 0.00005, "{name}: {got}");
+    }
+}
