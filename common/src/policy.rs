@@ -810,7 +810,16 @@ impl Decider {
                     MetersPerSecond2(0.0)
                 },
             };
-            let g = p.guarded(&judged);
+            // Skip the logarithm where the answer is known: at or below
+            // min_distance it is a veto; with no speed and no acceleration
+            // the guarded danger is 0.
+            let g = if worst <= p.min_distance {
+                Danger::Level(f64::INFINITY)
+            } else if !l.speed_known {
+                Danger::Level(0.0)
+            } else {
+                p.guarded(&judged)
+            };
             let veto =
                 worst <= p.min_distance || g.level().is_none_or(|x| x.is_nan() || x >= p.threshold);
             if veto {
@@ -838,7 +847,12 @@ impl Decider {
             input.sources[Source::DroneCamera] = SourceInput::default();
         }
         let full = st.full.step(&input);
-        let local = st.local.step(&input);
+        // The local engine decides only with `Degraded::Local`; otherwise its
+        // output is never read, so it is not stepped (half the engine cost).
+        let local = match self.cfg.degraded {
+            Degraded::Local => Some(st.local.step(&input)),
+            Degraded::Single { .. } => None,
+        };
         let p = &self.cfg.danger;
         let method = self.cfg.fusion;
         let (mode, danger, fused) = if drone_ok {
@@ -857,11 +871,14 @@ impl Decider {
                     };
                     (Mode::SingleSensor, full.per_source[source], v)
                 }
-                Degraded::Local if !local.defined.is_empty() => (
-                    Mode::LocalFusion,
-                    local.danger_of(method),
-                    local.verdict_of(method, p),
-                ),
+                Degraded::Local => match local {
+                    Some(l) if !l.defined.is_empty() => (
+                        Mode::LocalFusion,
+                        l.danger_of(method),
+                        l.verdict_of(method, p),
+                    ),
+                    _ => (Mode::NoFreshSource, Danger::Unknown, Verdict::Wait),
+                },
                 _ => (Mode::NoFreshSource, Danger::Unknown, Verdict::Wait),
             }
         };
