@@ -889,7 +889,13 @@ impl Decider {
         } else {
             Verdict::Wait
         };
-        if raw == Verdict::Wait {
+        // A *dangerous* tick — a veto, or the fusion saying WAIT on supported
+        // data — starts the hold. A WAIT for want of data (nothing fresh, no
+        // supporting source yet) observed no danger: it lasts exactly as long
+        // as the want, and a mode change settles anyway.
+        let dangerous =
+            vetoed || (raw == Verdict::Wait && supported && mode != Mode::NoFreshSource);
+        if dangerous {
             // The deciding sources: those that vetoed; without a veto, every
             // fresh source (the fusion rests on them all); with none fresh,
             // the slowest deadline of all.
@@ -1652,6 +1658,10 @@ mod tests {
                     }
                     let fault_at = out.iter().rposition(|x| x.mode == Mode::ClockFault);
                     for (i, x) in out.iter().enumerate() {
+                        if accepted.is_some() && i + 1 == out.len() {
+                            // Rests on the new sample: checked below.
+                            continue;
+                        }
                         if fault_at.is_some_and(|f| i >= f) {
                             // The model forgets at the fault (below).
                             prop_assert!(i != fault_at.unwrap() || x.verdict == Verdict::Wait);

@@ -30,6 +30,28 @@ fn scenes(seeds: u64) {
         "{} cases, {seeds} seeds per scene: unsafe CROSS ticks {u}, worst lateness {worst:.0} ms, mean needless WAIT share {needless:.3}",
         rs.len()
     );
+    // Pooled per scene kind.
+    for kind in common::scenario::ScenarioKind::ALL {
+        let mut c = common::metrics::Confusion::default();
+        for r in rs
+            .iter()
+            .filter(|r| r.case.starts_with(&format!("{kind}/")))
+        {
+            c.true_positive += r.confusion.true_positive;
+            c.false_positive += r.confusion.false_positive;
+            c.true_negative += r.confusion.true_negative;
+            c.false_negative += r.confusion.false_negative;
+        }
+        let f = |x: Option<f64>| x.map_or("-".into(), |v| format!("{v:.3}"));
+        println!(
+            "{kind}: pooled precision {} recall {} needless WAIT {}",
+            f(c.precision()),
+            f(c.recall()),
+            f((c.false_positive + c.true_negative > 0).then(|| {
+                c.false_positive as f64 / (c.false_positive + c.true_negative) as f64
+            })),
+        );
+    }
     let bad: Vec<&str> = rs
         .iter()
         .filter(|r| r.unsafe_cross_ticks > 0)
