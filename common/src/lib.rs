@@ -5,7 +5,8 @@
 //! no OpenCV. Given the same inputs it gives the same answers, offline on a
 //! recording or live on a robot. Around it: [`dataset`] (the published CSV
 //! table), [`evaluate`] (the paper's table recomputed), and the I/O pieces
-//! the binaries wire together.
+//! the binaries wire together; [`safety_cases`] runs the live policy over
+//! the recorded run and the simulated scenes for the [`safety`] metric.
 
 #![warn(missing_docs)]
 
