@@ -1470,6 +1470,31 @@ mod tests {
     }
 
     #[test]
+    fn local_fusion_fallback_crosses_on_far_car_and_vetoes_close_one() {
+        let cfg = PolicyConfig {
+            degraded: Degraded::Local,
+            ..PolicyConfig::default()
+        };
+        let local = [Source::Range, Source::WheelchairCamera];
+        let mut d = Decider::new(cfg);
+        let out = run_with(&mut d, 0, 1000, &local, |_, _| 5.0);
+        let last = out.last().unwrap();
+        assert_eq!(
+            (last.mode, last.verdict),
+            (Mode::LocalFusion, Verdict::Cross)
+        );
+        let mut d = Decider::new(cfg);
+        let out = run_with(&mut d, 0, 1000, &local, |s, _| {
+            if s == Source::Range {
+                5.0
+            } else {
+                0.4
+            }
+        });
+        assert!(out.iter().all(|x| x.verdict == Verdict::Wait));
+    }
+
+    #[test]
     fn config_validation_refuses_zero_deadlines_and_holds() {
         assert_eq!(PolicyConfig::default().validate(), Ok(()));
         let mut c = PolicyConfig::default();
