@@ -758,7 +758,8 @@ impl Decider {
             return;
         }
         for t in current.0 + 1..=target.0 {
-            self.committed = self.pending.clone();
+            // `pending` becomes the committed state; `compute` rewrites `pending`.
+            std::mem::swap(&mut self.committed, &mut self.pending);
             self.current = Some(Tick(t));
             let d = self.compute(Tick(t), 0);
             emit(out, d);
@@ -833,8 +834,8 @@ impl Decider {
 
     /// Computes tick `t` from the committed state into `pending`.
     fn compute(&mut self, t: Tick, revision: u32) -> Decision {
-        let mut st = self.committed.clone();
         let time = t.time();
+        let valid_until = self.valid_until(time);
         let mut input = TickInput {
             time,
             sources: PerSource::default(),
@@ -846,6 +847,9 @@ impl Decider {
             // young (it may still veto).
             input.sources[Source::DroneCamera] = SourceInput::default();
         }
+        // Computed in place: `pending` starts as a copy of the committed state.
+        self.pending.clone_from(&self.committed);
+        let st = &mut self.pending;
         let full = st.full.step(&input);
         // The local engine decides only with `Degraded::Local`; otherwise its
         // output is never read, so it is not stepped (half the engine cost).
@@ -949,9 +953,8 @@ impl Decider {
             mode,
             used: uses,
             revision,
-            valid_until: self.valid_until(time),
+            valid_until,
         };
-        self.pending = st;
         if revision == 0 {
             self.counters.decisions += 1;
             for s in j.vetoes.iter() {
