@@ -10,8 +10,8 @@ use std::sync::Mutex;
 use std::time::Duration;
 
 use crossing_core::policy::Mode;
-use crossing_data::record::InputEvent;
 use crossing_core::{Source, Verdict};
+use crossing_data::record::InputEvent;
 use crossing_tests::rig::{Recording, Rig};
 use crossing_tests::{dataset_path, sleep_until_wall};
 
@@ -304,9 +304,8 @@ fn hostile_input_is_counted_and_changes_nothing() {
         .filter(|e| match e {
             InputEvent::Refused { .. } => false,
             InputEvent::Measurement { now_ns, m } => probe
-                .on_measurement(m, crossing_core::TimeNs(*now_ns))
-                .rejected
-                .is_none(),
+                .on_measurement(m, crossing_core::TimeNs(*now_ns), &mut Vec::new())
+                .is_ok(),
             _ => true,
         })
         .collect();
@@ -323,7 +322,9 @@ fn hostile_input_is_counted_and_changes_nothing() {
             .iter()
             .filter_map(|e| match e {
                 InputEvent::Measurement { now_ns, m } => {
-                    let r = probe.on_measurement(m, crossing_core::TimeNs(*now_ns)).rejected;
+                    let r = probe
+                        .on_measurement(m, crossing_core::TimeNs(*now_ns), &mut Vec::new())
+                        .err();
                     (m.source == s && m.epoch == 1).then_some((m.seq, r))
                 }
                 _ => None,
@@ -350,7 +351,7 @@ fn hostile_input_is_counted_and_changes_nothing() {
     }
     // The live agent counted what the offline replay refused.
     let live = &st["decider"]["rejected"];
-    let offline = serde_json::to_value(d.counters().rejected).unwrap();
+    let offline = serde_json::to_value(counters.rejected).unwrap();
     assert_eq!(live, &offline, "live and offline refusal counts");
     // The drone refused the hostile camera input in the same way.
     let drone_log = std::fs::read_to_string(&rig.drone.log).unwrap();

@@ -64,6 +64,8 @@ pub struct AgentCore {
     refused: BTreeMap<String, DecodeCounters>,
     drone_tokens: i64,
     last_clock_record: Option<TimeNs>,
+    /// Reused for every event: the decision path allocates nothing.
+    scratch: Vec<Decision>,
 }
 
 /// How often a plain clock reading is recorded even when nothing else
@@ -79,6 +81,7 @@ impl AgentCore {
             refused: BTreeMap::new(),
             drone_tokens: 0,
             last_clock_record: None,
+            scratch: Vec::with_capacity(64),
         }
     }
 
@@ -163,21 +166,26 @@ impl AgentCore {
     /// Applies one event to the decider: the only mapping of events onto
     /// decisions, live and offline.
     pub fn apply(&mut self, e: &InputEvent, sink: &mut impl FnMut(Decision)) {
-        let decisions = match e {
+        let out = &mut self.scratch;
+        out.clear();
+        match e {
             InputEvent::Measurement { now_ns, m } => {
-                self.decider.on_measurement(m, TimeNs(*now_ns)).decisions
+                // A refusal is counted by the decider (and in the status).
+                let _ = self.decider.on_measurement(m, TimeNs(*now_ns), out);
             }
             InputEvent::Liveliness {
                 now_ns,
                 source: Source::DroneCamera,
                 alive,
-            } => self.decider.on_drone_liveliness(*alive, TimeNs(*now_ns)),
+            } => self
+                .decider
+                .on_drone_liveliness(*alive, TimeNs(*now_ns), out),
             InputEvent::Liveliness { now_ns, .. }
             | InputEvent::Truth { now_ns, .. }
             | InputEvent::Refused { now_ns, .. }
-            | InputEvent::Clock { now_ns } => self.decider.on_clock(TimeNs(*now_ns)),
-        };
-        for d in decisions {
+            | InputEvent::Clock { now_ns } => self.decider.on_clock(TimeNs(*now_ns), out),
+        }
+        for d in out.drain(..) {
             sink(d);
         }
     }
@@ -283,7 +291,13 @@ mod tests {
                 core.on_timer(ms(t), out);
             }
             if t % 100 == 0 {
-                core.on_payload(InputKey::RsuRanges, "p/rsu", &rsu(t as u64, t, 4.0), ms(t), out);
+                core.on_payload(
+                    InputKey::RsuRanges,
+                    "p/rsu",
+                    &rsu(t as u64, t, 4.0),
+                    ms(t),
+                    out,
+                );
             }
             if t == 500 {
                 core.on_liveliness(true, ms(t), out);
@@ -332,7 +346,9 @@ mod tests {
         let s = core.status();
         assert_eq!(s.refused["p/rsu"]["empty"], 1);
         assert_eq!(s.refused["p/cam"]["wrong_kind"], 1);
-        assert!(matches!(out.inputs[1], InputEvent::Refused { ref reason, .. } if reason == "wrong_kind"));
+        assert!(
+            matches!(out.inputs[1], InputEvent::Refused { ref reason, .. } if reason == "wrong_kind")
+        );
     }
 
     #[test]
@@ -370,7 +386,10 @@ mod tests {
             .collect();
         assert_eq!(alive, vec![true, true, true]);
         core.on_liveliness(false, ms(3), &mut out);
-        assert!(matches!(out.inputs.last(), Some(InputEvent::Liveliness { alive: false, .. })));
+        assert!(matches!(
+            out.inputs.last(),
+            Some(InputEvent::Liveliness { alive: false, .. })
+        ));
         assert_eq!(core.status().drone_tokens, 0);
     }
 }

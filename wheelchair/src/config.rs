@@ -44,9 +44,8 @@ impl AgentConfig {
             }
         };
         cfg.policy
-            .danger
             .validate()
-            .context("refusing unsafe danger parameters")?;
+            .context("refusing unsafe policy settings")?;
         Ok(cfg)
     }
 

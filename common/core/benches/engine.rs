@@ -5,11 +5,13 @@
 use std::hint::black_box;
 use std::path::PathBuf;
 
+use criterion::{criterion_group, criterion_main, Criterion};
 use crossing_core::danger::{DangerParams, DangerVariant, Kinematics};
 use crossing_core::fusion::{FusionConfig, FusionEngine, SourceInput, TickInput};
 use crossing_core::policy::{Decider, Measurement, PolicyConfig};
-use crossing_core::{Meters, MetersPerSecond, MetersPerSecond2, PerSource, Source, SourceSet, TimeNs};
-use criterion::{criterion_group, criterion_main, Criterion};
+use crossing_core::{
+    Meters, MetersPerSecond, MetersPerSecond2, PerSource, Source, SourceSet, TimeNs,
+};
 
 fn state(d: f64) -> Option<Kinematics> {
     Some(Kinematics {
@@ -24,6 +26,7 @@ fn engine_tick(c: &mut Criterion) {
         params: DangerParams::default(),
         variant: DangerVariant::Guarded,
         members: SourceSet::ALL,
+        options: crossing_core::fusion::FusionOptions::LIVE,
     });
     let mut t = 0i64;
     c.bench_function("engine tick, three sources", |b| {
@@ -56,6 +59,8 @@ fn decider_event(c: &mut Criterion) {
     let mut d = Decider::new(PolicyConfig::default());
     let mut t = 0i64;
     let mut seq = 0u64;
+    // The caller's sink, reused: no allocation per event.
+    let mut out = Vec::with_capacity(64);
     c.bench_function("decider: measurement in, decision out", |b| {
         b.iter(|| {
             t += 10_000_000;
@@ -68,7 +73,9 @@ fn decider_event(c: &mut Criterion) {
                 distance: Meters(2.0),
                 kinematics: state(2.0),
             };
-            black_box(d.on_measurement(&m, TimeNs(t + 1_000_000)))
+            out.clear();
+            let r = d.on_measurement(&m, TimeNs(t + 1_000_000), &mut out);
+            black_box((r, out.len()))
         })
     });
 }

@@ -6,8 +6,13 @@
 //!   acceleration from stamped distances);
 //! * [`fusion`] — the streaming fusion engine on the 100 Hz grid (distance,
 //!   danger and voting fusion, exactly as published);
-//! * [`policy`] — the live `Decider`: freshness, modes, degradation, the
-//!   verdict of every tick;
+//! * [`admission`] — what a sample must be before it touches any
+//!   arithmetic: stamped within a window of the receiver's clock, plausible
+//!   for its sensor, in order;
+//! * [`policy`] — the live `Decider`: freshness, veto rules, modes,
+//!   degradation, the verdict of every tick;
+//! * [`safety`] — the truth-based safety metric (unsafe CROSS, lateness,
+//!   needless WAIT) and the live policy run over a stream of events;
 //! * [`metrics`] — RMSE and confusion counts;
 //! * [`triangle`] — distance from a box width by triangle similarity, and the
 //!   focal-length fit (pure arithmetic; the cameras' image work is
@@ -21,11 +26,13 @@
 
 #![warn(missing_docs)]
 
+pub mod admission;
 pub mod danger;
 pub mod fusion;
 pub mod kinematics;
 pub mod metrics;
 pub mod policy;
+pub mod safety;
 pub mod source;
 pub mod triangle;
 pub mod units;

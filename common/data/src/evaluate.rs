@@ -8,8 +8,8 @@
 
 use serde::Serialize;
 
-use crossing_core::danger::{Danger, DangerParams, DangerVariant, Verdict};
 use crate::dataset::Run;
+use crossing_core::danger::{Danger, DangerParams, DangerVariant, Verdict};
 use crossing_core::fusion::{FusedTick, FusionConfig, FusionEngine, SourceInput, TickInput};
 use crossing_core::metrics::{Confusion, Rmse, CONVENTION};
 use crossing_core::source::{PerSource, Source, SourceSet};
@@ -173,6 +173,7 @@ pub fn evaluate(run: &Run, params: &DangerParams, variant: DangerVariant) -> Eva
         params: *params,
         variant,
         members: SourceSet::ALL,
+        options: crossing_core::fusion::FusionOptions::PUBLISHED,
     });
     let mut series = Series::default();
     let opt = |g: Danger| g.level();

@@ -7,7 +7,9 @@
 //!   produced it;
 //! * [`scenario`] — the seeded scenario simulator with ground truth;
 //! * [`evaluate`] — the paper's table recomputed from a run;
-//! * [`score`] — live decisions scored against the truth.
+//! * [`score`] — live decisions scored against the truth;
+//! * [`safety_cases`] — the live policy run over the recorded run and every
+//!   simulated scene, judged by the core's truth-based safety metric.
 //!
 //! File formats and numbers about runs: it reads and writes files but opens
 //! no socket and makes no decision of its own (the decisions are
@@ -20,5 +22,6 @@ pub mod dataset_write;
 pub mod evaluate;
 pub mod record;
 pub mod replay_streams;
+pub mod safety_cases;
 pub mod scenario;
 pub mod score;

@@ -15,7 +15,6 @@ use serde::{de::DeserializeOwned, Deserialize, Serialize};
 
 use crossing_core::policy::{Decision, Measurement};
 use crossing_core::source::Source;
-use crossing_core::units::TimeNs;
 use crossing_wire::wire::TruthSample;
 
 /// One line of the wheelchair's input log.
