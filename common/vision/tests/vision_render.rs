@@ -1,6 +1,5 @@
 //! Rendered frames through the classical detector: distances, video and JPEG
 //! round trips, frame sources, the pipeline, and the filter robustness table.
-#![cfg(feature = "vision")]
 
 use std::path::PathBuf;
 use std::time::Duration;
