@@ -8,7 +8,11 @@ mod latency;
 mod record;
 mod render;
 mod replay;
+mod ros2_bag;
+mod ros2_bridge;
+mod ros2_inputs;
 mod simulate;
+mod to_mcap;
 
 use clap::{Parser, Subcommand};
 
@@ -24,7 +28,7 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Publish a recorded run's sensor streams at their original timing.
+    /// Publish a recorded run's sensor streams at their original timing (a dataset CSV or a rosbag2 recording).
     Replay(replay::ReplayArgs),
     /// Record the wheelchair's decisions (and the truth) and score them at the end.
     Record(record::RecordArgs),
@@ -42,6 +46,12 @@ enum Command {
     Robustness(render::RobustnessArgs),
     /// Network-fault laboratory: agents in network namespaces, faults, report.
     Faultlab(faultlab::Args),
+    /// ROS 2 bridge: the RoboMaster robots' topics in, the decisions out (rmw_zenoh or ros2dds layout).
+    Ros2(ros2_bridge::Ros2Args),
+    /// Turn a rosbag2 recording (MCAP or sqlite3) into the synchronised table (dataset CSV).
+    Preprocess(ros2_bag::PreprocessArgs),
+    /// Write a wheelchair recording (inputs.jsonl, decisions.jsonl) as MCAP for Foxglove.
+    ToMcap(to_mcap::ToMcapArgs),
     /// (used by `latency`) publish timestamped probes for the bare-Zenoh floor.
     #[command(hide = true)]
     ProbePub(latency::ProbePubArgs),
@@ -72,6 +82,9 @@ fn main() -> anyhow::Result<()> {
         Command::Render(a) => rt.block_on(render::run(a)),
         Command::Robustness(a) => render::robustness(a),
         Command::Faultlab(a) => rt.block_on(faultlab::run(a)),
+        Command::Ros2(a) => rt.block_on(ros2_bridge::run(a)),
+        Command::Preprocess(a) => ros2_bag::preprocess(a),
+        Command::ToMcap(a) => to_mcap::run(a),
         Command::ProbePub(a) => rt.block_on(latency::probe_pub(a)),
     }
 }

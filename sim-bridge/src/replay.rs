@@ -23,8 +23,11 @@ use zenoh::qos::{CongestionControl, Priority};
 /// `sim-bridge replay` options.
 #[derive(Debug, clap::Args)]
 pub struct ReplayArgs {
-    /// The recorded table (dataset CSV layout).
+    /// The recorded table (dataset CSV layout), or a rosbag2 recording (directory, .mcap, .db3).
     pub input: PathBuf,
+    /// For a rosbag2 recording: TOML file with a `[ros2]` table (topic names); default: robomaster_ros names.
+    #[arg(long, value_name = "FILE")]
+    pub ros2_config: Option<PathBuf>,
     #[command(flatten)]
     pub net: NetArgs,
     /// Playback speed (1 = real time).
@@ -149,6 +152,9 @@ fn skipped(skip: &[String]) -> Result<Vec<StreamSource>> {
 
 /// Runs the command.
 pub async fn run(a: ReplayArgs) -> Result<()> {
+    if crossing_ros2::bag::is_bag(&a.input) {
+        return crate::ros2_bag::replay(a).await;
+    }
     let run = dataset::load(&a.input)?;
     let skip = skipped(&a.skip)?;
     let samples: Vec<StreamSample> = streams(&run)

@@ -1,0 +1,302 @@
+//! How rmw_zenoh puts ROS 2 on Zenoh (ros2/rmw_zenoh `docs/design.md`):
+//! data key expressions, the attachment every sample carries, and the
+//! liveliness tokens of the ROS graph (what `ros2 topic list` reads).
+//!
+//! Data key: `<domain>/<fully qualified name without outer '/'>/<DDS type>/<type hash>`.
+//! Attachment: i64 sequence number, i64 source timestamp (ns since the
+//! UNIX epoch), both little endian, then the 16-byte publisher GID with a
+//! one-byte length prefix (16), as zenoh-ext serialises `(i64, i64, [u8; 16])`:
+//! 33 bytes. Tokens: `@ros2_lv/<domain>/<zid>/<nid>/<nid>/NN/<enclave>/<ns>/<node>`
+//! for a node and `@ros2_lv/<domain>/<zid>/<nid>/<eid>/MP|MS/<enclave>/<ns>/<node>/<topic>/<type>/<hash>/<qos>`
+//! for a publisher or subscription, with `/` inside a field written `%`
+//! and an empty field written `%`.
+
+use crate::Refusal;
+
+/// The hermetic prefix of rmw_zenoh's liveliness tokens.
+pub const LIVELINESS_PREFIX: &str = "@ros2_lv";
+
+/// The QoS field of a default publisher or subscription (reliable,
+/// volatile, keep last 10), as the design document's `listener` example shows.
+pub const DEFAULT_QOS: &str = "::,10:,:,:,,";
+
+/// The type-hash field a ROS 2 Humble node writes (Humble has no type hashes).
+pub const HASH_NOT_SUPPORTED: &str = "TypeHashNotSupported";
+
+/// Length of the attachment: 8 + 8 + 1 + 16.
+pub const ATTACHMENT_LEN: usize = 33;
+
+/// Fully qualified topic name: `topic` if absolute, else under `namespace`.
+pub fn qualified_name(namespace: &str, topic: &str) -> String {
+    if topic.starts_with('/') {
+        return topic.to_owned();
+    }
+    let ns = namespace.trim_matches('/');
+    if ns.is_empty() {
+        format!("/{topic}")
+    } else {
+        format!("/{ns}/{topic}")
+    }
+}
+
+/// The data key of a topic (`fq_topic` with or without its leading '/').
+pub fn topic_key(domain: u32, fq_topic: &str, dds_type: &str, type_hash: &str) -> String {
+    format!(
+        "{domain}/{}/{dds_type}/{type_hash}",
+        fq_topic.trim_matches('/')
+    )
+}
+
+/// The key to subscribe to a topic of `dds_type` under any type hash (the
+/// hash is checked on each sample, so that a wrong one is counted, not unseen).
+pub fn topic_key_any_hash(domain: u32, fq_topic: &str, dds_type: &str) -> String {
+    topic_key(domain, fq_topic, dds_type, "*")
+}
+
+/// The parts of a data key.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct DataKey<'a> {
+    /// ROS domain.
+    pub domain: u32,
+    /// Topic without the leading '/'.
+    pub topic: &'a str,
+    /// DDS type name.
+    pub dds_type: &'a str,
+    /// Type hash field.
+    pub type_hash: &'a str,
+}
+
+/// Splits a data key; `None` if it does not have the rmw_zenoh shape.
+pub fn parse_data_key(key: &str) -> Option<DataKey<'_>> {
+    let (domain, rest) = key.split_once('/')?;
+    let (rest, type_hash) = rest.rsplit_once('/')?;
+    let (topic, dds_type) = rest.rsplit_once('/')?;
+    if topic.is_empty() || !dds_type.contains("::") {
+        return None;
+    }
+    Some(DataKey {
+        domain: domain.parse().ok()?,
+        topic,
+        dds_type,
+        type_hash,
+    })
+}
+
+/// The attachment of one rmw_zenoh sample.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Attachment {
+    /// Publisher's sequence number.
+    pub seq: i64,
+    /// Source timestamp (ns since the UNIX epoch).
+    pub time_ns: i64,
+    /// Publisher GID.
+    pub gid: [u8; 16],
+}
+
+impl Attachment {
+    /// The 33 bytes.
+    pub fn encode(&self) -> Vec<u8> {
+        let mut v = Vec::with_capacity(ATTACHMENT_LEN);
+        v.extend_from_slice(&self.seq.to_le_bytes());
+        v.extend_from_slice(&self.time_ns.to_le_bytes());
+        v.push(16);
+        v.extend_from_slice(&self.gid);
+        v
+    }
+    /// Reads the 33 bytes; anything else is [`Refusal::MalformedAttachment`].
+    pub fn decode(b: &[u8]) -> Result<Attachment, Refusal> {
+        if b.len() != ATTACHMENT_LEN || b[16] != 16 {
+            return Err(Refusal::MalformedAttachment);
+        }
+        let i = |r: std::ops::Range<usize>| -> i64 {
+            let mut a = [0u8; 8];
+            a.copy_from_slice(&b[r]);
+            i64::from_le_bytes(a)
+        };
+        let mut gid = [0u8; 16];
+        gid.copy_from_slice(&b[17..33]);
+        Ok(Attachment {
+            seq: i(0..8),
+            time_ns: i(8..16),
+            gid,
+        })
+    }
+}
+
+/// A name with each `/` written `%`; the empty name is `%`.
+pub fn mangle(name: &str) -> String {
+    if name.is_empty() {
+        "%".into()
+    } else {
+        name.replace('/', "%")
+    }
+}
+
+/// The namespace field of a token (`/rm_w` -> `%rm_w`, none -> `%`).
+fn namespace_field(namespace: &str) -> String {
+    let ns = namespace.trim_end_matches('/');
+    if ns.is_empty() || ns == "/" {
+        "%".into()
+    } else if ns.starts_with('/') {
+        mangle(ns)
+    } else {
+        mangle(&format!("/{ns}"))
+    }
+}
+
+/// One ROS node of this process on the graph.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct NodeId {
+    /// ROS domain.
+    pub domain: u32,
+    /// Zenoh session id (hex, as Zenoh prints it).
+    pub zid: String,
+    /// Node id within the session.
+    pub node_id: u32,
+    /// Namespace (`/rm_w`, or empty).
+    pub namespace: String,
+    /// Node name.
+    pub name: String,
+}
+
+/// Kinds of graph entity this project declares.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EntityKind {
+    /// A message publisher.
+    Publisher,
+    /// A message subscription.
+    Subscription,
+}
+
+impl NodeId {
+    /// The node's token.
+    pub fn node_token(&self) -> String {
+        format!(
+            "{LIVELINESS_PREFIX}/{}/{}/{}/{}/NN/%/{}/{}",
+            self.domain,
+            self.zid,
+            self.node_id,
+            self.node_id,
+            namespace_field(&self.namespace),
+            self.name
+        )
+    }
+    /// A publisher's or subscription's token.
+    pub fn entity_token(
+        &self,
+        kind: EntityKind,
+        entity_id: u32,
+        fq_topic: &str,
+        dds_type: &str,
+        type_hash: &str,
+    ) -> String {
+        let k = match kind {
+            EntityKind::Publisher => "MP",
+            EntityKind::Subscription => "MS",
+        };
+        format!(
+            "{LIVELINESS_PREFIX}/{}/{}/{}/{entity_id}/{k}/%/{}/{}/{}/{dds_type}/{type_hash}/{DEFAULT_QOS}",
+            self.domain,
+            self.zid,
+            self.node_id,
+            namespace_field(&self.namespace),
+            self.name,
+            mangle(fq_topic),
+        )
+    }
+}
+
+/// A 16-byte GID derived from an entity's token (rmw_zenoh hashes the
+/// entity's identity too; any stable, distinct value serves).
+pub fn gid_for(token: &str) -> [u8; 16] {
+    // Two FNV-1a 64 passes with different bases.
+    let fnv = |basis: u64| {
+        token.bytes().fold(basis, |h, b| {
+            (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
+        })
+    };
+    let mut g = [0u8; 16];
+    g[..8].copy_from_slice(&fnv(0xcbf2_9ce4_8422_2325).to_le_bytes());
+    g[8..].copy_from_slice(&fnv(0x6c62_272e_07bb_0142).to_le_bytes());
+    g
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::msgs::{RosMessage, StringMsg};
+
+    #[test]
+    fn keys_as_in_the_design_document() {
+        let h = StringMsg::TYPE_HASHES[0];
+        assert_eq!(
+            topic_key(0, "/chatter", &StringMsg::dds_type(), h),
+            "0/chatter/std_msgs::msg::dds_::String_/RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18"
+        );
+        assert_eq!(
+            topic_key(
+                0,
+                &qualified_name("robot1", "chatter"),
+                &StringMsg::dds_type(),
+                h
+            ),
+            format!("0/robot1/chatter/std_msgs::msg::dds_::String_/{h}")
+        );
+        let k = parse_data_key("0/rm_w/range_0/sensor_msgs::msg::dds_::Range_/RIHS01_x").unwrap();
+        assert_eq!(k.topic, "rm_w/range_0");
+        assert_eq!(k.type_hash, "RIHS01_x");
+        assert!(parse_data_key("crossing/wheelchair/decision").is_none());
+    }
+
+    #[test]
+    fn tokens_as_in_the_design_document() {
+        let listener = NodeId {
+            domain: 2,
+            zid: "aac3178e146ba6f1fc6e6a4085e77f21".into(),
+            node_id: 0,
+            namespace: String::new(),
+            name: "listener".into(),
+        };
+        assert_eq!(
+            listener.node_token(),
+            "@ros2_lv/2/aac3178e146ba6f1fc6e6a4085e77f21/0/0/NN/%/%/listener"
+        );
+        assert_eq!(
+            listener.entity_token(
+                EntityKind::Subscription,
+                10,
+                "/chatter",
+                &StringMsg::dds_type(),
+                StringMsg::TYPE_HASHES[0]
+            ),
+            "@ros2_lv/2/aac3178e146ba6f1fc6e6a4085e77f21/0/10/MS/%/%/listener/%chatter/std_msgs::msg::dds_::String_/RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18/::,10:,:,:,,"
+        );
+        let ns = NodeId {
+            namespace: "/rm_w".into(),
+            ..listener
+        };
+        assert!(ns.node_token().ends_with("/NN/%/%rm_w/listener"));
+    }
+
+    #[test]
+    fn attachment_is_33_bytes_both_ways() {
+        let a = Attachment {
+            seq: 7,
+            time_ns: 1_700_000_000_123_456_789,
+            gid: gid_for("x"),
+        };
+        let b = a.encode();
+        assert_eq!(b.len(), 33);
+        assert_eq!(b[16], 0x10);
+        assert_eq!(&b[..8], &7i64.to_le_bytes());
+        assert_eq!(Attachment::decode(&b), Ok(a));
+        assert_eq!(
+            Attachment::decode(&b[..32]),
+            Err(Refusal::MalformedAttachment)
+        );
+        let mut bad = b.clone();
+        bad[16] = 15;
+        assert_eq!(Attachment::decode(&bad), Err(Refusal::MalformedAttachment));
+        assert_ne!(gid_for("a"), gid_for("b"));
+    }
+}

@@ -1,0 +1,348 @@
+//! `sim-bridge ros2`: the RoboMaster robots' ROS 2 topics in, the
+//! wheelchair's decisions out to ROS 2.
+//!
+//! In: the configured topics (rmw_zenoh or zenoh-bridge-ros2dds layout)
+//! are converted by [`crate::ros2_inputs::Converter`] and republished on
+//! this project's keys (`<p>/wheelchair/rsu/ranges`, the cameras' `frame`
+//! keys, `<p>/truth/tracker`), where the agents admit them like any other
+//! input. Out: every `<p>/wheelchair/decision` becomes a std_msgs/Bool
+//! (`safe_to_cross`: true only on CROSS) and a std_msgs/String (JSON with
+//! verdict, mode, danger, tick) under the wheelchair's namespace, with the
+//! rmw_zenoh attachment and the liveliness tokens `ros2 topic list` reads.
+//!
+//! A separate process and not part of the wheelchair: the decider stays
+//! free of ROS and of OpenCV (raw images are JPEG-encoded here).
+
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Arc;
+use std::time::Duration;
+
+use anyhow::{anyhow, Result};
+use crossing_core::danger::Verdict;
+use crossing_core::Source;
+use crossing_net::agent::{write_json_atomic, Lifetime, Wake};
+use crossing_net::session::{process_epoch, wall_now, NetArgs};
+use crossing_ros2::msgs::{Bool, RosMessage, StringMsg};
+use crossing_ros2::rmw_zenoh::{self, qualified_name, Attachment, EntityKind, NodeId};
+use crossing_ros2::Refusal;
+use crossing_wire::wire::{self, DecisionMsg};
+use zenoh::qos::{CongestionControl, Priority};
+
+use crate::ros2_inputs::{Converter, Layout, Output, Role, Ros2Config};
+
+/// `sim-bridge ros2` options.
+#[derive(Debug, clap::Args)]
+pub struct Ros2Args {
+    /// The project's Zenoh network (where the agents are).
+    #[command(flatten)]
+    pub net: NetArgs,
+    /// TOML file with a `[ros2]` table (topic names, namespaces, layout); default: robomaster_ros names.
+    #[arg(long, value_name = "FILE")]
+    pub ros2_config: Option<PathBuf>,
+    /// Reach ROS 2 through a second session in client mode to these endpoints
+    /// (rmw_zenohd, e.g. tcp/192.168.1.10:7447); default: the project's session.
+    #[arg(long = "ros-connect", value_name = "ENDPOINT")]
+    pub ros_connect: Vec<String>,
+    /// Do not publish the decisions to ROS 2.
+    #[arg(long)]
+    pub no_decisions: bool,
+    /// Write counters here (JSON) every 200 ms and at the end.
+    #[arg(long, value_name = "FILE")]
+    pub status_file: Option<PathBuf>,
+    /// Stop after this many seconds.
+    #[arg(long)]
+    pub duration: Option<f64>,
+}
+
+/// One ROS 2 sample as received.
+struct Incoming {
+    topic: String,
+    key: String,
+    payload: Vec<u8>,
+    attachment: Option<Vec<u8>>,
+}
+
+/// Checks an rmw_zenoh sample's key and attachment; `Ok` when it may be decoded.
+pub fn admit_rmw_sample(
+    cfg: &Ros2Config,
+    role: Role,
+    key: &str,
+    attachment: Option<&[u8]>,
+) -> Result<(), Refusal> {
+    let k = rmw_zenoh::parse_data_key(key).ok_or(Refusal::WrongTypeName)?;
+    if k.dds_type != crossing_ros2::msgs::dds_type_name(role.ros_type()) {
+        return Err(Refusal::WrongTypeName);
+    }
+    if !cfg.hash_ok(role.ros_type(), k.type_hash) {
+        return Err(Refusal::WrongTypeHash);
+    }
+    let a = attachment.ok_or(Refusal::MissingAttachment)?;
+    Attachment::decode(a)?;
+    Ok(())
+}
+
+/// A ROS 2 publisher of one topic with its sequence numbers and GID.
+struct RosPub {
+    key: String,
+    gid: [u8; 16],
+    seq: i64,
+    rmw: bool,
+}
+
+impl RosPub {
+    async fn put(&mut self, s: &zenoh::Session, cdr: Vec<u8>) -> Result<()> {
+        self.seq += 1;
+        let mut put = s
+            .put(self.key.clone(), cdr)
+            .congestion_control(CongestionControl::Drop)
+            .priority(Priority::DataHigh);
+        if self.rmw {
+            put = put.attachment(
+                Attachment {
+                    seq: self.seq,
+                    time_ns: wall_now().0,
+                    gid: self.gid,
+                }
+                .encode(),
+            );
+        }
+        put.await.map_err(|e| anyhow!("publishing {}: {e}", self.key))
+    }
+}
+
+/// The status text of a decision (JSON inside std_msgs/String).
+pub fn status_text(d: &DecisionMsg) -> String {
+    serde_json::json!({
+        "verdict": if d.verdict == Verdict::Cross { "CROSS" } else { "WAIT" },
+        "mode": d.mode,
+        "danger": d.danger,
+        "tick": d.tick,
+        "time_ns": d.time_ns,
+    })
+    .to_string()
+}
+
+/// Runs the bridge.
+pub async fn run(a: Ros2Args) -> Result<()> {
+    let cfg = match &a.ros2_config {
+        Some(p) => Ros2Config::load(p)?,
+        None => Ros2Config::default(),
+    };
+    let keys = a.net.keys();
+    let project = a.net.open().await?;
+    let ros = if a.ros_connect.is_empty() {
+        project.clone()
+    } else {
+        NetArgs {
+            mode: "client".into(),
+            connect: a.ros_connect.clone(),
+            listen: Vec::new(),
+            multicast: false,
+            zenoh_config: None,
+            ..a.net.clone()
+        }
+        .open()
+        .await?
+    };
+    let rmw = cfg.layout == Layout::RmwZenoh;
+    let node = NodeId {
+        domain: cfg.domain,
+        zid: ros.zid().to_string(),
+        node_id: 0,
+        namespace: format!("/{}", cfg.wheelchair_namespace.trim_matches('/')),
+        name: cfg.node_name.clone(),
+    };
+    let mut tokens = Vec::new();
+    let mut entity = 0u32;
+    if rmw {
+        tokens.push(crossing_net::agent::declare_token(&ros, node.node_token()).await?);
+    }
+
+    // In: one subscriber per topic, feeding one channel.
+    let (tx, mut rx) = tokio::sync::mpsc::channel::<Incoming>(512);
+    let dropped = Arc::new(AtomicU64::new(0));
+    let mut subs = Vec::new();
+    for (topic, role) in cfg.topics() {
+        let key = cfg.subscribe_key(&topic, role);
+        if rmw {
+            entity += 1;
+            let dds = crossing_ros2::msgs::dds_type_name(role.ros_type());
+            let hash = crossing_ros2::msgs::type_hash(role.ros_type()).unwrap_or("");
+            tokens.push(
+                crossing_net::agent::declare_token(
+                    &ros,
+                    node.entity_token(EntityKind::Subscription, entity, &topic, &dds, hash),
+                )
+                .await?,
+            );
+        }
+        let tx = tx.clone();
+        let dropped = dropped.clone();
+        let t = topic.clone();
+        subs.push(
+            ros.declare_subscriber(key.clone())
+                .callback(move |s| {
+                    let inc = Incoming {
+                        topic: t.clone(),
+                        key: s.key_expr().as_str().to_owned(),
+                        payload: s.payload().to_bytes().into_owned(),
+                        attachment: s.attachment().map(|a| a.to_bytes().into_owned()),
+                    };
+                    if tx.try_send(inc).is_err() {
+                        dropped.fetch_add(1, Ordering::Relaxed);
+                    }
+                })
+                .await
+                .map_err(|e| anyhow!("subscribing {key}: {e}"))?,
+        );
+        tracing::info!(topic, key, ?role, "ROS 2 input");
+    }
+    drop(tx);
+
+    let mut outs = Vec::new();
+    for key in [
+        keys.rsu_ranges(),
+        keys.wheelchair_camera_frame(),
+        keys.drone_camera_frame(),
+        keys.truth(),
+    ] {
+        outs.push(
+            project
+                .declare_publisher(key.clone())
+                .congestion_control(CongestionControl::Block)
+                .priority(Priority::RealTime)
+                .express(true)
+                .await
+                .map_err(|e| anyhow!("declaring publisher {key}: {e}"))?,
+        );
+    }
+
+    // Out: decisions to ROS 2.
+    let (dtx, mut drx) = tokio::sync::mpsc::channel::<DecisionMsg>(256);
+    let mut pubs: Vec<RosPub> = Vec::new();
+    let _decision_sub = if a.no_decisions {
+        None
+    } else {
+        let ns = &cfg.wheelchair_namespace;
+        for (topic, ros_type, dds, hash) in [
+            (
+                qualified_name(ns, &cfg.safe_topic),
+                Bool::ROS_TYPE,
+                Bool::dds_type(),
+                Bool::TYPE_HASHES[0],
+            ),
+            (
+                qualified_name(ns, &cfg.status_topic),
+                StringMsg::ROS_TYPE,
+                StringMsg::dds_type(),
+                StringMsg::TYPE_HASHES[0],
+            ),
+        ] {
+            entity += 1;
+            let token = node.entity_token(EntityKind::Publisher, entity, &topic, &dds, hash);
+            let key = if rmw {
+                rmw_zenoh::topic_key(cfg.domain, &topic, &dds, hash)
+            } else {
+                topic.trim_matches('/').to_owned()
+            };
+            if rmw {
+                tokens.push(crossing_net::agent::declare_token(&ros, token.clone()).await?);
+            }
+            tracing::info!(topic, key, ros_type, "ROS 2 output");
+            pubs.push(RosPub {
+                key,
+                gid: rmw_zenoh::gid_for(&token),
+                seq: 0,
+                rmw,
+            });
+        }
+        let dropped = dropped.clone();
+        Some(
+            project
+                .declare_subscriber(keys.decision())
+                .callback(move |s| {
+                    if let Ok(d) = wire::decode::<DecisionMsg>(&s.payload().to_bytes()) {
+                        if dtx.try_send(d).is_err() {
+                            dropped.fetch_add(1, Ordering::Relaxed);
+                        }
+                    }
+                })
+                .await
+                .map_err(|e| anyhow!("subscribing to decisions: {e}"))?,
+        )
+    };
+
+    let mut conv = Converter::new(&cfg, process_epoch());
+    let mut forwarded = [0u64; 4];
+    let mut decisions_out = 0u64;
+    let status = |conv: &Converter, fwd: &[u64; 4], dec: u64| {
+        serde_json::json!({
+            "refusals": conv.refusals.to_json(),
+            "refused_total": conv.refusals.total(),
+            "unknown_topics": conv.unknown_topics,
+            "forwarded": {"rsu": fwd[0], "wheelchair_frames": fwd[1], "drone_frames": fwd[2], "truth": fwd[3]},
+            "decisions_out": dec,
+            "queue_dropped": dropped.load(Ordering::Relaxed),
+        })
+    };
+    crate::event(serde_json::json!({
+        "event": "ros2_bridge_ready",
+        "zid": ros.zid().to_string(),
+        "layout": cfg.layout,
+        "topics": cfg.topics().into_iter().map(|(t, _)| t).collect::<Vec<_>>(),
+        "outputs": pubs.iter().map(|p| p.key.clone()).collect::<Vec<_>>(),
+    }));
+    let mut life = Lifetime::new(a.duration)?;
+    let (stop_tx, mut stop_rx) = tokio::sync::oneshot::channel::<()>();
+    tokio::spawn(async move {
+        while life.wait(Duration::from_secs(3600)).await != Wake::Stop {}
+        let _ = stop_tx.send(());
+    });
+    let mut tick = tokio::time::interval(Duration::from_millis(200));
+    loop {
+        tokio::select! {
+            Some(inc) = rx.recv() => {
+                let role = conv.role(&inc.topic);
+                if rmw {
+                    if let Some(role) = role {
+                        if let Err(r) = admit_rmw_sample(&cfg, role, &inc.key, inc.attachment.as_deref()) {
+                            conv.refusals.count(r);
+                            continue;
+                        }
+                    }
+                }
+                let Some(out) = conv.on_message(&inc.topic, &inc.payload, wall_now().0) else { continue };
+                let (i, bytes) = match out {
+                    Output::Rsu(r) => (0, wire::encode(&r)),
+                    Output::Frame(f) => (if f.source == Source::DroneCamera { 2 } else { 1 }, wire::encode(&f)),
+                    Output::Truth(t) => (3, wire::encode(&t)),
+                };
+                outs[i].put(bytes).await.map_err(|e| anyhow!("publishing: {e}"))?;
+                forwarded[i] += 1;
+            }
+            Some(d) = drx.recv() => {
+                let safe = Bool { data: d.verdict == Verdict::Cross }.encode();
+                let text = StringMsg { data: status_text(&d) }.encode();
+                pubs[0].put(&ros, safe).await?;
+                pubs[1].put(&ros, text).await?;
+                decisions_out += 1;
+            }
+            _ = tick.tick() => {
+                if let Some(p) = &a.status_file {
+                    write_json_atomic(p, &status(&conv, &forwarded, decisions_out));
+                }
+            }
+            _ = &mut stop_rx => break,
+        }
+    }
+    let st = status(&conv, &forwarded, decisions_out);
+    if let Some(p) = &a.status_file {
+        write_json_atomic(p, &st);
+    }
+    crate::event(serde_json::json!({"event": "ros2_bridge_end", "status": st}));
+    drop(tokens);
+    drop(subs);
+    let _ = project.close().await;
+    Ok(())
+}

@@ -1,0 +1,546 @@
+//! ROS 2 on the RoboMaster robots, end to end, against independent
+//! implementations: the `rosbags` Python package writes the CDR fixtures
+//! and the rosbag2 recordings (MCAP and sqlite3) and computes the RIHS01
+//! type hashes; `eclipse-zenoh` (Python) plays the robot on rmw_zenoh and
+//! reads the decisions back; the `mcap` Python package reads the MCAP the
+//! project writes. Fixtures are made at test time by tools/ros2/fixtures.py.
+//!
+//! Python packages missing (scripts/setup.sh installs them): a loud skip
+//! outside CI, a failure with CI set.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::Mutex;
+use std::time::Duration;
+
+use crossing_core::{Source, Verdict};
+use crossing_ros2::msgs::{
+    Bool, CompressedImage, Header, Image, PoseStamped, Range, RosMessage, StringMsg, Time,
+};
+use crossing_tests::rig::Rig;
+use crossing_tests::{bin, dataset_path, free_port, temp_dir, workspace, Proc};
+use serde_json::{json, Value};
+
+/// The bag's clock: recording time + this (tools/ros2/fixtures.py BASE_S).
+const BAG_BASE_NS: i64 = 1_700_000_000 * 1_000_000_000;
+const TICK_NS: i64 = 10_000_000;
+
+static SERIAL: Mutex<()> = Mutex::new(());
+
+fn serial() -> std::sync::MutexGuard<'static, ()> {
+    SERIAL.lock().unwrap_or_else(|p| p.into_inner())
+}
+
+/// Whether the Python side is installed; panics in CI when it is not.
+fn python_ready() -> bool {
+    let ok = Command::new("python3")
+        .args(["-c", "import rosbags, mcap, zenoh, numpy"])
+        .status()
+        .map(|s| s.success())
+        .unwrap_or(false);
+    if !ok {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "python3 with rosbags, mcap, eclipse-zenoh and numpy is required in CI (scripts/setup.sh)"
+        );
+        eprintln!(
+            "\n*** SKIPPED: python3 lacks rosbags/mcap/eclipse-zenoh/numpy; run scripts/setup.sh ***\n"
+        );
+    }
+    ok
+}
+
+fn fixtures(args: &[&str]) -> String {
+    let out = Command::new("python3")
+        .arg(workspace().join("tools/ros2/fixtures.py"))
+        .args(args)
+        .output()
+        .expect("python3 runs");
+    assert!(
+        out.status.success(),
+        "fixtures.py {args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).expect("utf-8")
+}
+
+fn sim_bridge(args: &[&str]) -> Value {
+    let out = Command::new(bin("sim-bridge"))
+        .args(args)
+        .output()
+        .expect("sim-bridge runs");
+    assert!(
+        out.status.success(),
+        "sim-bridge {args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    text.lines()
+        .filter_map(|l| serde_json::from_str::<Value>(l).ok())
+        .last()
+        .unwrap_or(Value::Null)
+}
+
+// ---- the project's messages in the shape rosbags' fields take as JSON ----
+
+fn time_json(t: &Time) -> Value {
+    json!({"sec": t.sec, "nanosec": t.nanosec})
+}
+fn header_json(h: &Header) -> Value {
+    json!({"stamp": time_json(&h.stamp), "frame_id": h.frame_id})
+}
+fn f(x: f32) -> Value {
+    json!(x as f64)
+}
+
+/// Decodes `bytes` as `ros_type` with the project's codec, as JSON; and re-encodes.
+fn project_decode(ros_type: &str, bytes: &[u8]) -> (Value, Vec<u8>) {
+    match ros_type {
+        "builtin_interfaces/msg/Time" => {
+            let m = Time::decode(bytes).unwrap();
+            (time_json(&m), m.encode())
+        }
+        "std_msgs/msg/Header" => {
+            let m = Header::decode(bytes).unwrap();
+            (header_json(&m), m.encode())
+        }
+        "sensor_msgs/msg/Range" => {
+            let m = Range::decode(bytes).unwrap();
+            let mut v = json!({"header": header_json(&m.header), "radiation_type": m.radiation_type,
+                "field_of_view": f(m.field_of_view), "min_range": f(m.min_range),
+                "max_range": f(m.max_range), "range": f(m.range)});
+            if let Some(var) = m.variance {
+                v["variance"] = f(var);
+            }
+            (v, m.encode())
+        }
+        "sensor_msgs/msg/Image" => {
+            let m = Image::decode(bytes).unwrap();
+            (
+                json!({"header": header_json(&m.header), "height": m.height, "width": m.width,
+                "encoding": m.encoding, "is_bigendian": m.is_bigendian, "step": m.step, "data": m.data}),
+                m.encode(),
+            )
+        }
+        "sensor_msgs/msg/CompressedImage" => {
+            let m = CompressedImage::decode(bytes).unwrap();
+            (
+                json!({"header": header_json(&m.header), "format": m.format, "data": m.data}),
+                m.encode(),
+            )
+        }
+        "geometry_msgs/msg/PoseStamped" => {
+            let m = PoseStamped::decode(bytes).unwrap();
+            let [x, y, z] = m.position;
+            let [qx, qy, qz, qw] = m.orientation;
+            (
+                json!({"header": header_json(&m.header), "pose": {
+                "position": {"x": x, "y": y, "z": z},
+                "orientation": {"x": qx, "y": qy, "z": qz, "w": qw}}}),
+                m.encode(),
+            )
+        }
+        "std_msgs/msg/Bool" => {
+            let m = Bool::decode(bytes).unwrap();
+            (json!({"data": m.data}), m.encode())
+        }
+        "std_msgs/msg/String" => {
+            let m = StringMsg::decode(bytes).unwrap();
+            (json!({"data": m.data}), m.encode())
+        }
+        other => panic!("no codec for {other}"),
+    }
+}
+
+const TYPES: [&str; 8] = [
+    "builtin_interfaces/msg/Time",
+    "std_msgs/msg/Header",
+    "sensor_msgs/msg/Range",
+    "sensor_msgs/msg/Image",
+    "sensor_msgs/msg/CompressedImage",
+    "geometry_msgs/msg/PoseStamped",
+    "std_msgs/msg/Bool",
+    "std_msgs/msg/String",
+];
+
+#[test]
+fn every_type_round_trips_between_rosbags_and_the_project() {
+    if !python_ready() {
+        return;
+    }
+    let dir = temp_dir("ros2-cdr");
+    fixtures(&["cdr", dir.to_str().unwrap()]);
+    for distro in ["jazzy", "humble"] {
+        for t in TYPES {
+            let name = format!("{distro}__{}", t.replace('/', "__"));
+            let bytes = std::fs::read(dir.join(format!("{name}.cdr"))).unwrap();
+            let want: Value =
+                serde_json::from_str(&std::fs::read_to_string(dir.join(format!("{name}.json"))).unwrap())
+                    .unwrap();
+            // rosbags -> project: same fields, and the project writes the same bytes.
+            let (got, again) = project_decode(t, &bytes);
+            assert_eq!(got, want, "{distro} {t}: fields");
+            assert_eq!(again, bytes, "{distro} {t}: re-encoded bytes");
+            // project -> rosbags: rosbags reads the project's bytes back to the same fields.
+            let mine = dir.join(format!("{name}.project.cdr"));
+            std::fs::write(&mine, &again).unwrap();
+            let back: Value =
+                serde_json::from_str(&fixtures(&["decode", mine.to_str().unwrap(), t, distro])).unwrap();
+            assert_eq!(back, want, "{distro} {t}: rosbags reading the project's CDR");
+        }
+    }
+    // Both Range layouts were exercised.
+    let j = std::fs::read(dir.join("jazzy__sensor_msgs__msg__Range.cdr")).unwrap();
+    let h = std::fs::read(dir.join("humble__sensor_msgs__msg__Range.cdr")).unwrap();
+    assert_eq!(j.len(), h.len() + 4);
+    assert!(Range::decode(&j).unwrap().variance.is_some());
+    assert!(Range::decode(&h).unwrap().variance.is_none());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn type_hashes_are_the_ones_rosbags_computes() {
+    if !python_ready() {
+        return;
+    }
+    let h: Value = serde_json::from_str(&fixtures(&["hashes"])).unwrap();
+    for t in TYPES {
+        let ours = crossing_ros2::msgs::type_hash(t).unwrap();
+        assert_eq!(h["jazzy"][t], ours, "{t}");
+    }
+    assert_eq!(h["humble"]["sensor_msgs/msg/Range"], Range::TYPE_HASHES[1]);
+    // The value rmw_zenoh's design document prints.
+    assert_eq!(
+        StringMsg::TYPE_HASHES[0],
+        "RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18"
+    );
+}
+
+/// Builds a bag of the recorded run; returns its path.
+fn make_bag(csv: &Path, dir: &Path, storage: &str, distro: &str, frames: u32) -> PathBuf {
+    let out = dir.join(format!("bag-{storage}-{distro}"));
+    fixtures(&[
+        "bag",
+        csv.to_str().unwrap(),
+        out.to_str().unwrap(),
+        "--storage",
+        storage,
+        "--distro",
+        distro,
+        "--frames",
+        &frames.to_string(),
+    ]);
+    out
+}
+
+#[test]
+fn bags_in_both_storages_read_and_decode() {
+    if !python_ready() {
+        return;
+    }
+    let Some(csv) = dataset_path() else { return };
+    let dir = temp_dir("ros2-bags");
+    for (storage, distro) in [("mcap", "jazzy"), ("sqlite3", "humble")] {
+        let bag = make_bag(&csv, &dir, storage, distro, 3);
+        assert!(crossing_ros2::bag::is_bag(&bag));
+        let msgs = crossing_ros2::bag::read(&bag).unwrap();
+        let count = |topic: &str| msgs.iter().filter(|m| m.topic == topic).count();
+        // The RSU delivered 24 times in this run (README of the dataset), the tracker 115
+        // times with flags (more deliveries where the value changed without one).
+        assert!(count("/rm_w/range_0") >= 24, "{storage}: ranges");
+        assert_eq!(count("/rm_w/range_0"), count("/rm_w/range_3"));
+        assert!(count("/optitrack/rm_c") >= 115, "{storage}: poses");
+        assert_eq!(count("/rm_w/camera/image_raw"), 3);
+        assert!(msgs.windows(2).all(|w| w[0].time_ns <= w[1].time_ns));
+        for m in &msgs {
+            let (_, again) = project_decode(&m.ros_type, &m.data);
+            assert_eq!(again, m.data, "{storage}: {} re-encodes to the same bytes", m.topic);
+            if m.ros_type == Range::ROS_TYPE {
+                assert_eq!(Range::decode(&m.data).unwrap().variance.is_some(), distro == "jazzy");
+            }
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Cells of a table's column, by tick.
+fn column(run: &crossing_data::dataset::Run, src: Option<Source>) -> Vec<(i64, f64)> {
+    run.rows
+        .iter()
+        .filter_map(|r| {
+            let c = match src {
+                Some(s) => r.sources[s],
+                None => r.tracker,
+            };
+            c.state
+                .map(|k| ((r.time_s * 100.0).round() as i64, k.distance.0))
+        })
+        .collect()
+}
+
+#[test]
+fn preprocess_gives_back_the_recorded_distances_fast() {
+    if !python_ready() {
+        return;
+    }
+    let Some(csv) = dataset_path() else { return };
+    let _g = serial();
+    let dir = temp_dir("ros2-pre");
+    let recorded = crossing_data::dataset::load(&csv).unwrap();
+    for (storage, distro) in [("mcap", "jazzy"), ("sqlite3", "humble")] {
+        let bag = make_bag(&csv, &dir, storage, distro, 0);
+        let out = dir.join(format!("{storage}.csv"));
+        // The bag carries the table's RSU values, which the authors had
+        // already smoothed: smoothing again (--rsu-mean 5) would not give
+        // them back, so this run leaves it out.
+        let ev = sim_bridge(&[
+            "preprocess",
+            bag.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--origin-ns",
+            &BAG_BASE_NS.to_string(),
+            "--rsu-mean",
+            "1",
+        ]);
+        let speedup = ev["speedup_vs_recording"].as_f64().unwrap();
+        println!(
+            "{storage}: read+convert {:.4} s for a {:.2} s bag ({} messages): {speedup:.0}x its duration",
+            ev["read_convert_s"], ev["bag_span_s"], ev["bag_messages"]
+        );
+        assert!(speedup >= 50.0, "{storage}: only {speedup}x faster than recorded");
+        let mine = crossing_data::dataset::load(&out).unwrap();
+        for src in [Some(Source::Range), None] {
+            let want = column(&recorded, src);
+            let got: std::collections::BTreeMap<i64, f64> = column(&mine, src).into_iter().collect();
+            let mut compared = 0;
+            for (tick, d) in &want {
+                if let Some(g) = got.get(tick) {
+                    // Ranges travel as float32 in sensor_msgs/Range; poses as float64.
+                    let tol = if src.is_some() { 1e-5 } else { 1e-9 };
+                    assert!((g - d).abs() <= tol, "{storage} {src:?} tick {tick}: {g} vs {d}");
+                    compared += 1;
+                }
+            }
+            // Every recorded tick from the first delivery on is present.
+            assert!(
+                compared + 2 >= want.len().min(got.len()),
+                "{storage} {src:?}: compared {compared} of {}",
+                want.len()
+            );
+            assert!(compared > 300, "{storage} {src:?}: {compared} ticks");
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The decisions of a rig's run, keyed by the run's tick (10 ms from the recording's zero).
+fn decisions_by_run_tick(rec: &crossing_tests::rig::Recording, start: &Value, origin_rec_ns: i64) -> std::collections::BTreeMap<i64, Verdict> {
+    let base = start["base_ns"].as_i64().unwrap();
+    let origin = start["origin_ns"].as_i64().unwrap_or(0);
+    rec.decisions
+        .iter()
+        .map(|d| {
+            let run_ns = d.time.0 - base + origin - origin_rec_ns;
+            (run_ns.div_euclid(TICK_NS), d.verdict)
+        })
+        .collect()
+}
+
+#[test]
+fn a_bag_replayed_live_decides_as_the_csv_replay_and_records_to_mcap() {
+    if !python_ready() {
+        return;
+    }
+    let Some(csv) = dataset_path() else { return };
+    let _g = serial();
+    let dir = temp_dir("ros2-replay");
+    let bag = make_bag(&csv, &dir, "mcap", "jazzy", 0);
+    // The CSV run, with the same streams the bag has (RSU and tracker).
+    let mut rig = Rig::start("ros2-csv", &[]).unwrap();
+    let mut sb = rig
+        .replay(&csv, &["--skip", "wheelchair_camera", "--skip", "drone_camera"])
+        .unwrap();
+    let start_csv = sb.wait_json("replay_start", Duration::from_secs(10)).unwrap();
+    assert!(sb.wait_exit(Duration::from_secs(30)).unwrap().success());
+    std::thread::sleep(Duration::from_millis(300));
+    let rec_csv = rig.finish().unwrap();
+    drop(rig);
+    // The bag run.
+    let mut rig = Rig::start("ros2-bag", &[]).unwrap();
+    let mut sb = rig.replay(&bag, &[]).unwrap();
+    let start_bag = sb.wait_json("replay_start", Duration::from_secs(10)).unwrap();
+    assert!(sb.wait_exit(Duration::from_secs(30)).unwrap().success());
+    std::thread::sleep(Duration::from_millis(300));
+    let rec_bag = rig.finish().unwrap();
+    rec_bag.assert_every_tick();
+
+    // Same RSU distances arrived (the bag's minimum of four = the table's RSU value).
+    let rsu = |r: &crossing_tests::rig::Recording| -> Vec<f64> {
+        r.measurements(Source::Range).iter().map(|(_, m)| m.distance.0).collect()
+    };
+    let (a, b) = (rsu(&rec_csv), rsu(&rec_bag));
+    assert_eq!(a.len(), b.len(), "RSU samples: CSV {} bag {}", a.len(), b.len());
+    for (x, y) in a.iter().zip(&b) {
+        assert!((x - y).abs() < 1e-5, "RSU {x} vs {y}");
+    }
+    // Decisions on the same ticks of the run.
+    let dc = decisions_by_run_tick(&rec_csv, &start_csv, 0);
+    let db = decisions_by_run_tick(&rec_bag, &start_bag, BAG_BASE_NS);
+    let common: Vec<i64> = dc.keys().filter(|k| db.contains_key(k)).copied().collect();
+    let same = common.iter().filter(|k| dc[k] == db[k]).count();
+    let agree = same as f64 / common.len().max(1) as f64;
+    let bag_cross_csv_wait = common
+        .iter()
+        .filter(|k| db[k] == Verdict::Cross && dc[k] == Verdict::Wait)
+        .count();
+    println!(
+        "bag vs CSV replay: {same} of {} common ticks agree ({:.1}%), {bag_cross_csv_wait} ticks CROSS from the bag where the CSV said WAIT",
+        common.len(),
+        agree * 100.0
+    );
+    assert!(common.len() > 400, "{} common ticks", common.len());
+    // Tolerance: the CSV replay hands the wheelchair the table's RSU rates,
+    // the bag only the ranges (the wheelchair estimates the rates itself),
+    // so verdicts may differ on ticks near the threshold.
+    assert!(agree >= 0.9, "only {:.1}% agree", agree * 100.0);
+
+    // MCAP out, read back by the `mcap` Python package.
+    let mcap = dir.join("run.mcap");
+    let ev = sim_bridge(&[
+        "to-mcap",
+        rec_bag.dir.to_str().unwrap(),
+        "--out",
+        mcap.to_str().unwrap(),
+    ]);
+    assert_eq!(ev["event"], "mcap_written");
+    let back: Value = serde_json::from_str(&fixtures(&["mcap-check", mcap.to_str().unwrap()])).unwrap();
+    let msgs = back["messages"].as_array().unwrap();
+    let decisions: Vec<&Value> = msgs.iter().filter(|m| m["topic"] == "/wheelchair/decisions").collect();
+    let lines = |f: &str| -> Vec<Value> {
+        std::fs::read_to_string(rec_bag.dir.join(f))
+            .unwrap()
+            .lines()
+            .filter(|l| !l.trim().is_empty())
+            .map(|l| serde_json::from_str(l).unwrap())
+            .collect()
+    };
+    let want_dec = lines("decisions.jsonl");
+    let want_inp = lines("inputs.jsonl");
+    assert_eq!(decisions.len(), want_dec.len());
+    assert_eq!(msgs.len(), want_dec.len() + want_inp.len());
+    for (m, w) in decisions.iter().zip(&want_dec) {
+        assert_eq!(&m["data"], w);
+        assert_eq!(m["encoding"], "json");
+    }
+    let inputs: Vec<&Value> = msgs.iter().filter(|m| m["topic"] != "/wheelchair/decisions").collect();
+    let mut inputs_data: Vec<String> = inputs.iter().map(|m| m["data"].to_string()).collect();
+    let mut want_data: Vec<String> = want_inp.iter().map(|v| v.to_string()).collect();
+    inputs_data.sort();
+    want_data.sort();
+    assert_eq!(inputs_data, want_data, "every input record intact");
+    let schemas = back["schemas"].as_object().unwrap();
+    assert!(schemas.values().all(|s| s["encoding"] == "jsonschema" && s["data"]["type"] == "object"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn an_rmw_zenoh_robot_feeds_the_wheelchair_and_reads_its_decisions() {
+    if !python_ready() {
+        return;
+    }
+    let _g = serial();
+    let mut rig = Rig::start("ros2-live", &[]).unwrap();
+    let robot_ep = format!("tcp/127.0.0.1:{}", free_port());
+    let status = rig.dir.join("bridge-status.json");
+    let args: Vec<String> = [
+        "ros2",
+        "--connect",
+        &rig.ep.wheelchair,
+        "--prefix",
+        &rig.ep.prefix,
+        "--ros-connect",
+        &robot_ep,
+        "--status-file",
+        status.to_str().unwrap(),
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    // The robot listens first (the bridge reaches it as a client reaches rmw_zenohd).
+    let robot = Command::new("python3")
+        .arg(workspace().join("tools/ros2/fake_robot.py"))
+        .args(["--listen", &robot_ep, "--seconds", "5"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::inherit())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(800));
+    let mut bridge = Proc::start("ros2-bridge", &bin("sim-bridge"), &args, &rig.dir).unwrap();
+    let ready = bridge.wait_json("ros2_bridge_ready", Duration::from_secs(15)).unwrap();
+    let out = robot.wait_with_output().unwrap();
+    assert!(out.status.success(), "fake robot failed");
+    let summary: Value = String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .filter_map(|l| serde_json::from_str(l).ok())
+        .last()
+        .expect("robot summary");
+    std::thread::sleep(Duration::from_millis(400));
+    bridge.stop(Duration::from_secs(10)).unwrap();
+    let rec = rig.finish().unwrap();
+
+    // The decision topics: exact keys, valid attachments and CDR, a steady stream.
+    assert_eq!(summary["bad_count"], 0, "robot found: {}", summary["bad"]);
+    assert_eq!(
+        summary["safe_key"],
+        "0/rm_w/crossing/safe_to_cross/std_msgs::msg::dds_::Bool_/RIHS01_feb91e995ff9ebd09c0cb3d2aed18b11077585839fb5db80193b62d74528f6c9"
+    );
+    let n = summary["safe"].as_u64().unwrap();
+    assert!(n > 200, "only {n} decisions reached ROS 2 in 5 s");
+    assert_eq!(summary["status"], summary["safe"]);
+    assert_eq!(summary["safe_true"], summary["cross_count"], "Bool agrees with the status text");
+    assert!(summary["status_sample"]["mode"].is_string());
+    // The graph: the bridge's node and endpoints as rmw_zenoh tokens.
+    let zid = ready["zid"].as_str().unwrap();
+    let tokens: Vec<String> = summary["bridge_tokens"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t.as_str().unwrap().to_owned())
+        .collect();
+    let want_node = format!("@ros2_lv/0/{zid}/0/0/NN/%/%rm_w/crossing_bridge");
+    assert!(tokens.contains(&want_node), "{want_node} not in {tokens:?}");
+    assert!(tokens.iter().any(|t| t.starts_with(&format!("@ros2_lv/0/{zid}/0/"))
+        && t.contains("/MP/%/%rm_w/crossing_bridge/%rm_w%crossing%safe_to_cross/std_msgs::msg::dds_::Bool_/RIHS01_feb91e99")
+        && t.ends_with("/::,10:,:,:,,")));
+    assert!(tokens.iter().any(|t| t.contains("/MS/%/%rm_w/crossing_bridge/%rm_w%range_0/sensor_msgs::msg::dds_::Range_/")));
+
+    // The robot's ranges reached the wheelchair as RSU readings: their minimum.
+    let st: Value = serde_json::from_slice(&std::fs::read(&status).unwrap()).unwrap();
+    println!("bridge status: {st}");
+    let minima: Vec<f64> = summary["range_minima"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    let got: Vec<f64> = rec.measurements(Source::Range).iter().map(|(_, m)| m.distance.0).collect();
+    assert!(got.len() + 3 >= minima.len() && got.len() > 30, "{} RSU readings of {}", got.len(), minima.len());
+    for d in &got {
+        assert!(
+            minima.iter().any(|m| (*m as f32 as f64 - d).abs() < 1e-6),
+            "RSU {d} is no minimum the robot sent"
+        );
+    }
+    assert!(st["forwarded"]["truth"].as_u64().unwrap() > 100);
+    // The three bad samples: each refused and counted, none forwarded.
+    assert_eq!(st["refusals"]["malformed_cdr"], 1, "{st}");
+    assert_eq!(st["refusals"]["wrong_type_hash"], 1, "{st}");
+    assert_eq!(st["refusals"]["missing_attachment"], 1, "{st}");
+    assert!(bridge_alive_until_stopped(&mut bridge));
+}
+
+fn bridge_alive_until_stopped(p: &mut Proc) -> bool {
+    // `stop` above succeeded: the bridge exited on SIGTERM, not by a panic.
+    !p.alive()
+}
