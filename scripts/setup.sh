@@ -20,4 +20,11 @@ if ! python3 -c "import onnx, numpy" 2>/dev/null; then
     || python3 -m pip install -q --break-system-packages onnx numpy \
     || echo "setup: pip install onnx failed; the ONNX tests will say so"
 fi
+# The ROS 2 tests: rosbags (CDR, rosbag2 MCAP/sqlite3 writer, type hashes),
+# mcap (reads the MCAP the project writes), eclipse-zenoh (the robot stand-in).
+if ! python3 -c "import rosbags, mcap, zenoh" 2>/dev/null; then
+  python3 -m pip install -q rosbags mcap eclipse-zenoh 2>/dev/null \
+    || python3 -m pip install -q --break-system-packages rosbags mcap eclipse-zenoh \
+    || echo "setup: pip install rosbags mcap eclipse-zenoh failed; the ROS 2 tests will say so"
+fi
 command -v cargo >/dev/null || { echo "setup: cargo not found: install Rust (rustup) first" >&2; exit 1; }

@@ -127,15 +127,11 @@ impl Ros2Config {
     pub fn load(path: &Path) -> Result<Ros2Config> {
         let text = std::fs::read_to_string(path)
             .with_context(|| format!("reading {}", path.display()))?;
-        #[derive(Deserialize)]
-        struct File {
-            ros2: Option<toml::Value>,
-        }
         let v: toml::Value =
             toml::from_str(&text).with_context(|| format!("parsing {}", path.display()))?;
-        let table = match toml::Value::try_into::<File>(v.clone()) {
-            Ok(File { ros2: Some(t) }) => t,
-            _ => v,
+        let table = match v.get("ros2") {
+            Some(t) => t.clone(),
+            None => v,
         };
         let c: Ros2Config = table
             .try_into()
