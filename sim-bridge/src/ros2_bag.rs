@@ -157,7 +157,14 @@ pub async fn replay(a: ReplayArgs) -> Result<()> {
             }
             Output::Frame(mut f) => {
                 f.time_ns = at;
-                (if f.source == Source::DroneCamera { 2 } else { 1 }, wire::encode(&f))
+                (
+                    if f.source == Source::DroneCamera {
+                        2
+                    } else {
+                        1
+                    },
+                    wire::encode(&f),
+                )
             }
             Output::Truth(mut tr) => {
                 tr.time_ns = at;
@@ -198,9 +205,6 @@ pub struct PreprocessArgs {
     /// Trailing mean over this many camera samples (the authors': 2).
     #[arg(long, default_value_t = 2)]
     pub camera_mean: usize,
-    /// Print the timing of reading and converting the bag as JSON.
-    #[arg(long)]
-    pub timing: bool,
 }
 
 /// Top speed of the robots: approach speeds are clipped to [0, this] (m/s).
@@ -219,7 +223,10 @@ pub fn kinematics_series(raw: &[(i64, f64)], mean_of: usize, clip: bool) -> Vec<
             _ => merged.push((t, d, 1)),
         }
     }
-    let merged: Vec<(i64, f64)> = merged.into_iter().map(|(t, s, n)| (t, s / n as f64)).collect();
+    let merged: Vec<(i64, f64)> = merged
+        .into_iter()
+        .map(|(t, s, n)| (t, s / n as f64))
+        .collect();
     let n = mean_of.max(1);
     let mut out: Vec<(i64, Kinematics)> = Vec::new();
     for i in 0..merged.len() {
@@ -255,7 +262,10 @@ pub fn table(series: [&[(i64, Kinematics)]; 4], path: PathBuf) -> Run {
     let tick = |t: i64| t.div_euclid(TICK_NS) + i64::from(t.rem_euclid(TICK_NS) != 0);
     let all_ticks = series.iter().flat_map(|s| s.iter().map(|(t, _)| tick(*t)));
     let (Some(first), Some(last)) = (all_ticks.clone().min(), all_ticks.max()) else {
-        return Run { path, rows: Vec::new() };
+        return Run {
+            path,
+            rows: Vec::new(),
+        };
     };
     let mut idx = [0usize; 4];
     let mut state: [Option<Kinematics>; 4] = [None; 4];
@@ -297,7 +307,8 @@ pub fn preprocess(a: PreprocessArgs) -> Result<()> {
     };
     let vision = match &a.vision_config {
         Some(p) => {
-            let text = std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
+            let text =
+                std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
             toml::from_str::<VisionFile>(&text)
                 .with_context(|| format!("parsing {}", p.display()))?
                 .vision
@@ -317,12 +328,18 @@ pub fn preprocess(a: PreprocessArgs) -> Result<()> {
             Output::Rsu(r) => raw[0].push((*t, r.measurement().distance.0)),
             Output::Truth(tr) => raw[3].push((*t, tr.distance)),
             Output::Frame(f) => {
-                let k = if f.source == Source::DroneCamera { 2 } else { 1 };
+                let k = if f.source == Source::DroneCamera {
+                    2
+                } else {
+                    1
+                };
                 frames[k - 1] += 1;
                 if detector.is_none() {
                     detector = Some(vision.detector.build()?);
                 }
-                let Some(det) = detector.as_mut() else { continue };
+                let Some(det) = detector.as_mut() else {
+                    continue;
+                };
                 let img = match crossing_vision::decode_jpeg(&f.jpeg) {
                     Ok(m) => m,
                     Err(e) => {
@@ -364,7 +381,8 @@ pub fn preprocess(a: PreprocessArgs) -> Result<()> {
         [&series[0], &series[1], &series[2], &series[3]],
         a.out.clone(),
     );
-    let f = std::fs::File::create(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    let f =
+        std::fs::File::create(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     crossing_data::dataset_write::write_csv(&run, std::io::BufWriter::new(f))?;
     let total_s = t0.elapsed().as_secs_f64();
     crate::event(serde_json::json!({
@@ -382,7 +400,6 @@ pub fn preprocess(a: PreprocessArgs) -> Result<()> {
         "total_s": total_s,
         "speedup_vs_recording": if read_s > 0.0 { c.span_ns as f64 * 1e-9 / read_s } else { f64::INFINITY },
     }));
-    let _ = a.timing;
     Ok(())
 }
 
@@ -393,7 +410,12 @@ mod tests {
     #[test]
     fn merge_smooth_and_rates() {
         // Two samples 5 ms apart merge; speeds are clipped at 0 (a receding car).
-        let raw = [(0, 3.0), (5_000_000, 2.0), (100_000_000, 2.0), (200_000_000, 2.5)];
+        let raw = [
+            (0, 3.0),
+            (5_000_000, 2.0),
+            (100_000_000, 2.0),
+            (200_000_000, 2.5),
+        ];
         let s = kinematics_series(&raw, 1, true);
         assert_eq!(s.len(), 3);
         assert_eq!(s[0].1.distance.0, 2.5);

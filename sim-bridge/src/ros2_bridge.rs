@@ -107,7 +107,8 @@ impl RosPub {
                 .encode(),
             );
         }
-        put.await.map_err(|e| anyhow!("publishing {}: {e}", self.key))
+        put.await
+            .map_err(|e| anyhow!("publishing {}: {e}", self.key))
     }
 }
 

@@ -125,8 +125,8 @@ impl Role {
 impl Ros2Config {
     /// Reads the `[ros2]` table of a TOML file (or a file that is only that table's body).
     pub fn load(path: &Path) -> Result<Ros2Config> {
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("reading {}", path.display()))?;
+        let text =
+            std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
         let v: toml::Value =
             toml::from_str(&text).with_context(|| format!("parsing {}", path.display()))?;
         let table = match v.get("ros2") {
@@ -183,7 +183,10 @@ impl Ros2Config {
             );
         }
         if !self.wheelchair_pose.is_empty() && !self.car_pose.is_empty() {
-            v.push((qualified_name("", &self.wheelchair_pose), Role::WheelchairPose));
+            v.push((
+                qualified_name("", &self.wheelchair_pose),
+                Role::WheelchairPose,
+            ));
             v.push((qualified_name("", &self.car_pose), Role::CarPose));
         }
         v
@@ -192,8 +195,7 @@ impl Ros2Config {
     /// Whether `hash` is accepted for `ros_type`.
     pub fn hash_ok(&self, ros_type: &str, hash: &str) -> bool {
         (self.accept_humble && hash == rmw_zenoh::HASH_NOT_SUPPORTED)
-            || crossing_ros2::msgs::accepted_hashes(ros_type)
-                .is_some_and(|h| h.contains(&hash))
+            || crossing_ros2::msgs::accepted_hashes(ros_type).is_some_and(|h| h.contains(&hash))
             || self
                 .extra_type_hashes
                 .get(ros_type)
@@ -327,12 +329,8 @@ pub fn image_to_bgr(img: &Image) -> Result<Vec<u8>, Refusal> {
 pub fn bgr_to_jpeg(bgr: &[u8], width: u32, height: u32) -> Result<Vec<u8>> {
     use opencv::core::{Mat, Scalar, CV_8UC3};
     use opencv::prelude::*;
-    let mut m = Mat::new_rows_cols_with_default(
-        height as i32,
-        width as i32,
-        CV_8UC3,
-        Scalar::all(0.0),
-    )?;
+    let mut m =
+        Mat::new_rows_cols_with_default(height as i32, width as i32, CV_8UC3, Scalar::all(0.0))?;
     let dst = m.data_bytes_mut()?;
     if dst.len() != bgr.len() {
         bail!("image size mismatch");
@@ -402,7 +400,8 @@ impl Converter {
             Role::Image(src) => {
                 let img = Image::decode(cdr).map_err(bad_cdr)?;
                 let bgr = image_to_bgr(&img)?;
-                let jpeg = bgr_to_jpeg(&bgr, img.width, img.height).map_err(|_| Refusal::BadValue)?;
+                let jpeg =
+                    bgr_to_jpeg(&bgr, img.width, img.height).map_err(|_| Refusal::BadValue)?;
                 Ok(Some(self.frame(src, stamp_or(&img.header, recv_ns), jpeg)))
             }
             Role::Compressed(src) => {
@@ -424,7 +423,8 @@ impl Converter {
                 let slot = usize::from(role == Role::CarPose);
                 let t = stamp_or(&p.header, recv_ns);
                 Ok(self.poses.push(slot, t, p.position).map(|(t, [w, c])| {
-                    let d = ((c[0] - w[0]).powi(2) + (c[1] - w[1]).powi(2) + (c[2] - w[2]).powi(2)).sqrt();
+                    let d = ((c[0] - w[0]).powi(2) + (c[1] - w[1]).powi(2) + (c[2] - w[2]).powi(2))
+                        .sqrt();
                     Output::Truth(self.truth(t, d))
                 }))
             }
@@ -491,18 +491,27 @@ mod tests {
         let mut c = Converter::new(&cfg, 1);
         let t = 1_000_000_000;
         assert!(c.on_message("/rm_w/range_0", &range(t, 2.0), 0).is_none());
-        assert!(c.on_message("/rm_w/range_1", &range(t + 2_000_000, 1.5), 0).is_none());
-        assert!(c.on_message("/rm_w/range_2", &range(t + 4_000_000, f32::INFINITY), 0).is_none());
-        let Some(Output::Rsu(r)) = c.on_message("/rm_w/range_3", &range(t + 6_000_000, 3.0), 0) else {
+        assert!(c
+            .on_message("/rm_w/range_1", &range(t + 2_000_000, 1.5), 0)
+            .is_none());
+        assert!(c
+            .on_message("/rm_w/range_2", &range(t + 4_000_000, f32::INFINITY), 0)
+            .is_none());
+        let Some(Output::Rsu(r)) = c.on_message("/rm_w/range_3", &range(t + 6_000_000, 3.0), 0)
+        else {
             panic!("no reading")
         };
         assert_eq!(r.ranges, [2.0, 1.5, 10.0, 3.0]);
         assert_eq!(r.time_ns, t);
         assert_eq!(r.measurement().distance.0, 1.5);
         // The next round's first sensor alone does not make a reading.
-        assert!(c.on_message("/rm_w/range_0", &range(t + 100_000_000, 1.0), 0).is_none());
+        assert!(c
+            .on_message("/rm_w/range_0", &range(t + 100_000_000, 1.0), 0)
+            .is_none());
         // NaN and garbage are counted refusals.
-        assert!(c.on_message("/rm_w/range_1", &range(t, f32::NAN), 0).is_none());
+        assert!(c
+            .on_message("/rm_w/range_1", &range(t, f32::NAN), 0)
+            .is_none());
         assert!(c.on_message("/rm_w/range_1", &[0, 1, 0, 0, 9], 0).is_none());
         assert_eq!(c.refusals.get(Refusal::BadValue), 1);
         assert_eq!(c.refusals.get(Refusal::MalformedCdr), 1);

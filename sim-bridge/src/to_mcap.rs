@@ -99,7 +99,10 @@ fn read_lines(p: &Path) -> Result<Vec<Value>> {
 /// Writes the recording in `dir` to `out`; returns the messages per topic.
 pub fn convert(dir: &Path, out: &Path) -> Result<BTreeMap<String, usize>> {
     let mut topics: BTreeMap<String, Vec<Value>> = BTreeMap::new();
-    for (file, base) in [("decisions.jsonl", "/wheelchair/decisions"), ("inputs.jsonl", "/wheelchair/inputs")] {
+    for (file, base) in [
+        ("decisions.jsonl", "/wheelchair/decisions"),
+        ("inputs.jsonl", "/wheelchair/inputs"),
+    ] {
         let p = dir.join(file);
         if !p.exists() {
             continue;
@@ -113,7 +116,10 @@ pub fn convert(dir: &Path, out: &Path) -> Result<BTreeMap<String, usize>> {
         }
     }
     if topics.is_empty() {
-        return Err(anyhow!("{}: no inputs.jsonl or decisions.jsonl", dir.display()));
+        return Err(anyhow!(
+            "{}: no inputs.jsonl or decisions.jsonl",
+            dir.display()
+        ));
     }
     let f = std::io::BufWriter::new(
         std::fs::File::create(out).with_context(|| format!("creating {}", out.display()))?,
@@ -161,7 +167,9 @@ pub fn convert(dir: &Path, out: &Path) -> Result<BTreeMap<String, usize>> {
 /// Runs the command.
 pub fn run(a: ToMcapArgs) -> Result<()> {
     let counts = convert(&a.dir, &a.out)?;
-    crate::event(json!({"event": "mcap_written", "out": a.out.display().to_string(), "topics": counts}));
+    crate::event(
+        json!({"event": "mcap_written", "out": a.out.display().to_string(), "topics": counts}),
+    );
     Ok(())
 }
 
@@ -178,12 +186,19 @@ mod tests {
             "{\"tick\":1,\"time\":10,\"danger\":null}\n{\"tick\":2,\"time\":20,\"danger\":0.5}\n",
         )
         .unwrap();
-        std::fs::write(d.join("inputs.jsonl"), "{\"event\":\"clock\",\"now_ns\":15}\n").unwrap();
+        std::fs::write(
+            d.join("inputs.jsonl"),
+            "{\"event\":\"clock\",\"now_ns\":15}\n",
+        )
+        .unwrap();
         let out = d.join("run.mcap");
         let c = convert(&d, &out).unwrap();
         assert_eq!(c["/wheelchair/decisions"], 2);
         let bytes = std::fs::read(&out).unwrap();
-        let msgs: Vec<_> = mcap::MessageStream::new(&bytes).unwrap().map(|m| m.unwrap()).collect();
+        let msgs: Vec<_> = mcap::MessageStream::new(&bytes)
+            .unwrap()
+            .map(|m| m.unwrap())
+            .collect();
         assert_eq!(msgs.len(), 3);
         assert_eq!(msgs[1].channel.topic, "/wheelchair/inputs/clock");
         let s = msgs[0].channel.schema.as_ref().unwrap();

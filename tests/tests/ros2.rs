@@ -174,9 +174,10 @@ fn every_type_round_trips_between_rosbags_and_the_project() {
         for t in TYPES {
             let name = format!("{distro}__{}", t.replace('/', "__"));
             let bytes = std::fs::read(dir.join(format!("{name}.cdr"))).unwrap();
-            let want: Value =
-                serde_json::from_str(&std::fs::read_to_string(dir.join(format!("{name}.json"))).unwrap())
-                    .unwrap();
+            let want: Value = serde_json::from_str(
+                &std::fs::read_to_string(dir.join(format!("{name}.json"))).unwrap(),
+            )
+            .unwrap();
             // rosbags -> project: same fields, and the project writes the same bytes.
             let (got, again) = project_decode(t, &bytes);
             assert_eq!(got, want, "{distro} {t}: fields");
@@ -185,8 +186,12 @@ fn every_type_round_trips_between_rosbags_and_the_project() {
             let mine = dir.join(format!("{name}.project.cdr"));
             std::fs::write(&mine, &again).unwrap();
             let back: Value =
-                serde_json::from_str(&fixtures(&["decode", mine.to_str().unwrap(), t, distro])).unwrap();
-            assert_eq!(back, want, "{distro} {t}: rosbags reading the project's CDR");
+                serde_json::from_str(&fixtures(&["decode", mine.to_str().unwrap(), t, distro]))
+                    .unwrap();
+            assert_eq!(
+                back, want,
+                "{distro} {t}: rosbags reading the project's CDR"
+            );
         }
     }
     // Both Range layouts were exercised.
@@ -254,9 +259,16 @@ fn bags_in_both_storages_read_and_decode() {
         assert!(msgs.windows(2).all(|w| w[0].time_ns <= w[1].time_ns));
         for m in &msgs {
             let (_, again) = project_decode(&m.ros_type, &m.data);
-            assert_eq!(again, m.data, "{storage}: {} re-encodes to the same bytes", m.topic);
+            assert_eq!(
+                again, m.data,
+                "{storage}: {} re-encodes to the same bytes",
+                m.topic
+            );
             if m.ros_type == Range::ROS_TYPE {
-                assert_eq!(Range::decode(&m.data).unwrap().variance.is_some(), distro == "jazzy");
+                assert_eq!(
+                    Range::decode(&m.data).unwrap().variance.is_some(),
+                    distro == "jazzy"
+                );
             }
         }
     }
@@ -308,17 +320,24 @@ fn preprocess_gives_back_the_recorded_distances_fast() {
             "{storage}: read+convert {:.4} s for a {:.2} s bag ({} messages): {speedup:.0}x its duration",
             ev["read_convert_s"], ev["bag_span_s"], ev["bag_messages"]
         );
-        assert!(speedup >= 50.0, "{storage}: only {speedup}x faster than recorded");
+        assert!(
+            speedup >= 50.0,
+            "{storage}: only {speedup}x faster than recorded"
+        );
         let mine = crossing_data::dataset::load(&out).unwrap();
         for src in [Some(Source::Range), None] {
             let want = column(&recorded, src);
-            let got: std::collections::BTreeMap<i64, f64> = column(&mine, src).into_iter().collect();
+            let got: std::collections::BTreeMap<i64, f64> =
+                column(&mine, src).into_iter().collect();
             let mut compared = 0;
             for (tick, d) in &want {
                 if let Some(g) = got.get(tick) {
                     // Ranges travel as float32 in sensor_msgs/Range; poses as float64.
                     let tol = if src.is_some() { 1e-5 } else { 1e-9 };
-                    assert!((g - d).abs() <= tol, "{storage} {src:?} tick {tick}: {g} vs {d}");
+                    assert!(
+                        (g - d).abs() <= tol,
+                        "{storage} {src:?} tick {tick}: {g} vs {d}"
+                    );
                     compared += 1;
                 }
             }
@@ -335,7 +354,11 @@ fn preprocess_gives_back_the_recorded_distances_fast() {
 }
 
 /// The decisions of a rig's run, keyed by the run's tick (10 ms from the recording's zero).
-fn decisions_by_run_tick(rec: &crossing_tests::rig::Recording, start: &Value, origin_rec_ns: i64) -> std::collections::BTreeMap<i64, Verdict> {
+fn decisions_by_run_tick(
+    rec: &crossing_tests::rig::Recording,
+    start: &Value,
+    origin_rec_ns: i64,
+) -> std::collections::BTreeMap<i64, Verdict> {
     let base = start["base_ns"].as_i64().unwrap();
     let origin = start["origin_ns"].as_i64().unwrap_or(0);
     rec.decisions
@@ -359,9 +382,14 @@ fn a_bag_replayed_live_decides_as_the_csv_replay_and_records_to_mcap() {
     // The CSV run, with the same streams the bag has (RSU and tracker).
     let mut rig = Rig::start("ros2-csv", &[]).unwrap();
     let mut sb = rig
-        .replay(&csv, &["--skip", "wheelchair_camera", "--skip", "drone_camera"])
+        .replay(
+            &csv,
+            &["--skip", "wheelchair_camera", "--skip", "drone_camera"],
+        )
         .unwrap();
-    let start_csv = sb.wait_json("replay_start", Duration::from_secs(10)).unwrap();
+    let start_csv = sb
+        .wait_json("replay_start", Duration::from_secs(10))
+        .unwrap();
     assert!(sb.wait_exit(Duration::from_secs(30)).unwrap().success());
     std::thread::sleep(Duration::from_millis(300));
     let rec_csv = rig.finish().unwrap();
@@ -369,7 +397,9 @@ fn a_bag_replayed_live_decides_as_the_csv_replay_and_records_to_mcap() {
     // The bag run.
     let mut rig = Rig::start("ros2-bag", &[]).unwrap();
     let mut sb = rig.replay(&bag, &[]).unwrap();
-    let start_bag = sb.wait_json("replay_start", Duration::from_secs(10)).unwrap();
+    let start_bag = sb
+        .wait_json("replay_start", Duration::from_secs(10))
+        .unwrap();
     assert!(sb.wait_exit(Duration::from_secs(30)).unwrap().success());
     std::thread::sleep(Duration::from_millis(300));
     let rec_bag = rig.finish().unwrap();
@@ -377,17 +407,31 @@ fn a_bag_replayed_live_decides_as_the_csv_replay_and_records_to_mcap() {
 
     // Same RSU distances arrived (the bag's minimum of four = the table's RSU value).
     let rsu = |r: &crossing_tests::rig::Recording| -> Vec<f64> {
-        r.measurements(Source::Range).iter().map(|(_, m)| m.distance.0).collect()
+        r.measurements(Source::Range)
+            .iter()
+            .map(|(_, m)| m.distance.0)
+            .collect()
     };
     let (a, b) = (rsu(&rec_csv), rsu(&rec_bag));
-    assert_eq!(a.len(), b.len(), "RSU samples: CSV {} bag {}", a.len(), b.len());
+    assert_eq!(
+        a.len(),
+        b.len(),
+        "RSU samples: CSV {} bag {}",
+        a.len(),
+        b.len()
+    );
     for (x, y) in a.iter().zip(&b) {
         assert!((x - y).abs() < 1e-5, "RSU {x} vs {y}");
     }
     // Decisions on the same ticks of the run.
     let dc = decisions_by_run_tick(&rec_csv, &start_csv, 0);
     let db = decisions_by_run_tick(&rec_bag, &start_bag, BAG_BASE_NS);
-    let common: Vec<i64> = dc.keys().filter(|k| db.contains_key(k)).copied().collect();
+    // The run's ticks from the first delivery (tracker, 4.14 s) to the table's end (8.50 s).
+    let common: Vec<i64> = dc
+        .keys()
+        .filter(|k| (414..=850).contains(*k) && db.contains_key(k))
+        .copied()
+        .collect();
     let same = common.iter().filter(|k| dc[k] == db[k]).count();
     let agree = same as f64 / common.len().max(1) as f64;
     let bag_cross_csv_wait = common
@@ -399,7 +443,7 @@ fn a_bag_replayed_live_decides_as_the_csv_replay_and_records_to_mcap() {
         common.len(),
         agree * 100.0
     );
-    assert!(common.len() > 400, "{} common ticks", common.len());
+    assert!(common.len() > 420, "{} common ticks", common.len());
     // Tolerance: the CSV replay hands the wheelchair the table's RSU rates,
     // the bag only the ranges (the wheelchair estimates the rates itself),
     // so verdicts may differ on ticks near the threshold.
@@ -414,9 +458,13 @@ fn a_bag_replayed_live_decides_as_the_csv_replay_and_records_to_mcap() {
         mcap.to_str().unwrap(),
     ]);
     assert_eq!(ev["event"], "mcap_written");
-    let back: Value = serde_json::from_str(&fixtures(&["mcap-check", mcap.to_str().unwrap()])).unwrap();
+    let back: Value =
+        serde_json::from_str(&fixtures(&["mcap-check", mcap.to_str().unwrap()])).unwrap();
     let msgs = back["messages"].as_array().unwrap();
-    let decisions: Vec<&Value> = msgs.iter().filter(|m| m["topic"] == "/wheelchair/decisions").collect();
+    let decisions: Vec<&Value> = msgs
+        .iter()
+        .filter(|m| m["topic"] == "/wheelchair/decisions")
+        .collect();
     let lines = |f: &str| -> Vec<Value> {
         std::fs::read_to_string(rec_bag.dir.join(f))
             .unwrap()
@@ -433,14 +481,19 @@ fn a_bag_replayed_live_decides_as_the_csv_replay_and_records_to_mcap() {
         assert_eq!(&m["data"], w);
         assert_eq!(m["encoding"], "json");
     }
-    let inputs: Vec<&Value> = msgs.iter().filter(|m| m["topic"] != "/wheelchair/decisions").collect();
+    let inputs: Vec<&Value> = msgs
+        .iter()
+        .filter(|m| m["topic"] != "/wheelchair/decisions")
+        .collect();
     let mut inputs_data: Vec<String> = inputs.iter().map(|m| m["data"].to_string()).collect();
     let mut want_data: Vec<String> = want_inp.iter().map(|v| v.to_string()).collect();
     inputs_data.sort();
     want_data.sort();
     assert_eq!(inputs_data, want_data, "every input record intact");
     let schemas = back["schemas"].as_object().unwrap();
-    assert!(schemas.values().all(|s| s["encoding"] == "jsonschema" && s["data"]["type"] == "object"));
+    assert!(schemas
+        .values()
+        .all(|s| s["encoding"] == "jsonschema" && s["data"]["type"] == "object"));
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -477,7 +530,9 @@ fn an_rmw_zenoh_robot_feeds_the_wheelchair_and_reads_its_decisions() {
         .unwrap();
     std::thread::sleep(Duration::from_millis(800));
     let mut bridge = Proc::start("ros2-bridge", &bin("sim-bridge"), &args, &rig.dir).unwrap();
-    let ready = bridge.wait_json("ros2_bridge_ready", Duration::from_secs(15)).unwrap();
+    let ready = bridge
+        .wait_json("ros2_bridge_ready", Duration::from_secs(15))
+        .unwrap();
     let out = robot.wait_with_output().unwrap();
     assert!(out.status.success(), "fake robot failed");
     let summary: Value = String::from_utf8_lossy(&out.stdout)
@@ -498,7 +553,10 @@ fn an_rmw_zenoh_robot_feeds_the_wheelchair_and_reads_its_decisions() {
     let n = summary["safe"].as_u64().unwrap();
     assert!(n > 200, "only {n} decisions reached ROS 2 in 5 s");
     assert_eq!(summary["status"], summary["safe"]);
-    assert_eq!(summary["safe_true"], summary["cross_count"], "Bool agrees with the status text");
+    assert_eq!(
+        summary["safe_true"], summary["cross_count"],
+        "Bool agrees with the status text"
+    );
     assert!(summary["status_sample"]["mode"].is_string());
     // The graph: the bridge's node and endpoints as rmw_zenoh tokens.
     let zid = ready["zid"].as_str().unwrap();
@@ -513,7 +571,9 @@ fn an_rmw_zenoh_robot_feeds_the_wheelchair_and_reads_its_decisions() {
     assert!(tokens.iter().any(|t| t.starts_with(&format!("@ros2_lv/0/{zid}/0/"))
         && t.contains("/MP/%/%rm_w/crossing_bridge/%rm_w%crossing%safe_to_cross/std_msgs::msg::dds_::Bool_/RIHS01_feb91e99")
         && t.ends_with("/::,10:,:,:,,")));
-    assert!(tokens.iter().any(|t| t.contains("/MS/%/%rm_w/crossing_bridge/%rm_w%range_0/sensor_msgs::msg::dds_::Range_/")));
+    assert!(tokens.iter().any(
+        |t| t.contains("/MS/%/%rm_w/crossing_bridge/%rm_w%range_0/sensor_msgs::msg::dds_::Range_/")
+    ));
 
     // The robot's ranges reached the wheelchair as RSU readings: their minimum.
     let st: Value = serde_json::from_slice(&std::fs::read(&status).unwrap()).unwrap();
@@ -524,8 +584,17 @@ fn an_rmw_zenoh_robot_feeds_the_wheelchair_and_reads_its_decisions() {
         .iter()
         .map(|v| v.as_f64().unwrap())
         .collect();
-    let got: Vec<f64> = rec.measurements(Source::Range).iter().map(|(_, m)| m.distance.0).collect();
-    assert!(got.len() + 3 >= minima.len() && got.len() > 30, "{} RSU readings of {}", got.len(), minima.len());
+    let got: Vec<f64> = rec
+        .measurements(Source::Range)
+        .iter()
+        .map(|(_, m)| m.distance.0)
+        .collect();
+    assert!(
+        got.len() + 3 >= minima.len() && got.len() > 30,
+        "{} RSU readings of {}",
+        got.len(),
+        minima.len()
+    );
     for d in &got {
         assert!(
             minima.iter().any(|m| (*m as f32 as f64 - d).abs() < 1e-6),

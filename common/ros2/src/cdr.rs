@@ -179,7 +179,7 @@ impl Writer {
         Writer::default()
     }
     fn align(&mut self, n: usize) {
-        while self.body.len() % n != 0 {
+        while !self.body.len().is_multiple_of(n) {
             self.body.push(0);
         }
     }
