@@ -85,6 +85,8 @@ def to_json(m):
         return int(m)
     out = {}
     for k in m.__dataclass_fields__:
+        if k.startswith("__") or k.isupper():  # __msgtype__ and constants are no fields
+            continue
         out[k] = to_json(getattr(m, k))
     return out
 
@@ -96,8 +98,10 @@ def cmd_cdr(a):
         ts = store(distro)
         for typ, msg in samples(ts, distro).items():
             name = f"{distro}__{typ.replace('/', '__')}"
-            (out / f"{name}.cdr").write_bytes(bytes(ts.serialize_cdr(msg, typ)))
-            (out / f"{name}.json").write_text(json.dumps(to_json(msg)))
+            raw = bytes(ts.serialize_cdr(msg, typ))
+            (out / f"{name}.cdr").write_bytes(raw)
+            # The fields as rosbags reads them back (float32 fields rounded as on the wire).
+            (out / f"{name}.json").write_text(json.dumps(to_json(ts.deserialize_cdr(raw, typ))))
 
 
 def cmd_decode(a):
