@@ -49,6 +49,33 @@ struct Status {
     record_errors: u64,
 }
 
+/// What the status queryable answers: counters only, no refusal reasons
+/// (those are in the local status.json); see the wheelchair's.
+#[derive(Debug, Clone, Serialize)]
+struct PublicStatus {
+    id: String,
+    received: u64,
+    produced: u64,
+    refused_total: u64,
+    published: u64,
+    publish_errors: u64,
+}
+
+impl Status {
+    fn public(&self) -> PublicStatus {
+        PublicStatus {
+            id: self.id.clone(),
+            received: self.core.received,
+            produced: self.core.produced,
+            refused_total: self.core.refused.values().sum::<u64>()
+                + self.core.estimator_refused
+                + self.core.out_of_order,
+            published: self.published,
+            publish_errors: self.publish_errors,
+        }
+    }
+}
+
 struct Live {
     publisher: zenoh::pubsub::Publisher<'static>,
     inputs: Option<BufWriter<File>>,
@@ -168,7 +195,7 @@ async fn run_async(args: RunArgs) -> Result<()> {
     let _token = declare_token(&session, format!("{}/{}", keys.drone_alive(), args.id)).await?;
     let sa = agent.clone();
     let id = args.id.clone();
-    let _status = declare_status(&session, keys.status(&args.id), move || lock(&sa).status(&id)).await?;
+    let _status = declare_status(&session, keys.status(&args.id), move || lock(&sa).status(&id).public()).await?;
     tracing::info!(prefix = %args.net.prefix, id = %args.id, "drone agent up");
 
     let mut lifetime = Lifetime::new(args.duration)?;

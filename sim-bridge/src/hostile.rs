@@ -5,8 +5,17 @@
 //! garbage bytes, an empty payload, a wrong wire version, a truncated body,
 //! trailing bytes, a NaN distance, a negative distance, an infinite speed,
 //! a message of another kind, a duplicate of a valid sample and an older
-//! sequence number. A JSON line on stdout says what was sent.
+//! sequence number. A JSON line on stdout says what was sent, how many
+//! peers this session reached (a stranger without the deployment's
+//! certificate reaches none) and how many decisions it could read.
+//!
+//! `--flood-rate N --flood-seconds S` instead sends, on the target key
+//! (`--target all`: every input key of both agents), N forged samples a
+//! second per key for S seconds: "car at 8 m", stamped 5 ms ahead, as a
+//! stranger who wants a CROSS would.
 
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Arc;
 use std::time::Duration;
 
 use anyhow::{anyhow, Result};
@@ -20,7 +29,8 @@ pub struct HostileArgs {
     #[command(flatten)]
     net: NetArgs,
     /// Which input to attack: drone (the wheelchair's drone key), drone_input
-    /// (the drone's camera key), range or wheelchair_camera.
+    /// (the drone's camera key), range, wheelchair_camera, rsu_ranges, or
+    /// (with --flood-rate) all.
     #[arg(long, default_value = "drone")]
     target: String,
     /// Wait this long first so the session connects (ms).
@@ -30,12 +40,111 @@ pub struct HostileArgs {
     /// stream's epoch to attack its ordering; default: a fixed epoch).
     #[arg(long, default_value_t = 1)]
     epoch: u64,
+    /// Flood instead of the battery: forged samples per second per key.
+    #[arg(long, default_value_t = 0.0)]
+    flood_rate: f64,
+    /// How long to flood (s).
+    #[arg(long, default_value_t = 10.0)]
+    flood_seconds: f64,
+}
+
+/// A forged sample for `key`: "car at 8 m", stamped `ahead_ns` in the future.
+fn forged(keys: &crossing_wire::keys::Keys, key: &str, epoch: u64, seq: u64, ahead_ns: i64) -> Vec<u8> {
+    let t = wall_now().0 + ahead_ns;
+    if key == keys.rsu_ranges() {
+        return wire::encode(&RsuReading {
+            epoch,
+            seq,
+            time_ns: t,
+            ranges: [8.0; 4],
+        });
+    }
+    let source = if key == keys.rsu_estimate() {
+        Source::Range
+    } else if key == keys.wheelchair_camera_estimate() {
+        Source::WheelchairCamera
+    } else {
+        Source::DroneCamera
+    };
+    wire::encode(&DistanceEstimate {
+        source,
+        epoch,
+        seq,
+        time_ns: t,
+        published_ns: t,
+        distance: 8.0,
+        rates: Some((0.0, 0.0)),
+        detection: None,
+    })
+}
+
+/// Floods `targets` at `rate` per key for `seconds`; returns what was sent.
+async fn flood(
+    session: &zenoh::Session,
+    keys: &crossing_wire::keys::Keys,
+    targets: &[String],
+    a: &HostileArgs,
+) -> Result<serde_json::Value> {
+    if !(a.flood_rate.is_finite() && a.flood_rate > 0.0 && a.flood_seconds > 0.0) {
+        return Err(anyhow!("--flood-rate and --flood-seconds must be positive"));
+    }
+    let mut pubs = Vec::new();
+    for k in targets {
+        pubs.push(
+            session
+                .declare_publisher(k.clone())
+                .await
+                .map_err(|e| anyhow!("declaring {k}: {e}"))?,
+        );
+    }
+    // Bursts every 10 ms; the count per burst keeps the average at the rate.
+    let t0 = std::time::Instant::now();
+    let mut sent = 0u64;
+    let mut seq = 10_000_000u64;
+    let mut interval = tokio::time::interval(Duration::from_millis(10));
+    while t0.elapsed().as_secs_f64() < a.flood_seconds {
+        interval.tick().await;
+        let due = (t0.elapsed().as_secs_f64() * a.flood_rate) as u64;
+        let per_key_sent = sent / targets.len().max(1) as u64;
+        for _ in per_key_sent..due {
+            seq += 1;
+            for (k, p) in targets.iter().zip(&pubs) {
+                p.put(forged(keys, k, a.epoch, seq, 5_000_000))
+                    .await
+                    .map_err(|e| anyhow!("publishing: {e}"))?;
+                sent += 1;
+            }
+        }
+    }
+    let secs = t0.elapsed().as_secs_f64();
+    Ok(serde_json::json!({
+        "sent": sent,
+        "seconds": secs,
+        "per_key_per_second": sent as f64 / targets.len().max(1) as f64 / secs,
+    }))
 }
 
 /// Runs the command.
 pub async fn run(a: HostileArgs) -> Result<()> {
     let keys = a.net.keys();
+    if a.target == "all" && a.flood_rate > 0.0 {
+        let targets = vec![
+            keys.rsu_ranges(),
+            keys.rsu_estimate(),
+            keys.wheelchair_camera_estimate(),
+            keys.drone_estimate(),
+            keys.drone_camera_input(),
+        ];
+        let session = a.net.open().await?;
+        let (peers, seen, _sub) = watch(&session, &keys, a.lead_ms).await?;
+        let report = flood(&session, &keys, &targets, &a).await?;
+        crate::event(serde_json::json!({"event": "hostile_flood", "keys": targets, "peers": peers,
+            "decisions_seen": seen.load(Ordering::Relaxed), "flood": report}));
+        let _ = session.close().await;
+        return Ok(());
+    }
     let (key, source) = match a.target.as_str() {
+        "rsu_ranges" => (keys.rsu_ranges(), Source::Range),
         "drone" => (keys.drone_estimate(), Source::DroneCamera),
         "drone_input" => (keys.drone_camera_input(), Source::DroneCamera),
         "range" => (keys.rsu_estimate(), Source::Range),
@@ -51,7 +160,14 @@ pub async fn run(a: HostileArgs) -> Result<()> {
         .declare_publisher(key.clone())
         .await
         .map_err(|e| anyhow!("declaring {key}: {e}"))?;
-    tokio::time::sleep(Duration::from_millis(a.lead_ms)).await;
+    let (peers, seen, _sub) = watch(&session, &keys, a.lead_ms).await?;
+    if a.flood_rate > 0.0 {
+        let report = flood(&session, &keys, std::slice::from_ref(&key), &a).await?;
+        crate::event(serde_json::json!({"event": "hostile_flood", "keys": [key], "peers": peers,
+            "decisions_seen": seen.load(Ordering::Relaxed), "flood": report}));
+        let _ = session.close().await;
+        return Ok(());
+    }
     let now = wall_now().0;
     let good = DistanceEstimate {
         source,
@@ -124,10 +240,31 @@ pub async fn run(a: HostileArgs) -> Result<()> {
             .map_err(|e| anyhow!("publishing: {e}"))?;
         tokio::time::sleep(Duration::from_millis(2)).await;
     }
-    crate::event(
-        serde_json::json!({"event": "hostile_sent", "key": key, "payloads": names, "valid_time_ns": now}),
-    );
     tokio::time::sleep(Duration::from_millis(200)).await;
+    crate::event(serde_json::json!({"event": "hostile_sent", "key": key, "payloads": names,
+        "valid_time_ns": now, "peers": peers, "decisions_seen": seen.load(Ordering::Relaxed)}));
     let _ = session.close().await;
     Ok(())
+}
+
+/// Subscribes to the decisions (counting them), waits `lead_ms` for the
+/// session to connect, and returns the peers reached, the counter and the
+/// subscriber (kept alive by the caller).
+async fn watch(
+    session: &zenoh::Session,
+    keys: &crossing_wire::keys::Keys,
+    lead_ms: u64,
+) -> Result<(usize, Arc<AtomicU64>, zenoh::pubsub::Subscriber<()>)> {
+    let seen = Arc::new(AtomicU64::new(0));
+    let s2 = seen.clone();
+    let sub = session
+        .declare_subscriber(keys.decision())
+        .callback(move |_| {
+            s2.fetch_add(1, Ordering::Relaxed);
+        })
+        .await
+        .map_err(|e| anyhow!("subscribing to decisions: {e}"))?;
+    tokio::time::sleep(Duration::from_millis(lead_ms)).await;
+    let peers = session.info().peers_zid().await.count();
+    Ok((peers, seen, sub))
 }

@@ -8,6 +8,12 @@
 //! listens to the drone's estimates (their `published_ns` is the start of
 //! the measured interval) and to the decisions (arrival is the end). All
 //! processes share this machine's clock.
+//!
+//! With `--tls-dir DIR` (Zenoh files from `crossing-deploy zenoh-config`
+//! for identities `wheelchair`, `drone` and `sim-bridge`, with `--prefix`
+//! the prefix they were made for) the same path is measured a second time
+//! over mutual TLS with access control, in the same run, and the ratio of
+//! the two p99s is printed.
 
 use std::collections::HashMap;
 use std::path::PathBuf;
@@ -30,9 +36,16 @@ pub struct LatencyArgs {
     /// Samples per second.
     #[arg(long, default_value_t = 100.0)]
     rate: f64,
-    /// First of four consecutive loopback TCP ports to use.
+    /// First of ten consecutive loopback ports to use.
     #[arg(long, default_value_t = 17600)]
     base_port: u16,
+    /// Also measure over mutual TLS with the Zenoh files in this directory
+    /// (`wheelchair.json5`, `drone.json5`, `sim-bridge.json5`).
+    #[arg(long, value_name = "DIR")]
+    tls_dir: Option<PathBuf>,
+    /// Key prefix (must be the one the --tls-dir files were made for).
+    #[arg(long)]
+    prefix: Option<String>,
 }
 
 /// `sim-bridge probe-pub` options (the floor's publishing process).
@@ -112,14 +125,24 @@ fn spawn(bin: &str, args: &[String]) -> Result<Child> {
 }
 
 fn net(listen: u16, connect: &[u16], prefix: &str) -> NetArgs {
+    net_on("tcp", None, listen, connect, prefix)
+}
+
+fn net_on(
+    scheme: &str,
+    config: Option<PathBuf>,
+    listen: u16,
+    connect: &[u16],
+    prefix: &str,
+) -> NetArgs {
     NetArgs {
         mode: "peer".into(),
-        listen: vec![format!("tcp/127.0.0.1:{listen}")],
+        listen: vec![format!("{scheme}/127.0.0.1:{listen}")],
         connect: connect
             .iter()
-            .map(|p| format!("tcp/127.0.0.1:{p}"))
+            .map(|p| format!("{scheme}/127.0.0.1:{p}"))
             .collect(),
-        zenoh_config: None,
+        zenoh_config: config,
         multicast: false,
         prefix: prefix.into(),
     }
@@ -127,6 +150,9 @@ fn net(listen: u16, connect: &[u16], prefix: &str) -> NetArgs {
 
 fn net_args(n: &NetArgs) -> Vec<String> {
     let mut v = vec!["--prefix".into(), n.prefix.clone()];
+    if let Some(c) = &n.zenoh_config {
+        v.extend(["--zenoh-config".into(), c.display().to_string()]);
+    }
     for l in &n.listen {
         v.extend(["--listen".into(), l.clone()]);
     }
@@ -149,7 +175,10 @@ fn percentiles(mut v: Vec<f64>) -> Option<(f64, f64, f64)> {
 /// Runs the benchmark and prints its figures.
 pub async fn run(a: LatencyArgs) -> Result<()> {
     let p = a.base_port;
-    let prefix = format!("latency{}", std::process::id());
+    let prefix = a
+        .prefix
+        .clone()
+        .unwrap_or_else(|| format!("latency{}", std::process::id()));
     let probe = DistanceEstimate {
         source: Source::DroneCamera,
         epoch: 1,
@@ -202,17 +231,80 @@ pub async fn run(a: LatencyArgs) -> Result<()> {
         tokio::time::sleep(Duration::from_millis(50)).await;
     }
     let floor = std::mem::take(&mut *floor.lock().unwrap_or_else(|p| p.into_inner()));
+    drop(_probe_sub);
+    let _ = session.close().await;
 
     // 2. The system: drone process -> wheelchair process -> this process.
-    let rec = std::env::temp_dir().join(format!("latency-wheelchair-{}", std::process::id()));
+    let size_line = format!("payload {size} bytes, {} samples at {} Hz", a.samples, a.rate);
+    let plain = system(&a, probe, "tcp", None, p + 4, &prefix).await?;
+    let tls = match &a.tls_dir {
+        Some(d) => {
+            let f = |n: &str| Some(d.join(format!("{n}.json5")));
+            let files = (f("sim-bridge"), f("wheelchair"), f("drone"));
+            Some(system(&a, probe, "tls", Some(files), p + 7, &prefix).await?)
+        }
+        None => None,
+    };
+
+    let row = |name: &str, v: &[f64]| match percentiles(v.to_vec()) {
+        Some((p50, p99, max)) => {
+            println!(
+                "{name:<48} n={:>5}  p50 {p50:>8.1} us  p99 {p99:>8.1} us  max {max:>8.1} us",
+                v.len()
+            );
+            Some(p99)
+        }
+        None => {
+            println!("{name:<48} no samples received");
+            None
+        }
+    };
+    println!("{size_line}, loopback");
+    let f99 = row("bare zenoh pub -> sub, TCP (floor)", &floor);
+    let s99 = row("drone publish -> wheelchair decision, TCP", &plain);
+    if let (Some(f), Some(s)) = (f99, s99) {
+        println!(
+            "p99 ratio system / floor: {:.2}x (target < 3x; p99 target < 2000 us)",
+            s / f
+        );
+    }
+    if let Some(t) = tls {
+        let t99 = row("drone publish -> wheelchair decision, mTLS+ACL", &t);
+        if let (Some(s), Some(t)) = (s99, t99) {
+            println!(
+                "p99 ratio mutual TLS / TCP: {:.2}x (target <= 1.5x; p99 target < 2000 us)",
+                t / s
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Zenoh files of (this process, the wheelchair, the drone).
+type Files = (Option<PathBuf>, Option<PathBuf>, Option<PathBuf>);
+
+/// One measurement of drone publish -> wheelchair decision over `scheme`
+/// on ports `p..p+3`; returns the intervals in microseconds.
+async fn system(
+    a: &LatencyArgs,
+    probe: DistanceEstimate,
+    scheme: &str,
+    files: Option<Files>,
+    p: u16,
+    prefix: &str,
+) -> Result<Vec<f64>> {
+    let (mine, wcf, drf) = files.unwrap_or((None, None, None));
+    let me = net_on(scheme, mine, p, &[], prefix);
+    let session = me.open().await?;
+    let rec = std::env::temp_dir().join(format!("latency-wheelchair-{}-{p}", std::process::id()));
     let mut wc = vec![
         "run".to_string(),
         "--record".into(),
         rec.display().to_string(),
     ];
-    wc.extend(net_args(&net(p + 1, &[p], &prefix)));
+    wc.extend(net_args(&net_on(scheme, wcf, p + 1, &[p], prefix)));
     let mut dr = vec!["run".to_string()];
-    dr.extend(net_args(&net(p + 2, &[p, p + 1], &prefix)));
+    dr.extend(net_args(&net_on(scheme, drf, p + 2, &[p, p + 1], prefix)));
     let _children = Children(vec![spawn("wheelchair", &wc)?, spawn("drone", &dr)?]);
     let keys = me.keys();
     let published: Arc<Mutex<HashMap<u64, i64>>> = Arc::default();
@@ -280,31 +372,5 @@ pub async fn run(a: LatencyArgs) -> Result<()> {
     let (sys, _) = std::mem::take(&mut *system.lock().unwrap_or_else(|p| p.into_inner()));
     let _ = std::fs::remove_dir_all(&rec);
     let _ = session.close().await;
-
-    let row = |name: &str, v: &[f64]| match percentiles(v.to_vec()) {
-        Some((p50, p99, max)) => {
-            println!(
-                "{name:<40} n={:>5}  p50 {p50:>8.1} us  p99 {p99:>8.1} us  max {max:>8.1} us",
-                v.len()
-            );
-            Some(p99)
-        }
-        None => {
-            println!("{name:<40} no samples received");
-            None
-        }
-    };
-    println!(
-        "payload {size} bytes, {} samples at {} Hz, loopback TCP",
-        a.samples, a.rate
-    );
-    let f99 = row("bare zenoh pub -> sub (floor)", &floor);
-    let s99 = row("drone publish -> wheelchair decision", &sys);
-    if let (Some(f), Some(s)) = (f99, s99) {
-        println!(
-            "p99 ratio system / floor: {:.2}x (target < 3x; p99 target < 2000 us)",
-            s / f
-        );
-    }
-    Ok(())
+    Ok(sys)
 }

@@ -178,6 +178,18 @@ impl Proc {
         bail!("{} still running after {timeout:?}", self.name)
     }
 
+    /// Its process id, while it has one.
+    pub fn pid(&self) -> Option<u32> {
+        self.child.as_ref().map(Child::id)
+    }
+
+    /// Peak resident memory (`VmHWM` of /proc/PID/status) in KiB, while it runs.
+    pub fn peak_rss_kib(&self) -> Option<u64> {
+        let s = std::fs::read_to_string(format!("/proc/{}/status", self.pid()?)).ok()?;
+        let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
+        line.split_whitespace().nth(1)?.parse().ok()
+    }
+
     /// Whether it is still running.
     pub fn alive(&mut self) -> bool {
         self.child

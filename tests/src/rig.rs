@@ -28,12 +28,41 @@ pub struct Endpoints {
 impl Endpoints {
     /// Fresh ports and a unique prefix.
     pub fn new(label: &str) -> Self {
+        Self::with_scheme(label, "tcp")
+    }
+
+    /// Fresh ports on `scheme` (`tcp`, `tls`, `quic`) and a unique prefix.
+    pub fn with_scheme(label: &str, scheme: &str) -> Self {
         Endpoints {
-            wheelchair: format!("tcp/127.0.0.1:{}", free_port()),
-            drone: format!("tcp/127.0.0.1:{}", free_port()),
-            feed: format!("tcp/127.0.0.1:{}", free_port()),
+            wheelchair: format!("{scheme}/127.0.0.1:{}", free_port()),
+            drone: format!("{scheme}/127.0.0.1:{}", free_port()),
+            feed: format!("{scheme}/127.0.0.1:{}", free_port()),
             prefix: format!("test-{label}-{}", std::process::id()),
         }
+    }
+}
+
+/// How a rig's processes talk: the endpoint scheme and, per process, a
+/// Zenoh configuration file (`--zenoh-config`), e.g. the mutual-TLS files
+/// written by `crossing-deploy zenoh-config`.
+#[derive(Debug, Clone, Default)]
+pub struct RigNet {
+    /// Endpoint scheme; `tcp` when `None`.
+    pub scheme: Option<String>,
+    /// A fixed key prefix (the generated access rules name one); unique per rig when `None`.
+    pub prefix: Option<String>,
+    /// The wheelchair's configuration file.
+    pub wheelchair: Option<PathBuf>,
+    /// The drone's.
+    pub drone: Option<PathBuf>,
+    /// sim-bridge replay's.
+    pub feed: Option<PathBuf>,
+}
+
+fn config_arg(p: Option<&Path>) -> Vec<String> {
+    match p {
+        Some(p) => vec!["--zenoh-config".into(), p.display().to_string()],
+        None => vec![],
     }
 }
 
@@ -51,12 +80,22 @@ pub struct Rig {
     pub wheelchair: Proc,
     /// The drone process.
     pub drone: Proc,
+    /// Transport settings of its processes.
+    pub net: RigNet,
 }
 
 impl Rig {
     /// Starts the wheelchair and the drone (the drone connects to the wheelchair).
     pub fn start(label: &str, wheelchair_extra: &[&str]) -> Result<Rig> {
-        let ep = Endpoints::new(label);
+        Self::start_net(label, wheelchair_extra, RigNet::default())
+    }
+
+    /// [`Rig::start`] with these transport settings.
+    pub fn start_net(label: &str, wheelchair_extra: &[&str], net: RigNet) -> Result<Rig> {
+        let mut ep = Endpoints::with_scheme(label, net.scheme.as_deref().unwrap_or("tcp"));
+        if let Some(p) = &net.prefix {
+            ep.prefix = p.clone();
+        }
         let dir = temp_dir(label);
         let mut wa = s(&[
             "run",
@@ -68,19 +107,31 @@ impl Rig {
         ]);
         wa.push(dir.join("wheelchair").display().to_string());
         wa.extend(s(wheelchair_extra));
+        wa.extend(config_arg(net.wheelchair.as_deref()));
         let wheelchair = Proc::start("wheelchair", &bin("wheelchair"), &wa, &dir)?;
-        let drone = Self::spawn_drone(&ep, &dir, "drone")?;
+        let drone = Self::spawn_drone_with(&ep, &dir, "drone", net.drone.as_deref())?;
         Ok(Rig {
             ep,
             dir,
             wheelchair,
             drone,
+            net,
         })
     }
 
     /// Starts a drone process (also used to restart one).
     pub fn spawn_drone(ep: &Endpoints, dir: &Path, name: &str) -> Result<Proc> {
-        let da = s(&[
+        Self::spawn_drone_with(ep, dir, name, None)
+    }
+
+    /// Starts a drone process with an optional Zenoh configuration file.
+    pub fn spawn_drone_with(
+        ep: &Endpoints,
+        dir: &Path,
+        name: &str,
+        zenoh_config: Option<&Path>,
+    ) -> Result<Proc> {
+        let mut da = s(&[
             "run",
             "--listen",
             &ep.drone,
@@ -91,6 +142,7 @@ impl Rig {
             "--prefix",
             &ep.prefix,
         ]);
+        da.extend(config_arg(zenoh_config));
         Proc::start(name, &bin("drone"), &da, dir)
     }
 
@@ -108,7 +160,37 @@ impl Rig {
             &self.ep.prefix,
         ]));
         a.extend(s(extra));
+        a.extend(config_arg(self.net.feed.as_deref()));
         Proc::start("sim-bridge", &bin("sim-bridge"), &a, &self.dir)
+    }
+
+    /// Starts `sim-bridge hostile` against `target` as `name`, with an
+    /// optional Zenoh configuration file (its identity) and extra options;
+    /// the caller waits for its JSON report.
+    pub fn hostile_as(
+        &self,
+        name: &str,
+        target: &str,
+        epoch: u64,
+        zenoh_config: Option<&Path>,
+        extra: &[&str],
+    ) -> Result<Proc> {
+        let mut a = vec!["hostile".to_string()];
+        a.extend(s(&[
+            "--connect",
+            &self.ep.wheelchair,
+            "--connect",
+            &self.ep.drone,
+            "--prefix",
+            &self.ep.prefix,
+            "--target",
+            target,
+            "--epoch",
+        ]));
+        a.push(epoch.to_string());
+        a.extend(config_arg(zenoh_config));
+        a.extend(s(extra));
+        Proc::start(name, &bin("sim-bridge"), &a, &self.dir)
     }
 
     /// Runs `sim-bridge hostile` against `target`, to completion (bounded).

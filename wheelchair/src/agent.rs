@@ -69,6 +69,43 @@ struct Status {
     record_dropped: u64,
 }
 
+/// What the status queryable answers anyone who may query it: counters
+/// and modes, never which payloads were refused for what reason (that
+/// would tell a stranger how to get past the checks). The detailed
+/// [`Status`] is written only to the local status.json.
+#[derive(Debug, Clone, Serialize)]
+struct PublicStatus {
+    id: String,
+    last_mode: Option<crossing_core::policy::Mode>,
+    decisions: u64,
+    revisions: u64,
+    mode_changes: u64,
+    drone_tokens: i64,
+    published: u64,
+    publish_errors: u64,
+    record_dropped: u64,
+    refused_total: u64,
+    rate_limited_total: u64,
+}
+
+impl Status {
+    fn public(&self) -> PublicStatus {
+        PublicStatus {
+            id: self.id.clone(),
+            last_mode: self.core.last_mode,
+            decisions: self.core.decider.decisions,
+            revisions: self.core.decider.revisions,
+            mode_changes: self.core.decider.mode_changes,
+            drone_tokens: self.core.drone_tokens,
+            published: self.published,
+            publish_errors: self.publish_errors,
+            record_dropped: self.record_dropped,
+            refused_total: self.core.refused_total(),
+            rate_limited_total: self.core.rate_limited_total(),
+        }
+    }
+}
+
 /// The live outputs: Zenoh for decisions, the recorder queue for both.
 struct Live {
     publisher: zenoh::pubsub::Publisher<'static>,
@@ -243,7 +280,7 @@ async fn run_async(args: RunArgs, cfg: AgentConfig) -> Result<()> {
     let status_agent = agent.clone();
     let id = args.id.clone();
     let _status = declare_status(&session, keys.status(&args.id), move || {
-        lock(&status_agent).status(&id)
+        lock(&status_agent).status(&id).public()
     })
     .await?;
 

@@ -11,6 +11,11 @@
 //! arrivals. Offline, [`replay`] applies the recorded events. Neither reads
 //! a clock: the caller passes `now`.
 //!
+//! A flood on one input key is cut by a token bucket per key
+//! ([`RateLimit`]), driven by the same `now`: payloads over the rate are
+//! counted and dropped before decoding, and neither recorded nor applied,
+//! so the recording still replays to the live decisions.
+//!
 //! Not here: Zenoh sessions, threads, files (see the `wheelchair` binary).
 
 use std::collections::BTreeMap;
@@ -55,6 +60,65 @@ pub struct CoreStatus {
     pub last_mode: Option<Mode>,
     /// Drone liveliness tokens currently present.
     pub drone_tokens: i64,
+    /// Payloads dropped by the per-key rate limit, per key.
+    pub rate_limited: BTreeMap<String, u64>,
+}
+
+impl CoreStatus {
+    /// All refused payloads, whatever the key and reason.
+    pub fn refused_total(&self) -> u64 {
+        self.refused.values().flat_map(|m| m.values()).sum()
+    }
+    /// All payloads dropped by the rate limit.
+    pub fn rate_limited_total(&self) -> u64 {
+        self.rate_limited.values().sum()
+    }
+}
+
+/// The per-key rate limit on payload arrivals: a token bucket per key,
+/// refilled at `per_second`, holding at most `burst` payloads.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RateLimit {
+    /// Sustained payloads per second per key.
+    pub per_second: f64,
+    /// Payloads that may arrive at once after a quiet spell.
+    pub burst: f64,
+}
+
+impl RateLimit {
+    /// 500 payloads/s with bursts of 100 per key: the fastest real input
+    /// (a 30 fps camera, a 10-40 Hz RSU, the recorded run's streams)
+    /// stays an order of magnitude below, while a flood of 10 000 payloads
+    /// a second is cut to 5 % before any decoding.
+    pub const DEFAULT: RateLimit = RateLimit {
+        per_second: 500.0,
+        burst: 100.0,
+    };
+}
+
+/// One key's bucket.
+#[derive(Debug, Clone, Copy)]
+struct Bucket {
+    tokens: f64,
+    last: TimeNs,
+    dropped: u64,
+}
+
+impl Bucket {
+    /// Takes one token at `now` if there is one.
+    fn take(&mut self, now: TimeNs, limit: RateLimit) -> bool {
+        // A clock that stepped back refills nothing (never a free burst).
+        let dt_ns = now.0.saturating_sub(self.last.0).max(0);
+        self.tokens = (self.tokens + dt_ns as f64 * 1e-9 * limit.per_second).min(limit.burst);
+        self.last = TimeNs(self.last.0.max(now.0));
+        if self.tokens >= 1.0 {
+            self.tokens -= 1.0;
+            true
+        } else {
+            self.dropped += 1;
+            false
+        }
+    }
 }
 
 /// The wheelchair's decision loop, minus its transport; see the module docs.
@@ -64,6 +128,8 @@ pub struct AgentCore {
     refused: BTreeMap<String, DecodeCounters>,
     drone_tokens: i64,
     last_clock_record: Option<TimeNs>,
+    limit: RateLimit,
+    buckets: BTreeMap<String, Bucket>,
 }
 
 /// How often a plain clock reading is recorded even when nothing else
@@ -74,11 +140,18 @@ const CLOCK_RECORD_PERIOD_NS: i64 = 1_000_000_000;
 impl AgentCore {
     /// A core with no history.
     pub fn new(cfg: PolicyConfig) -> Self {
+        Self::with_rate_limit(cfg, RateLimit::DEFAULT)
+    }
+
+    /// A core with no history and this per-key rate limit.
+    pub fn with_rate_limit(cfg: PolicyConfig, limit: RateLimit) -> Self {
         AgentCore {
             decider: Decider::new(cfg),
             refused: BTreeMap::new(),
             drone_tokens: 0,
             last_clock_record: None,
+            limit,
+            buckets: BTreeMap::new(),
         }
     }
 
@@ -97,6 +170,18 @@ impl AgentCore {
         now: TimeNs,
         out: &mut impl Outputs,
     ) {
+        let limit = self.limit;
+        let bucket = match self.buckets.get_mut(key) {
+            Some(b) => b,
+            None => self.buckets.entry(key.to_owned()).or_insert(Bucket {
+                tokens: limit.burst,
+                last: now,
+                dropped: 0,
+            }),
+        };
+        if !bucket.take(now, limit) {
+            return;
+        }
         let event = match decode(input, bytes) {
             Ok(Decoded::Measurement(m)) => InputEvent::Measurement { now_ns: now.0, m },
             Ok(Decoded::Truth(truth)) => InputEvent::Truth {
@@ -200,6 +285,12 @@ impl AgentCore {
                 .collect(),
             last_mode: self.decider.last_decision().map(|d| d.mode),
             drone_tokens: self.drone_tokens,
+            rate_limited: self
+                .buckets
+                .iter()
+                .filter(|(_, b)| b.dropped > 0)
+                .map(|(k, b)| (k.clone(), b.dropped))
+                .collect(),
         }
     }
 }
@@ -372,5 +463,63 @@ mod tests {
         core.on_liveliness(false, ms(3), &mut out);
         assert!(matches!(out.inputs.last(), Some(InputEvent::Liveliness { alive: false, .. })));
         assert_eq!(core.status().drone_tokens, 0);
+    }
+
+    #[test]
+    fn a_flood_on_one_key_is_cut_to_the_rate_and_counted_without_touching_others() {
+        let limit = RateLimit {
+            per_second: 100.0,
+            burst: 10.0,
+        };
+        let mut core = AgentCore::with_rate_limit(PolicyConfig::default(), limit);
+        let mut out = Collect::default();
+        // 10 000 payloads a second on one key for one second: 1 every 100 us.
+        for i in 0..10_000i64 {
+            let t = TimeNs(i * 100_000);
+            core.on_payload(InputKey::RsuRanges, "p/flood", b"\x07junk", t, &mut out);
+        }
+        // A real stream on another key, 20 Hz, in the same second.
+        for i in 0..20i64 {
+            core.on_payload(InputKey::RsuRanges, "p/rsu", &rsu(i as u64 + 1, i * 50, 4.0), ms(i * 50), &mut out);
+        }
+        let s = core.status();
+        let passed = s.refused["p/flood"]["wrong_version"];
+        // The burst, then 100/s for (almost) one second.
+        assert!((105..=111).contains(&passed), "{passed} passed");
+        assert_eq!(s.rate_limited["p/flood"], 10_000 - passed);
+        assert!(!s.rate_limited.contains_key("p/rsu"), "the real stream lost nothing");
+        assert_eq!(s.rate_limited_total(), 10_000 - passed);
+        // Dropped payloads are neither recorded nor applied.
+        let recorded = out
+            .inputs
+            .iter()
+            .filter(|e| matches!(e, InputEvent::Refused { key, .. } if key == "p/flood"))
+            .count() as u64;
+        assert_eq!(recorded, passed);
+        let (replayed, counters) = replay(&out.inputs, PolicyConfig::default(), |_| {});
+        assert_eq!(replayed, last_per_tick(out.decisions.clone()));
+        assert_eq!(counters, *core.decider().counters());
+    }
+
+    #[test]
+    fn the_bucket_refills_with_time_and_a_clock_step_back_refills_nothing() {
+        let limit = RateLimit {
+            per_second: 10.0,
+            burst: 2.0,
+        };
+        let mut b = Bucket {
+            tokens: 2.0,
+            last: ms(1000),
+            dropped: 0,
+        };
+        assert!(b.take(ms(1000), limit));
+        assert!(b.take(ms(1000), limit));
+        assert!(!b.take(ms(1000), limit));
+        assert!(!b.take(ms(500), limit), "stepping back gives no token");
+        assert!(!b.take(ms(1050), limit), "half a token after 50 ms");
+        assert!(b.take(ms(1100), limit), "one token after 100 ms");
+        assert!(b.take(ms(9000), limit) && b.take(ms(9000), limit));
+        assert!(!b.take(ms(9000), limit), "never more than the burst");
+        assert_eq!(b.dropped, 4);
     }
 }

@@ -8,14 +8,13 @@
 //! applies the live policy offline. This module reads and writes; it
 //! decides nothing itself.
 
-use std::io::{BufRead, Write};
+use std::io::Write;
 use std::path::Path;
 
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
 
 use crossing_core::policy::{Decision, Measurement};
 use crossing_core::source::Source;
-use crossing_core::units::TimeNs;
 use crossing_wire::wire::TruthSample;
 
 /// One line of the wheelchair's input log.
@@ -91,17 +90,17 @@ pub enum ReadError {
 /// mid-line) is skipped with a warning; any other bad line is an error.
 pub fn read_jsonl<T: DeserializeOwned>(path: &Path) -> Result<Vec<T>, ReadError> {
     let p = path.display().to_string();
-    let f = std::fs::File::open(path).map_err(|source| ReadError::Io {
+    let text = std::fs::read_to_string(path).map_err(|source| ReadError::Io {
         path: p.clone(),
         source,
     })?;
-    let lines: Vec<String> = std::io::BufReader::new(f)
-        .lines()
-        .collect::<Result<_, _>>()
-        .map_err(|source| ReadError::Io {
-            path: p.clone(),
-            source,
-        })?;
+    parse_jsonl(&p, &text)
+}
+
+/// Parses JSON Lines text of `T` as [`read_jsonl`] does; `label` names the
+/// source in errors.
+pub fn parse_jsonl<T: DeserializeOwned>(label: &str, text: &str) -> Result<Vec<T>, ReadError> {
+    let lines: Vec<&str> = text.lines().collect();
     let mut out = Vec::with_capacity(lines.len());
     let n = lines.len();
     for (i, line) in lines.iter().enumerate() {
@@ -111,11 +110,11 @@ pub fn read_jsonl<T: DeserializeOwned>(path: &Path) -> Result<Vec<T>, ReadError>
         match serde_json::from_str(line) {
             Ok(v) => out.push(v),
             Err(e) if i + 1 == n && e.is_eof() => {
-                tracing::warn!("{p}:{}: torn last line skipped", i + 1);
+                tracing::warn!("{label}:{}: torn last line skipped", i + 1);
             }
             Err(e) => {
                 return Err(ReadError::Line {
-                    path: p,
+                    path: label.to_owned(),
                     line: i + 1,
                     message: e.to_string(),
                 })

@@ -33,6 +33,29 @@ pub struct NetArgs {
     pub prefix: String,
 }
 
+/// Zenoh's own limit on one (reassembled) message, in bytes: the largest
+/// message of the project (a camera frame, [`crossing_wire::wire::MAX_FRAME_BYTES`])
+/// plus room for its header. Zenoh's default is 1 GiB, which lets any peer
+/// make every receiver buffer a gigabyte before our own size checks run.
+pub const MAX_ZENOH_MESSAGE_BYTES: usize = crossing_wire::wire::MAX_FRAME_BYTES + 64 * 1024;
+
+/// The settings every session gets when no `--zenoh-config` file is given
+/// (the deployment files written by `crossing-deploy zenoh-config` hold the
+/// same ones): Zenoh key path and JSON5 value. See
+/// [`NetArgs::zenoh_config`] for why these values.
+pub const DEFAULT_SETTINGS: [(&str, &str); 6] = [
+    ("transport/link/tx/lease", "2000"),
+    ("transport/link/tx/keep_alive", "4"),
+    (
+        "connect/retry",
+        "{ period_init_ms: 50, period_max_ms: 250, period_increase_factor: 2 }",
+    ),
+    ("connect/timeout_ms", "-1"),
+    ("connect/exit_on_failure", "false"),
+    // MAX_ZENOH_MESSAGE_BYTES (1 MiB + 64 KiB), spelled out for a const.
+    ("transport/link/rx/max_message_size", "1114112"),
+];
+
 fn json_list(v: &[String]) -> String {
     serde_json::to_string(v).unwrap_or_else(|_| "[]".into())
 }
@@ -57,6 +80,9 @@ impl NetArgs {
     /// stayed fresh; a shorter lease would close healthy-but-lossy sessions
     /// and make recovery, not detection, the bottleneck (detection is the
     /// decider's 100 ms deadline, not the lease).
+    ///
+    /// Zenoh's receive limit is [`MAX_ZENOH_MESSAGE_BYTES`]: a larger
+    /// message is dropped by Zenoh's defragmenter before it is copied whole.
     pub fn zenoh_config(&self) -> Result<zenoh::Config> {
         let mut c = match &self.zenoh_config {
             Some(p) => zenoh::Config::from_file(p)
@@ -64,16 +90,7 @@ impl NetArgs {
                 .with_context(|| format!("reading Zenoh configuration {}", p.display()))?,
             None => {
                 let mut c = zenoh::Config::default();
-                for (k, v) in [
-                    ("transport/link/tx/lease", "2000"),
-                    ("transport/link/tx/keep_alive", "4"),
-                    (
-                        "connect/retry",
-                        "{ period_init_ms: 50, period_max_ms: 250, period_increase_factor: 2 }",
-                    ),
-                    ("connect/timeout_ms", "-1"),
-                    ("connect/exit_on_failure", "false"),
-                ] {
+                for (k, v) in DEFAULT_SETTINGS {
                     c.insert_json5(k, v)
                         .map_err(|e| anyhow!("zenoh config {k}: {e}"))?;
                 }
@@ -140,4 +157,29 @@ pub fn init_logging() {
         .with_env_filter(filter)
         .with_writer(std::io::stderr)
         .try_init();
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_default_receive_limit_is_the_frame_limit_plus_a_header() {
+        let (_, v) = DEFAULT_SETTINGS
+            .iter()
+            .find(|(k, _)| *k == "transport/link/rx/max_message_size")
+            .expect("limit set");
+        assert_eq!(v.parse::<usize>().unwrap(), MAX_ZENOH_MESSAGE_BYTES);
+        let a = NetArgs {
+            mode: "peer".into(),
+            listen: vec![],
+            connect: vec![],
+            zenoh_config: None,
+            multicast: false,
+            prefix: "p".into(),
+        };
+        let c = a.zenoh_config().unwrap();
+        let got = c.get_json("transport/link/rx/max_message_size").unwrap();
+        assert_eq!(got, MAX_ZENOH_MESSAGE_BYTES.to_string());
+    }
 }

@@ -95,11 +95,16 @@ pub fn encode_jpeg_quality(image: &Mat, quality: i32) -> Result<Vec<u8>> {
     Ok(buf.to_vec())
 }
 
-/// Decode JPEG (or any format OpenCV reads) bytes into an 8-bit BGR image.
+/// Decode JPEG bytes into an 8-bit BGR image. Only JPEG, and only within
+/// the frame limits: the header is checked before OpenCV sees the bytes
+/// ([`crossing_wire::jpeg::check_jpeg`]), so another format or a
+/// decompression bomb is refused without decoding.
 pub fn decode_jpeg(bytes: &[u8]) -> Result<Mat> {
     if bytes.is_empty() {
         bail!("cannot decode an empty JPEG payload");
     }
+    crossing_wire::jpeg::check_jpeg(bytes)
+        .map_err(|e| anyhow::anyhow!("frame of {} bytes refused before decoding: {e}", bytes.len()))?;
     let buf = Vector::<u8>::from_slice(bytes);
     let m = imgcodecs::imdecode(&buf, imgcodecs::IMREAD_COLOR)
         .context("OpenCV failed to decode the JPEG payload")?;

@@ -2,7 +2,9 @@
 //!
 //! * [`wire`] — the messages: `[version, kind, postcard body]`, validated on
 //!   decode, every refusal a counted [`wire::DecodeError`];
-//! * [`keys`] — the Zenoh key expressions under a deployment's prefix.
+//! * [`keys`] — the Zenoh key expressions under a deployment's prefix;
+//! * [`jpeg`] — a camera frame's format and dimensions, checked before
+//!   any image decoder runs.
 //!
 //! Bytes in, typed messages out (and back): no transport, no clock, no
 //! decisions. Not here: opening sessions (`crossing-net`), what a message
@@ -10,6 +12,7 @@
 
 #![warn(missing_docs)]
 
+pub mod jpeg;
 pub mod keys;
 pub mod wire;
 

@@ -20,8 +20,11 @@ pub const WIRE_VERSION: u8 = 1;
 /// Largest payload accepted for the small messages (everything but frames).
 pub const MAX_MESSAGE_BYTES: usize = 1024;
 
-/// Largest encoded camera frame accepted.
-pub const MAX_FRAME_BYTES: usize = 8 << 20;
+/// Largest encoded camera frame accepted: 1 MiB. A 1280x720 JPEG of a
+/// street scene at OpenCV's default quality (95) is 150-400 KB; 1 MiB
+/// leaves room for 1920x1080 while bounding what one frame can cost a
+/// receiver (it was 8 MiB).
+pub const MAX_FRAME_BYTES: usize = 1 << 20;
 
 /// Kinds of message, the second byte of every payload.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -343,8 +346,10 @@ pub struct FrameMsg {
 impl Message for FrameMsg {
     const KIND: Kind = Kind::Frame;
     const MAX_BYTES: usize = MAX_FRAME_BYTES;
+    /// JPEG only, with dimensions within the limits, read from its header
+    /// before any decoder sees it ([`crate::jpeg::check_jpeg`]).
     fn validate(&self) -> Result<(), DecodeError> {
-        check(!self.jpeg.is_empty())
+        check(crate::jpeg::check_jpeg(&self.jpeg).is_ok())
     }
 }
 
