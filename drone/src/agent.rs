@@ -195,7 +195,10 @@ async fn run_async(args: RunArgs) -> Result<()> {
     let _token = declare_token(&session, format!("{}/{}", keys.drone_alive(), args.id)).await?;
     let sa = agent.clone();
     let id = args.id.clone();
-    let _status = declare_status(&session, keys.status(&args.id), move || lock(&sa).status(&id).public()).await?;
+    let _status = declare_status(&session, keys.status(&args.id), move || {
+        lock(&sa).status(&id).public()
+    })
+    .await?;
     tracing::info!(prefix = %args.net.prefix, id = %args.id, "drone agent up");
 
     let mut lifetime = Lifetime::new(args.duration)?;

@@ -191,7 +191,11 @@ mod tests {
         let mut out = Collect::default();
         for i in 0..30u64 {
             let t = i as i64 * 33;
-            core.on_payload(&camera(i, t, 10.0 - 0.033 * i as f64), TimeNs(t * 1_000_000), &mut out);
+            core.on_payload(
+                &camera(i, t, 10.0 - 0.033 * i as f64),
+                TimeNs(t * 1_000_000),
+                &mut out,
+            );
         }
         let last = out.estimates.last().unwrap();
         assert_eq!(last.epoch, 42);
@@ -225,7 +229,11 @@ mod tests {
         let mut out = Collect::default();
         for i in 0..50u64 {
             let t = i as i64 * 30;
-            let bytes = if i == 20 { b"x".to_vec() } else { camera(i, t, 8.0 - 0.02 * i as f64) };
+            let bytes = if i == 20 {
+                b"x".to_vec()
+            } else {
+                camera(i, t, 8.0 - 0.02 * i as f64)
+            };
             core.on_payload(&bytes, TimeNs(t * 1_000_000 + 3), &mut out);
         }
         let (replayed, status) = replay(&out.inputs, 9);

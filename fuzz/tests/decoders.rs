@@ -43,7 +43,10 @@ enum Edit {
 fn edit() -> impl Strategy<Value = Edit> {
     prop_oneof![
         (any::<usize>(), 0u8..8).prop_map(|(i, b)| Edit::Flip(i, b)),
-        (any::<usize>(), prop_oneof![Just(0u8), Just(0xFF), Just(0x7F), Just(0x80), any::<u8>()])
+        (
+            any::<usize>(),
+            prop_oneof![Just(0u8), Just(0xFF), Just(0x7F), Just(0x80), any::<u8>()]
+        )
             .prop_map(|(i, b)| Edit::Set(i, b)),
         (any::<usize>(), proptest::collection::vec(any::<u8>(), 1..9))
             .prop_map(|(i, v)| Edit::Insert(i, v)),

@@ -101,9 +101,21 @@ fn write_seed_corpus() {
     );
 
     let j = dir("jpeg");
-    std::fs::write(j.join("baseline_1280x720.jpg"), jpeg_header(0xC0, 1280, 720)).unwrap();
-    std::fs::write(j.join("progressive_640x480.jpg"), jpeg_header(0xC2, 640, 480)).unwrap();
-    std::fs::write(j.join("bomb_65535x65535.jpg"), jpeg_header(0xC0, 65535, 65535)).unwrap();
+    std::fs::write(
+        j.join("baseline_1280x720.jpg"),
+        jpeg_header(0xC0, 1280, 720),
+    )
+    .unwrap();
+    std::fs::write(
+        j.join("progressive_640x480.jpg"),
+        jpeg_header(0xC2, 640, 480),
+    )
+    .unwrap();
+    std::fs::write(
+        j.join("bomb_65535x65535.jpg"),
+        jpeg_header(0xC0, 65535, 65535),
+    )
+    .unwrap();
     std::fs::write(j.join("arithmetic.jpg"), jpeg_header(0xC9, 64, 64)).unwrap();
 
     let c = dir("dataset_csv");
@@ -116,14 +128,23 @@ distance_range,speed_range,acceleration_range,wheelchair_data,drone_data,tracker
         "7.11,5.1,-1.0,0.1,4.9,-1.1,0.0,0.45,,,,4.8,-1.0,0.0,True,False,True,True",
     ];
     std::fs::write(c.join("header_only.csv"), format!("{header}\n")).unwrap();
-    std::fs::write(c.join("three_rows.csv"), format!("{header}\n{}\n", rows.join("\n"))).unwrap();
+    std::fs::write(
+        c.join("three_rows.csv"),
+        format!("{header}\n{}\n", rows.join("\n")),
+    )
+    .unwrap();
     std::fs::write(c.join("one_row.csv"), format!("{header}\n{}\n", rows[1])).unwrap();
 
     let l = dir("jsonl");
     let m = est.measurement();
     let events = [
-        InputEvent::Clock { now_ns: 1_765_000_000_000_000_000 },
-        InputEvent::Measurement { now_ns: 1_765_000_000_125_000_000, m },
+        InputEvent::Clock {
+            now_ns: 1_765_000_000_000_000_000,
+        },
+        InputEvent::Measurement {
+            now_ns: 1_765_000_000_125_000_000,
+            m,
+        },
         InputEvent::Liveliness {
             now_ns: 1_765_000_000_130_000_000,
             source: Source::DroneCamera,
@@ -136,9 +157,16 @@ distance_range,speed_range,acceleration_range,wheelchair_data,drone_data,tracker
             bytes: 7,
         },
     ];
-    let text: Vec<String> = events.iter().map(|e| serde_json::to_string(e).unwrap()).collect();
+    let text: Vec<String> = events
+        .iter()
+        .map(|e| serde_json::to_string(e).unwrap())
+        .collect();
     std::fs::write(l.join("inputs.jsonl"), text.join("\n") + "\n").unwrap();
-    std::fs::write(l.join("torn_last_line.jsonl"), format!("{}\n{}", text[0], &text[1][..20])).unwrap();
+    std::fs::write(
+        l.join("torn_last_line.jsonl"),
+        format!("{}\n{}", text[0], &text[1][..20]),
+    )
+    .unwrap();
     let d = DecisionMsg {
         tick: 176_500_000_012,
         time_ns: 1_765_000_000_120_000_000,
@@ -150,6 +178,10 @@ distance_range,speed_range,acceleration_range,wheelchair_data,drone_data,tracker
         published_ns: 0,
     }
     .decision();
-    std::fs::write(l.join("decisions.jsonl"), serde_json::to_string(&d).unwrap() + "\n").unwrap();
+    std::fs::write(
+        l.join("decisions.jsonl"),
+        serde_json::to_string(&d).unwrap() + "\n",
+    )
+    .unwrap();
     let _ = TimeNs(0);
 }

@@ -44,11 +44,11 @@ use std::time::{Duration, Instant};
 use anyhow::{anyhow, bail, Context, Result};
 use crossing_core::danger::Kinematics;
 use crossing_core::policy::{Deadlines, Decision, Mode};
+use crossing_core::units::TICK_NS;
+use crossing_core::{Meters, MetersPerSecond, MetersPerSecond2, Source, TimeNs, Verdict};
 use crossing_data::record::InputEvent;
 use crossing_data::replay_streams::{StreamSample, StreamSource};
 use crossing_net::session::{wall_now, NetArgs};
-use crossing_core::units::TICK_NS;
-use crossing_core::{Meters, MetersPerSecond, MetersPerSecond2, Source, TimeNs, Verdict};
 use serde::Serialize;
 
 /// Namespace name prefix of this laboratory.

@@ -19,9 +19,9 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use anyhow::{anyhow, Result};
+use crossing_core::Source;
 use crossing_net::session::{wall_now, NetArgs};
 use crossing_wire::wire::{self, DistanceEstimate, RsuReading};
-use crossing_core::Source;
 
 /// `sim-bridge hostile` options.
 #[derive(Debug, clap::Args)]
@@ -49,7 +49,13 @@ pub struct HostileArgs {
 }
 
 /// A forged sample for `key`: "car at 8 m", stamped `ahead_ns` in the future.
-fn forged(keys: &crossing_wire::keys::Keys, key: &str, epoch: u64, seq: u64, ahead_ns: i64) -> Vec<u8> {
+fn forged(
+    keys: &crossing_wire::keys::Keys,
+    key: &str,
+    epoch: u64,
+    seq: u64,
+    ahead_ns: i64,
+) -> Vec<u8> {
     let t = wall_now().0 + ahead_ns;
     if key == keys.rsu_ranges() {
         return wire::encode(&RsuReading {
@@ -138,8 +144,10 @@ pub async fn run(a: HostileArgs) -> Result<()> {
         let session = a.net.open().await?;
         let (peers, seen, _sub) = watch(&session, &keys, a.lead_ms).await?;
         let report = flood(&session, &keys, &targets, &a).await?;
-        crate::event(serde_json::json!({"event": "hostile_flood", "keys": targets, "peers": peers,
-            "decisions_seen": seen.load(Ordering::Relaxed), "flood": report}));
+        crate::event(
+            serde_json::json!({"event": "hostile_flood", "keys": targets, "peers": peers,
+            "decisions_seen": seen.load(Ordering::Relaxed), "flood": report}),
+        );
         let _ = session.close().await;
         return Ok(());
     }
@@ -163,8 +171,10 @@ pub async fn run(a: HostileArgs) -> Result<()> {
     let (peers, seen, _sub) = watch(&session, &keys, a.lead_ms).await?;
     if a.flood_rate > 0.0 {
         let report = flood(&session, &keys, std::slice::from_ref(&key), &a).await?;
-        crate::event(serde_json::json!({"event": "hostile_flood", "keys": [key], "peers": peers,
-            "decisions_seen": seen.load(Ordering::Relaxed), "flood": report}));
+        crate::event(
+            serde_json::json!({"event": "hostile_flood", "keys": [key], "peers": peers,
+            "decisions_seen": seen.load(Ordering::Relaxed), "flood": report}),
+        );
         let _ = session.close().await;
         return Ok(());
     }
@@ -241,8 +251,10 @@ pub async fn run(a: HostileArgs) -> Result<()> {
         tokio::time::sleep(Duration::from_millis(2)).await;
     }
     tokio::time::sleep(Duration::from_millis(200)).await;
-    crate::event(serde_json::json!({"event": "hostile_sent", "key": key, "payloads": names,
-        "valid_time_ns": now, "peers": peers, "decisions_seen": seen.load(Ordering::Relaxed)}));
+    crate::event(
+        serde_json::json!({"event": "hostile_sent", "key": key, "payloads": names,
+        "valid_time_ns": now, "peers": peers, "decisions_seen": seen.load(Ordering::Relaxed)}),
+    );
     let _ = session.close().await;
     Ok(())
 }

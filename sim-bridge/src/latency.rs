@@ -22,9 +22,9 @@ use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use anyhow::{anyhow, bail, Context, Result};
+use crossing_core::Source;
 use crossing_net::session::{process_epoch, wall_now, NetArgs};
 use crossing_wire::wire::{self, DecisionMsg, DistanceEstimate};
-use crossing_core::Source;
 use zenoh::qos::{CongestionControl, Priority};
 
 /// `sim-bridge latency` options.
@@ -235,7 +235,10 @@ pub async fn run(a: LatencyArgs) -> Result<()> {
     let _ = session.close().await;
 
     // 2. The system: drone process -> wheelchair process -> this process.
-    let size_line = format!("payload {size} bytes, {} samples at {} Hz", a.samples, a.rate);
+    let size_line = format!(
+        "payload {size} bytes, {} samples at {} Hz",
+        a.samples, a.rate
+    );
     let plain = system(&a, probe, "tcp", None, p + 4, &prefix).await?;
     let tls = match &a.tls_dir {
         Some(d) => {

@@ -8,11 +8,11 @@ use std::time::Duration;
 
 use anyhow::{anyhow, Context, Result};
 use crossing_core::policy::Decision;
+use crossing_core::{DangerParams, Kinematics, TimeNs};
 use crossing_data::record::{last_per_tick, read_jsonl, write_line, InputEvent};
 use crossing_data::score::score;
 use crossing_net::session::{wall_now, NetArgs};
 use crossing_wire::wire::{self, DecisionMsg, DecodeCounters, TruthSample};
-use crossing_core::{DangerParams, Kinematics, TimeNs};
 
 /// `sim-bridge record` options.
 #[derive(Debug, clap::Args)]

@@ -22,17 +22,17 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use anyhow::{anyhow, bail, Context, Result};
+use crossing_core::units::TICK_NS;
+use crossing_core::{Meters, Source};
 use crossing_data::dataset::{self, Run};
 use crossing_data::replay_streams::{streams, StreamSource};
 use crossing_data::scenario::{simulate, ScenarioConfig, ScenarioKind};
 use crossing_net::session::{wall_now, NetArgs};
-use crossing_core::units::TICK_NS;
 use crossing_vision::{
     encode_jpeg, robustness_markdown, robustness_table, CameraModel, CarPose, DetectorConfig,
     Filter, FilterKind, RenderConfig, Renderer, VideoSink,
 };
 use crossing_wire::wire::{self, FrameMsg};
-use crossing_core::{Meters, Source};
 use zenoh::qos::{CongestionControl, Priority};
 
 /// Largest gap between tracker deliveries that is interpolated over.

@@ -12,12 +12,12 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 use anyhow::{anyhow, bail, Result};
+use crossing_core::units::{TimeNs, TICK_NS};
+use crossing_core::Source;
 use crossing_data::dataset;
 use crossing_data::replay_streams::{streams, StreamSample, StreamSource};
 use crossing_net::session::{process_epoch, wall_now, NetArgs};
-use crossing_core::units::{TimeNs, TICK_NS};
 use crossing_wire::wire::{self, DistanceEstimate, TruthSample};
-use crossing_core::Source;
 use zenoh::qos::{CongestionControl, Priority};
 
 /// `sim-bridge replay` options.

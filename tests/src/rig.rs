@@ -7,8 +7,8 @@ use std::time::Duration;
 
 use anyhow::Result;
 use crossing_core::policy::Decision;
-use crossing_data::record::{read_jsonl, InputEvent};
 use crossing_core::Source;
+use crossing_data::record::{read_jsonl, InputEvent};
 
 use crate::{bin, free_port, temp_dir, Proc};
 

@@ -10,8 +10,8 @@ use std::sync::Mutex;
 use std::time::Duration;
 
 use crossing_core::policy::Mode;
-use crossing_data::record::InputEvent;
 use crossing_core::{Source, Verdict};
+use crossing_data::record::InputEvent;
 use crossing_tests::rig::{Recording, Rig};
 use crossing_tests::{dataset_path, sleep_until_wall};
 
@@ -323,7 +323,9 @@ fn hostile_input_is_counted_and_changes_nothing() {
             .iter()
             .filter_map(|e| match e {
                 InputEvent::Measurement { now_ns, m } => {
-                    let r = probe.on_measurement(m, crossing_core::TimeNs(*now_ns)).rejected;
+                    let r = probe
+                        .on_measurement(m, crossing_core::TimeNs(*now_ns))
+                        .rejected;
                     (m.source == s && m.epoch == 1).then_some((m.seq, r))
                 }
                 _ => None,

@@ -2,10 +2,10 @@
 //! library and by the `wheelchair evaluate` binary; and the streaming
 //! engine checked against an independent batch computation.
 
-use crossing_data::dataset;
-use crossing_data::evaluate::evaluate;
 use crossing_core::fusion::{FusionConfig, FusionEngine, SourceInput, TickInput};
 use crossing_core::{DangerParams, DangerVariant, PerSource, Source, SourceSet};
+use crossing_data::dataset;
+use crossing_data::evaluate::evaluate;
 use crossing_tests::{bin, dataset_path};
 
 const PAPER_RMSE: [(&str, f64); 5] = [

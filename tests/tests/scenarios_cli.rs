@@ -18,11 +18,11 @@ use std::process::Command;
 use std::time::Duration;
 
 use crossing_core::danger::{Danger, DangerParams, Verdict};
+use crossing_core::DangerVariant;
 use crossing_data::dataset;
 use crossing_data::dataset_write::to_csv_string;
 use crossing_data::evaluate::{evaluate, Series};
 use crossing_data::scenario::{simulate, ScenarioConfig, ScenarioKind};
-use crossing_core::DangerVariant;
 use crossing_tests::rig::Rig;
 use crossing_tests::{bin, temp_dir, Proc};
 
@@ -253,7 +253,10 @@ fn published_scenario_reaches_the_wheelchair_sample_for_sample() {
     let want = streams
         .iter()
         .filter(|s| {
-            s.source == crossing_data::replay_streams::StreamSource::Onboard(crossing_core::Source::Range)
+            s.source
+                == crossing_data::replay_streams::StreamSource::Onboard(
+                    crossing_core::Source::Range,
+                )
         })
         .count();
     let got = rec.measurements(crossing_core::Source::Range).len();

@@ -74,15 +74,49 @@ fn deployment() -> &'static Deployment {
         let dir = temp_dir("deploy");
         let prefix = format!("sec-{}", std::process::id());
         let p = |x: &str| dir.join(x).display().to_string();
-        deploy(&["certs", "--out", &p("certs"), "--names", NAMES, "--san", "127.0.0.1", "--days", "2"]);
         deploy(&[
-            "zenoh-config", "--certs", &p("certs"), "--out", &p("zenoh"), "--prefix", &prefix,
-            "--names", NAMES,
+            "certs",
+            "--out",
+            &p("certs"),
+            "--names",
+            NAMES,
+            "--san",
+            "127.0.0.1",
+            "--days",
+            "2",
         ]);
-        deploy(&["certs", "--out", &p("other"), "--names", "drone", "--san", "127.0.0.1", "--ca-name", "not ours"]);
         deploy(&[
-            "zenoh-config", "--certs", &p("other"), "--out", &p("other-zenoh"), "--prefix", &prefix,
-            "--names", "drone",
+            "zenoh-config",
+            "--certs",
+            &p("certs"),
+            "--out",
+            &p("zenoh"),
+            "--prefix",
+            &prefix,
+            "--names",
+            NAMES,
+        ]);
+        deploy(&[
+            "certs",
+            "--out",
+            &p("other"),
+            "--names",
+            "drone",
+            "--san",
+            "127.0.0.1",
+            "--ca-name",
+            "not ours",
+        ]);
+        deploy(&[
+            "zenoh-config",
+            "--certs",
+            &p("other"),
+            "--out",
+            &p("other-zenoh"),
+            "--prefix",
+            &prefix,
+            "--names",
+            "drone",
         ]);
         Deployment {
             prefix,
@@ -127,7 +161,11 @@ fn summarise(rec: Recording, base_ns: i64, peak_rss_kib: u64) -> Run {
 fn assert_offline_equal(rec: &Recording) {
     let report = rec.offline(None);
     let c = &report["comparison"];
-    assert_eq!(c["mismatches"], 0, "live and offline differ: {}", c["first_mismatch"]);
+    assert_eq!(
+        c["mismatches"], 0,
+        "live and offline differ: {}",
+        c["first_mismatch"]
+    );
 }
 
 /// Runs the recorded replay through a rig; `during(rig)` runs once the
@@ -135,7 +173,9 @@ fn assert_offline_equal(rec: &Recording) {
 fn run(label: &str, net: RigNet, csv: &Path, during: impl FnOnce(&Rig, i64)) -> Run {
     let mut rig = Rig::start_net(label, &[], net).unwrap();
     let mut sb = rig.replay(csv, &["--lead-ms", "1500"]).unwrap();
-    let start = sb.wait_json("replay_start", Duration::from_secs(15)).unwrap();
+    let start = sb
+        .wait_json("replay_start", Duration::from_secs(15))
+        .unwrap();
     let base_ns = start["base_ns"].as_i64().unwrap();
     during(&rig, base_ns);
     assert!(sb.wait_exit(Duration::from_secs(60)).unwrap().success());
@@ -160,17 +200,30 @@ fn baseline(csv: &Path) -> &'static Run {
 
 /// Ticks whose verdict or mode differ between two runs (over common ticks).
 fn mismatches(a: &Run, b: &Run) -> (usize, usize) {
-    let common: Vec<_> = a.by_tick.keys().filter(|t| b.by_tick.contains_key(t)).collect();
-    let differ = common.iter().filter(|t| a.by_tick[t] != b.by_tick[t]).count();
+    let common: Vec<_> = a
+        .by_tick
+        .keys()
+        .filter(|t| b.by_tick.contains_key(t))
+        .collect();
+    let differ = common
+        .iter()
+        .filter(|t| a.by_tick[t] != b.by_tick[t])
+        .count();
     (differ, common.len())
 }
 
 fn assert_same_decisions(label: &str, got: &Run, clean: &Run) {
-    assert_eq!(got.per_source, clean.per_source, "{label}: the wheelchair received other samples");
+    assert_eq!(
+        got.per_source, clean.per_source,
+        "{label}: the wheelchair received other samples"
+    );
     let (differ, common) = mismatches(got, clean);
     println!("{label}: {differ} of {common} ticks differ from the clean run");
     assert!(common > 400, "{label}: only {common} common ticks");
-    assert!(differ * 100 <= common, "{label}: {differ} of {common} ticks differ");
+    assert!(
+        differ * 100 <= common,
+        "{label}: {differ} of {common} ticks differ"
+    );
 }
 
 /// Nothing from an intruder reached the wheelchair: no sample with its
@@ -179,7 +232,10 @@ fn assert_nothing_from_intruders(label: &str, r: &Run) {
     for e in &r.rec.inputs {
         match e {
             InputEvent::Measurement { m, .. } => {
-                assert_ne!(m.epoch, INTRUDER_EPOCH, "{label}: an intruder's sample reached the decider: {m:?}")
+                assert_ne!(
+                    m.epoch, INTRUDER_EPOCH,
+                    "{label}: an intruder's sample reached the decider: {m:?}"
+                )
             }
             InputEvent::Refused { key, reason, .. } => {
                 panic!("{label}: an intruder's payload reached the decoder ({key}: {reason})")
@@ -196,7 +252,11 @@ fn mutual_tls_gives_the_decisions_of_plain_tcp() {
     let tls = baseline(&csv);
     let plain = run("plain-tcp", RigNet::default(), &csv, |_, _| {});
     assert_same_decisions("mutual TLS vs plain TCP", tls, &plain);
-    assert!(tls.rec.decisions.iter().any(|d| d.verdict == Verdict::Cross));
+    assert!(tls
+        .rec
+        .decisions
+        .iter()
+        .any(|d| d.verdict == Verdict::Cross));
     assert_nothing_from_intruders("clean TLS", tls);
 }
 
@@ -228,22 +288,43 @@ fn strangers_and_wrong_identities_never_reach_the_decider() {
         let drone = d.file("drone");
         let mut procs = vec![
             ("no certificate", intruder(rig, "no-cert", "drone", None)),
-            ("another CA's drone", intruder(rig, "other-ca", "drone", Some(&other))),
-            ("operator on the drone key", intruder(rig, "op-drone", "drone", Some(&operator))),
-            ("operator on the RSU key", intruder(rig, "op-rsu", "range", Some(&operator))),
-            ("drone on the RSU key", intruder(rig, "drone-rsu", "range", Some(&drone))),
-            ("drone on the RSU ranges key", intruder(rig, "drone-rsu2", "rsu_ranges", Some(&drone))),
+            (
+                "another CA's drone",
+                intruder(rig, "other-ca", "drone", Some(&other)),
+            ),
+            (
+                "operator on the drone key",
+                intruder(rig, "op-drone", "drone", Some(&operator)),
+            ),
+            (
+                "operator on the RSU key",
+                intruder(rig, "op-rsu", "range", Some(&operator)),
+            ),
+            (
+                "drone on the RSU key",
+                intruder(rig, "drone-rsu", "range", Some(&drone)),
+            ),
+            (
+                "drone on the RSU ranges key",
+                intruder(rig, "drone-rsu2", "rsu_ranges", Some(&drone)),
+            ),
         ];
         for (what, p) in &mut procs {
             let line = p.wait_json("hostile_sent", Duration::from_secs(20));
-            let ok = p.wait_exit(Duration::from_secs(20)).map(|s| s.success()).unwrap_or(false);
+            let ok = p
+                .wait_exit(Duration::from_secs(20))
+                .map(|s| s.success())
+                .unwrap_or(false);
             reports.push((what.to_string(), line.ok(), ok));
         }
     });
     for (what, line, ok) in &reports {
         println!("{what}: exit ok {ok}, report {line:?}");
         let peers = line.as_ref().and_then(|l| l["peers"].as_u64());
-        let seen = line.as_ref().and_then(|l| l["decisions_seen"].as_u64()).unwrap_or(0);
+        let seen = line
+            .as_ref()
+            .and_then(|l| l["decisions_seen"].as_u64())
+            .unwrap_or(0);
         if what.starts_with("no certificate") || what.starts_with("another CA") {
             assert!(
                 !ok || peers == Some(0),
@@ -252,7 +333,10 @@ fn strangers_and_wrong_identities_never_reach_the_decider() {
             assert_eq!(seen, 0, "{what}: read decisions");
         } else {
             assert!(*ok, "{what}: the intruder failed");
-            assert!(peers.unwrap_or(0) >= 1, "{what}: a valid certificate connects");
+            assert!(
+                peers.unwrap_or(0) >= 1,
+                "{what}: a valid certificate connects"
+            );
         }
         if what.starts_with("operator") {
             assert!(seen > 0, "{what}: an operator can read decisions");
@@ -276,10 +360,20 @@ fn a_flood_from_a_refused_identity_changes_no_decision_and_memory_stays_bounded(
                 "all",
                 INTRUDER_EPOCH,
                 Some(&d.file("operator")),
-                &["--flood-rate", "10000", "--flood-seconds", "10", "--lead-ms", "200"],
+                &[
+                    "--flood-rate",
+                    "10000",
+                    "--flood-seconds",
+                    "10",
+                    "--lead-ms",
+                    "200",
+                ],
             )
             .unwrap();
-        report = Some(p.wait_json("hostile_flood", Duration::from_secs(40)).unwrap());
+        report = Some(
+            p.wait_json("hostile_flood", Duration::from_secs(40))
+                .unwrap(),
+        );
         assert!(p.wait_exit(Duration::from_secs(20)).unwrap().success());
     });
     let r = report.unwrap();

@@ -252,7 +252,9 @@ fn recorded_run_on_rendered_frames_end_to_end() {
     // Each robot's camera is a process of its own, fed by the frame keys.
     let mut cameras = Vec::new();
     for robot in ["wheelchair", "drone"] {
-        let mut ca = s(&["run", "--robot", robot, "--camera", "zenoh", "--prefix", &ep.prefix]);
+        let mut ca = s(&[
+            "run", "--robot", robot, "--camera", "zenoh", "--prefix", &ep.prefix,
+        ]);
         ca.extend(s(&connect));
         ca.push("--record".into());
         ca.push(dir.join(format!("{robot}-camera")).display().to_string());

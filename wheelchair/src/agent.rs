@@ -242,7 +242,10 @@ async fn run_async(args: RunArgs, cfg: AgentConfig) -> Result<()> {
             keys.wheelchair_camera_estimate(),
             InputKey::Estimate(Source::WheelchairCamera),
         ),
-        (keys.drone_estimate(), InputKey::Estimate(Source::DroneCamera)),
+        (
+            keys.drone_estimate(),
+            InputKey::Estimate(Source::DroneCamera),
+        ),
         (keys.truth(), InputKey::Truth),
     ];
     let mut subscribers = Vec::new();
@@ -276,7 +279,8 @@ async fn run_async(args: RunArgs, cfg: AgentConfig) -> Result<()> {
         })
         .await
         .map_err(|e| anyhow!("subscribing to drone liveliness: {e}"))?;
-    let _token = declare_token(&session, format!("{}/{}", keys.wheelchair_alive(), args.id)).await?;
+    let _token =
+        declare_token(&session, format!("{}/{}", keys.wheelchair_alive(), args.id)).await?;
     let status_agent = agent.clone();
     let id = args.id.clone();
     let _status = declare_status(&session, keys.status(&args.id), move || {

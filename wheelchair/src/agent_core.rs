@@ -374,7 +374,13 @@ mod tests {
                 core.on_timer(ms(t), out);
             }
             if t % 100 == 0 {
-                core.on_payload(InputKey::RsuRanges, "p/rsu", &rsu(t as u64, t, 4.0), ms(t), out);
+                core.on_payload(
+                    InputKey::RsuRanges,
+                    "p/rsu",
+                    &rsu(t as u64, t, 4.0),
+                    ms(t),
+                    out,
+                );
             }
             if t == 500 {
                 core.on_liveliness(true, ms(t), out);
@@ -423,7 +429,9 @@ mod tests {
         let s = core.status();
         assert_eq!(s.refused["p/rsu"]["empty"], 1);
         assert_eq!(s.refused["p/cam"]["wrong_kind"], 1);
-        assert!(matches!(out.inputs[1], InputEvent::Refused { ref reason, .. } if reason == "wrong_kind"));
+        assert!(
+            matches!(out.inputs[1], InputEvent::Refused { ref reason, .. } if reason == "wrong_kind")
+        );
     }
 
     #[test]
@@ -461,7 +469,10 @@ mod tests {
             .collect();
         assert_eq!(alive, vec![true, true, true]);
         core.on_liveliness(false, ms(3), &mut out);
-        assert!(matches!(out.inputs.last(), Some(InputEvent::Liveliness { alive: false, .. })));
+        assert!(matches!(
+            out.inputs.last(),
+            Some(InputEvent::Liveliness { alive: false, .. })
+        ));
         assert_eq!(core.status().drone_tokens, 0);
     }
 
@@ -480,14 +491,23 @@ mod tests {
         }
         // A real stream on another key, 20 Hz, in the same second.
         for i in 0..20i64 {
-            core.on_payload(InputKey::RsuRanges, "p/rsu", &rsu(i as u64 + 1, i * 50, 4.0), ms(i * 50), &mut out);
+            core.on_payload(
+                InputKey::RsuRanges,
+                "p/rsu",
+                &rsu(i as u64 + 1, i * 50, 4.0),
+                ms(i * 50),
+                &mut out,
+            );
         }
         let s = core.status();
         let passed = s.refused["p/flood"]["wrong_version"];
         // The burst, then 100/s for (almost) one second.
         assert!((105..=111).contains(&passed), "{passed} passed");
         assert_eq!(s.rate_limited["p/flood"], 10_000 - passed);
-        assert!(!s.rate_limited.contains_key("p/rsu"), "the real stream lost nothing");
+        assert!(
+            !s.rate_limited.contains_key("p/rsu"),
+            "the real stream lost nothing"
+        );
         assert_eq!(s.rate_limited_total(), 10_000 - passed);
         // Dropped payloads are neither recorded nor applied.
         let recorded = out

@@ -8,14 +8,14 @@
 use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
+use crossing_core::policy::Decision;
+use crossing_core::{DangerVariant, TimeNs};
 use crossing_data::dataset;
 use crossing_data::evaluate::evaluate;
-use crossing_core::policy::Decision;
 use crossing_data::record::{read_jsonl, InputEvent};
-use wheelchair::agent_core::replay;
 use crossing_data::score::{score, LiveScore};
-use crossing_core::{DangerVariant, TimeNs};
 use serde::Serialize;
+use wheelchair::agent_core::replay;
 
 use wheelchair::config::AgentConfig;
 

@@ -53,4 +53,3 @@ pub fn calibrate_command(a: &CalibrateArgs, settings: &CameraSettings) -> Result
     }
     Ok(())
 }
-

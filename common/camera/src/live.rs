@@ -9,13 +9,13 @@ use std::sync::Arc;
 
 use anyhow::{anyhow, Context, Result};
 
+use crossing_core::{Source, TimeNs};
+use crossing_net::session::wall_now;
 use crossing_vision::agent::{
     open_camera, run_camera_loop, CameraEstimate, CameraSettings, CameraSpec, CameraStats,
 };
 use crossing_vision::EncodedFrame;
-use crossing_net::session::wall_now;
 use crossing_wire::wire::{self, FrameMsg};
-use crossing_core::{Source, TimeNs};
 
 /// A running camera; dropping it stops the frame feed and the loop.
 pub struct CameraHandle {

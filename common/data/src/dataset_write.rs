@@ -19,8 +19,8 @@
 
 use std::io::Write;
 
-use crossing_core::danger::DangerParams;
 use crate::dataset::{column_stem, Cell, Run};
+use crossing_core::danger::DangerParams;
 use crossing_core::source::Source;
 
 /// The header line of the published file (without the line break).

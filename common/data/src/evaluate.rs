@@ -8,8 +8,8 @@
 
 use serde::Serialize;
 
-use crossing_core::danger::{Danger, DangerParams, DangerVariant, Verdict};
 use crate::dataset::Run;
+use crossing_core::danger::{Danger, DangerParams, DangerVariant, Verdict};
 use crossing_core::fusion::{FusedTick, FusionConfig, FusionEngine, SourceInput, TickInput};
 use crossing_core::metrics::{Confusion, Rmse, CONVENTION};
 use crossing_core::source::{PerSource, Source, SourceSet};

@@ -5,8 +5,8 @@
 //! one tick without setting the flag). sim-bridge publishes these streams on
 //! the sensor keys; this module only computes them.
 
-use crossing_core::danger::Kinematics;
 use crate::dataset::Run;
+use crossing_core::danger::Kinematics;
 use crossing_core::source::Source;
 use crossing_core::units::TimeNs;
 

@@ -60,8 +60,8 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crossing_core::danger::Kinematics;
 use crate::dataset::{Cell, Row, Run};
+use crossing_core::danger::Kinematics;
 use crossing_core::kinematics::{EstimatorConfig, KinematicsEstimator};
 use crossing_core::source::{PerSource, Source};
 use crossing_core::units::{Meters, Tick, TimeNs};

@@ -348,10 +348,14 @@ fn flags_mark_deliveries_and_cells_are_empty_before_the_first() {
         .unwrap();
     assert!(run.rows[..first_cam]
         .iter()
-        .all(|r| r.sources[crossing_core::Source::WheelchairCamera].state.is_none()));
+        .all(|r| r.sources[crossing_core::Source::WheelchairCamera]
+            .state
+            .is_none()));
     assert!(run.rows[first_cam..]
         .iter()
-        .all(|r| r.sources[crossing_core::Source::WheelchairCamera].state.is_some()));
+        .all(|r| r.sources[crossing_core::Source::WheelchairCamera]
+            .state
+            .is_some()));
     // Ticks are 10 ms apart from 0 to the duration.
     assert_eq!(run.rows.len(), 601);
     assert_eq!(run.rows[1].time_s, 0.01);

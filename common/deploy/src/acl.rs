@@ -172,8 +172,10 @@ pub fn access_control(prefix: &str, ids: &[Identity]) -> Value {
         if !tokens.is_empty() {
             // Replies too: a liveliness query (a subscriber's history) is
             // answered with the tokens.
-            rules.push(json!({"id": format!("{n}-alive"), "messages": ["liveliness_token", "reply"],
-                "flows": ["ingress"], "permission": "allow", "key_exprs": tokens}));
+            rules.push(
+                json!({"id": format!("{n}-alive"), "messages": ["liveliness_token", "reply"],
+                "flows": ["ingress"], "permission": "allow", "key_exprs": tokens}),
+            );
             own.push(format!("{n}-alive"));
         }
         if id.role != Role::Operator {
@@ -202,7 +204,10 @@ mod tests {
     fn identities_take_their_role_from_their_name_or_an_explicit_one() {
         assert_eq!(Identity::parse("drone").unwrap().role, Role::Drone);
         assert_eq!(Identity::parse("operator-7").unwrap().role, Role::Operator);
-        assert_eq!(Identity::parse("rsu2=rsu-driver").unwrap().role, Role::RsuDriver);
+        assert_eq!(
+            Identity::parse("rsu2=rsu-driver").unwrap().role,
+            Role::RsuDriver
+        );
         assert!(Identity::parse("mallory").is_err());
         assert!(Identity::parse("x=king").is_err());
     }
@@ -211,7 +216,10 @@ mod tests {
     fn an_operator_may_put_nothing_and_the_drone_only_its_estimates() {
         let k = Keys::new("site");
         assert!(Role::Operator.puts(&k).is_empty());
-        assert_eq!(Role::Drone.puts(&k), vec!["site/drone/estimate".to_string()]);
+        assert_eq!(
+            Role::Drone.puts(&k),
+            vec!["site/drone/estimate".to_string()]
+        );
         assert!(!Role::Drone.puts(&k).contains(&k.rsu_estimate()));
         assert!(!Role::SimBridge.puts(&k).contains(&k.drone_estimate()));
         assert!(!Role::SimBridge.puts(&k).contains(&k.decision()));

@@ -39,8 +39,7 @@ pub struct CertRequest {
 pub fn check_name(n: &str) -> Result<()> {
     let ok = !n.is_empty()
         && n.len() <= 63
-        && n
-            .chars()
+        && n.chars()
             .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_');
     if !ok {
         bail!("identity `{n}`: use 1-63 characters among a-z, A-Z, 0-9, '-' and '_'");
@@ -152,7 +151,8 @@ mod tests {
 
     #[test]
     fn issues_a_ca_and_leaves_and_reuses_the_ca_for_rotation() {
-        let dir = std::env::temp_dir().join(format!("crossing-deploy-certs-{}", std::process::id()));
+        let dir =
+            std::env::temp_dir().join(format!("crossing-deploy-certs-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         issue(&dir, &req(&["wheelchair", "drone"])).unwrap();
         let ca1 = std::fs::read_to_string(dir.join("ca.pem")).unwrap();
@@ -163,7 +163,10 @@ mod tests {
             .contains("PRIVATE KEY"));
         issue(&dir, &req(&["drone"])).unwrap();
         assert_eq!(std::fs::read_to_string(dir.join("ca.pem")).unwrap(), ca1);
-        assert_ne!(std::fs::read_to_string(dir.join("drone.pem")).unwrap(), leaf1);
+        assert_ne!(
+            std::fs::read_to_string(dir.join("drone.pem")).unwrap(),
+            leaf1
+        );
         let _ = std::fs::remove_dir_all(&dir);
     }
 

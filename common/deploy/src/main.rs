@@ -10,7 +10,10 @@ use crossing_deploy::certs::{issue, CertRequest};
 use crossing_deploy::zenoh_files::{write, ZenohFiles};
 
 #[derive(Parser)]
-#[command(version, about = "Certificates and Zenoh configurations for one crossing")]
+#[command(
+    version,
+    about = "Certificates and Zenoh configurations for one crossing"
+)]
 struct Cli {
     #[command(subcommand)]
     cmd: Cmd,

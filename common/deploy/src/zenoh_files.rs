@@ -182,7 +182,10 @@ mod tests {
         let files = write(&f, &dir.join("zenoh")).unwrap();
         assert_eq!(files.len(), 3);
         let c = zenoh::Config::from_file(&files[0]).unwrap();
-        assert_eq!(c.get_json("transport/link/tls/enable_mtls").unwrap(), "true");
+        assert_eq!(
+            c.get_json("transport/link/tls/enable_mtls").unwrap(),
+            "true"
+        );
         assert_eq!(
             c.get_json("access_control/default_permission").unwrap(),
             "\"deny\""

@@ -41,7 +41,9 @@ impl Lifetime {
     pub fn new(duration_s: Option<f64>) -> Result<Self> {
         let deadline = match duration_s {
             Some(s) if !(s.is_finite() && s >= 0.0) => {
-                return Err(anyhow!("--duration must be a non-negative number of seconds"))
+                return Err(anyhow!(
+                    "--duration must be a non-negative number of seconds"
+                ))
             }
             Some(s) => Some(tokio::time::Instant::now() + Duration::from_secs_f64(s)),
             None => None,

@@ -8,8 +8,8 @@
 use std::path::Path;
 use std::process::Command;
 
-use crossing_vision::*;
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use crossing_vision::*;
 
 fn detectors(c: &mut Criterion) {
     opencv::core::set_num_threads(1).expect("set_num_threads");

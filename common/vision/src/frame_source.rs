@@ -103,8 +103,12 @@ pub fn decode_jpeg(bytes: &[u8]) -> Result<Mat> {
     if bytes.is_empty() {
         bail!("cannot decode an empty JPEG payload");
     }
-    crossing_wire::jpeg::check_jpeg(bytes)
-        .map_err(|e| anyhow::anyhow!("frame of {} bytes refused before decoding: {e}", bytes.len()))?;
+    crossing_wire::jpeg::check_jpeg(bytes).map_err(|e| {
+        anyhow::anyhow!(
+            "frame of {} bytes refused before decoding: {e}",
+            bytes.len()
+        )
+    })?;
     let buf = Vector::<u8>::from_slice(bytes);
     let m = imgcodecs::imdecode(&buf, imgcodecs::IMREAD_COLOR)
         .context("OpenCV failed to decode the JPEG payload")?;

@@ -5,10 +5,10 @@
 use std::path::PathBuf;
 use std::time::Duration;
 
+use crossing_core::{Meters, TimeNs};
 use crossing_vision::frame_source::ImageDirSource;
 use crossing_vision::render::ROBOMASTER_SIZE_M;
 use crossing_vision::*;
-use crossing_core::{Meters, TimeNs};
 use opencv::prelude::*;
 
 fn tmp_dir(name: &str) -> PathBuf {

@@ -125,12 +125,18 @@ mod tests {
             check_jpeg(&header(0xC0, 65535, 65535)),
             Err(JpegHeaderError::TooLarge(65535, 65535))
         );
-        assert_eq!(check_jpeg(&header(0xC0, 0, 720)), Err(JpegHeaderError::ZeroSize));
+        assert_eq!(
+            check_jpeg(&header(0xC0, 0, 720)),
+            Err(JpegHeaderError::ZeroSize)
+        );
         assert_eq!(
             check_jpeg(&header(0xC9, 64, 64)),
             Err(JpegHeaderError::Unsupported(0xC9))
         );
-        assert_eq!(check_jpeg(b"\x89PNG\r\n\x1a\n"), Err(JpegHeaderError::NotJpeg));
+        assert_eq!(
+            check_jpeg(b"\x89PNG\r\n\x1a\n"),
+            Err(JpegHeaderError::NotJpeg)
+        );
         assert_eq!(check_jpeg(&[]), Err(JpegHeaderError::NotJpeg));
         let h = header(0xC0, 1280, 720);
         for n in 2..16 {
