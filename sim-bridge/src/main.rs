@@ -4,10 +4,12 @@
 
 mod faultlab;
 mod hostile;
+mod inject;
 mod latency;
 mod record;
 mod render;
 mod replay;
+mod safety;
 mod simulate;
 
 use clap::{Parser, Subcommand};
@@ -42,6 +44,10 @@ enum Command {
     Robustness(render::RobustnessArgs),
     /// Network-fault laboratory: agents in network namespaces, faults, report.
     Faultlab(faultlab::Args),
+    /// Publish a hand-made script of sensor messages (the hazard tests' publisher).
+    Inject(inject::InjectArgs),
+    /// The live policy's safety per case: recorded run, scenes x seeds, hazard scripts.
+    Safety(safety::SafetyArgs),
     /// (used by `latency`) publish timestamped probes for the bare-Zenoh floor.
     #[command(hide = true)]
     ProbePub(latency::ProbePubArgs),
@@ -72,6 +78,8 @@ fn main() -> anyhow::Result<()> {
         Command::Render(a) => rt.block_on(render::run(a)),
         Command::Robustness(a) => render::robustness(a),
         Command::Faultlab(a) => rt.block_on(faultlab::run(a)),
+        Command::Inject(a) => rt.block_on(inject::run(a)),
+        Command::Safety(a) => safety::run(a),
         Command::ProbePub(a) => rt.block_on(latency::probe_pub(a)),
     }
 }

@@ -1,5 +1,13 @@
 //! `sim-bridge record` and `sim-bridge score`: the wheelchair's decisions,
 //! stored and scored against the truth with the core's metrics.
+//!
+//! The wheelchair publishes one decision per 10 ms tick with congestion
+//! control `Drop` (the decider never waits for the network), so a lost
+//! decision is visible only to the consumer: `record` counts the ticks
+//! missing between the first and the last tick it received (`--follow`
+//! prints each gap as it appears) and the decisions that arrived after their
+//! own `valid_until` (already to be treated as WAIT), and prints both at the
+//! end, in text and as one JSON line (`record_end`).
 
 use std::io::BufWriter;
 use std::path::PathBuf;
@@ -46,6 +54,60 @@ struct Store {
     shown: Option<(crossing_core::Verdict, crossing_core::policy::Mode)>,
     truth: Vec<(TimeNs, Kinematics)>,
     refused: DecodeCounters,
+    gaps: GapCount,
+}
+
+/// The consumer's view of decision losses.
+#[derive(Debug, Default, Clone, Copy, serde::Serialize)]
+pub struct GapCount {
+    /// Newest tick received.
+    pub newest: Option<i64>,
+    /// First tick received.
+    pub first: Option<i64>,
+    /// Ticks skipped between consecutive newest ticks (lost or not yet arrived).
+    pub missing_ticks: u64,
+    /// Separate gaps.
+    pub gaps: u64,
+    /// Decisions received after their `valid_until` (ns, receiver's clock).
+    pub expired_on_arrival: u64,
+    /// Decisions received for a tick older than the newest (late arrivals, revisions).
+    pub late_or_revised: u64,
+}
+
+impl GapCount {
+    /// Accounts one decision of `tick` arriving at `now_ns`; returns the
+    /// gap it reveals (first missing tick, count), if any.
+    pub fn on_decision(
+        &mut self,
+        tick: i64,
+        valid_until_ns: i64,
+        now_ns: i64,
+    ) -> Option<(i64, u64)> {
+        if now_ns > valid_until_ns {
+            self.expired_on_arrival += 1;
+        }
+        self.first.get_or_insert(tick);
+        match self.newest {
+            None => {
+                self.newest = Some(tick);
+                None
+            }
+            Some(n) if tick > n => {
+                self.newest = Some(tick);
+                let skipped = (tick - n - 1) as u64;
+                if skipped > 0 {
+                    self.missing_ticks += skipped;
+                    self.gaps += 1;
+                    return Some((n + 1, skipped));
+                }
+                None
+            }
+            Some(_) => {
+                self.late_or_revised += 1;
+                None
+            }
+        }
+    }
 }
 
 /// Runs `record`.
@@ -62,6 +124,10 @@ pub async fn run(a: RecordArgs) -> Result<()> {
             match wire::decode::<DecisionMsg>(&sample.payload().to_bytes()) {
                 Ok(m) => {
                     let d = m.decision();
+                    let gap = st.gaps.on_decision(m.tick, m.valid_until_ns, wall_now().0);
+                    if let (true, Some((from, n))) = (follow, gap) {
+                        println!("gap: {n} tick(s) missing from tick {from}");
+                    }
                     if follow && st.shown != Some((d.verdict, d.mode)) {
                         st.shown = Some((d.verdict, d.mode));
                         let g = d
@@ -111,6 +177,29 @@ pub async fn run(a: RecordArgs) -> Result<()> {
     let st = std::mem::take(&mut *store.lock().unwrap_or_else(|p| p.into_inner()));
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     let mut decisions = st.decisions;
+    // A tick counts as lost only if no decision of it ever arrived.
+    let mut ticks: Vec<i64> = decisions.iter().map(|d| d.tick.0).collect();
+    ticks.sort_unstable();
+    ticks.dedup();
+    let lost = match (ticks.first(), ticks.last()) {
+        (Some(a), Some(b)) => (b - a + 1) as u64 - ticks.len() as u64,
+        _ => 0,
+    };
+    println!(
+        "decisions: {} ticks received, {lost} missing, {} expired on arrival, {} gaps seen live",
+        ticks.len(),
+        st.gaps.expired_on_arrival,
+        st.gaps.gaps
+    );
+    crate::event(serde_json::json!({
+        "event": "record_end",
+        "ticks": ticks.len(),
+        "first_tick": ticks.first(),
+        "last_tick": ticks.last(),
+        "missing_ticks": lost,
+        "live": st.gaps,
+        "refused": st.refused.total(),
+    }));
     // Decisions of one tick can arrive in any order across revisions.
     decisions.sort_by_key(|d| (d.tick, d.revision));
     let decisions = last_per_tick(decisions);

@@ -392,4 +392,70 @@ mod tests {
         ));
         assert_eq!(core.status().drone_tokens, 0);
     }
+
+    /// Issue 9: a backward step of the wheelchair's clock. On the real
+    /// binary this needs the system clock changed, so it is tested here, on
+    /// the core the binary runs, through its timer and payload entry points.
+    #[test]
+    fn backward_clock_step_on_the_timer_waits_at_once() {
+        use crossing_core::policy::Mode;
+        let mut core = AgentCore::new(PolicyConfig::default());
+        let mut out = Collect::default();
+        let base = 10_000;
+        for t in 0..1500i64 {
+            if t % 10 == 0 {
+                core.on_timer(ms(base + t), &mut out);
+            }
+            if t % 100 == 0 {
+                let t = base + t;
+                core.on_payload(
+                    InputKey::RsuRanges,
+                    "p/rsu",
+                    &rsu(t as u64, t, 4.0),
+                    ms(t),
+                    &mut out,
+                );
+            }
+        }
+        assert_eq!(out.decisions.last().unwrap().verdict, Verdict::Cross);
+        // The clock steps back by 3 s while CROSS stands.
+        let n = out.decisions.len();
+        core.on_timer(ms(base + 1500 - 3000), &mut out);
+        let after = &out.decisions[n..];
+        assert!(!after.is_empty(), "a decision at once");
+        assert!(after
+            .iter()
+            .all(|d| d.verdict == Verdict::Wait && d.mode == Mode::ClockFault));
+        assert_eq!(core.decider().counters().clock_steps_back, 1);
+        // The old samples are forgotten: no CROSS until fresh data has
+        // rebuilt a speed and the settling period passed.
+        let t0 = base + 1500 - 3000;
+        let n = out.decisions.len();
+        for t in 1..1000i64 {
+            if t % 10 == 0 {
+                core.on_timer(ms(t0 + t), &mut out);
+            }
+            if t % 100 == 0 {
+                let t = t0 + t;
+                core.on_payload(
+                    InputKey::RsuRanges,
+                    "p/rsu",
+                    &rsu(100_000 + t as u64, t, 4.0),
+                    ms(t),
+                    &mut out,
+                );
+            }
+        }
+        let first_cross = out.decisions[n..]
+            .iter()
+            .find(|d| d.verdict == Verdict::Cross)
+            .expect("CROSS returns on fresh data");
+        assert!(
+            first_cross.time.0 >= ms(t0 + 200).0,
+            "not before two fresh samples and the settling: {first_cross:?}"
+        );
+        // The recording replays to the same decisions (the step is recorded).
+        let (replayed, _) = replay(&out.inputs, PolicyConfig::default(), |_| {});
+        assert_eq!(replayed, last_per_tick(out.decisions.clone()));
+    }
 }

@@ -9,7 +9,9 @@
 //! * [`evaluate`] — the paper's table recomputed from a run;
 //! * [`score`] — live decisions scored against the truth;
 //! * [`safety_cases`] — the live policy run over the recorded run and every
-//!   simulated scene, judged by the core's truth-based safety metric.
+//!   simulated scene, judged by the core's truth-based safety metric;
+//! * [`hazard_scripts`] — the hand-made single-fault hazards as timed wire
+//!   messages with their truth (published by `sim-bridge inject`).
 //!
 //! File formats and numbers about runs: it reads and writes files but opens
 //! no socket and makes no decision of its own (the decisions are
@@ -20,6 +22,7 @@
 pub mod dataset;
 pub mod dataset_write;
 pub mod evaluate;
+pub mod hazard_scripts;
 pub mod record;
 pub mod replay_streams;
 pub mod safety_cases;

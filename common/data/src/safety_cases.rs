@@ -72,3 +72,35 @@ pub fn assess_scenes(seeds: u64, cfg: PolicyConfig, s: &SafetyConfig) -> Vec<Saf
         .map(|(k, seed)| assess_scene(k, seed, cfg, s))
         .collect()
 }
+
+/// Where [`assess_script`] starts a script (a tick-aligned instant, ns).
+pub const SCRIPT_START_NS: i64 = 1_000_000_000_000;
+
+/// Runs a hand-made script ([`crate::hazard_scripts`]) through the live
+/// policy — the same wire messages `sim-bridge inject` publishes, decoded to
+/// the same measurements, arriving [`ARRIVAL_DELAY_NS`] after publication —
+/// and scores it against the script's truth. The drone counts as alive
+/// throughout (the decider's default), as with `--drone-token`; a script
+/// without the token must leave the drone silent.
+pub fn assess_script(
+    script: &crate::hazard_scripts::Script,
+    cfg: PolicyConfig,
+    s: &SafetyConfig,
+) -> SafetyReport {
+    let start = TimeNs(SCRIPT_START_NS);
+    let mut events: Arrivals = script
+        .messages(start)
+        .into_iter()
+        .filter_map(|(at, m)| Some((at.saturating_add_ns(ARRIVAL_DELAY_NS), m.measurement()?)))
+        .collect();
+    events.sort_by_key(|e| e.0);
+    let end = start.saturating_add_ns(script.duration_ms.saturating_mul(1_000_000));
+    let (decisions, _) = run_live(&events, cfg, end);
+    assess(
+        &script.name,
+        &decisions,
+        &script.truth(start),
+        &cfg.danger,
+        s,
+    )
+}
