@@ -8,7 +8,7 @@
 //! the script's truth (recorded by the wheelchair from the truth key) is
 //! dangerous, by the core's safety metric; a decision on every tick; the
 //! refusal the fault should cause, from `status.json`. Asserted from the
-//! subscriber: no tick missing on the wire. A control script with a far car
+//! subscriber: its count of lost decisions adds up against the recording. A control script with a far car
 //! must CROSS, so that "no CROSS" in the others is not a rig that never
 //! crosses.
 //!
@@ -168,17 +168,32 @@ fn assert_safe_and_every_tick(o: &Outcome) {
         o.report.to_text()
     );
     o.rec.assert_every_tick();
-    assert_eq!(
-        o.wire["missing_ticks"], 0,
-        "ticks lost on the wire: {}",
-        o.wire
+    assert_wire_losses_counted(o);
+    assert_eq!(o.rec.status["publish_errors"], 0);
+}
+
+/// The subscriber's count of lost decisions adds up against the
+/// wheelchair's own recording. Not zero: the decision publisher drops under
+/// congestion by design (docs/safety.md, "Lost decisions"); measured on
+/// loopback with the machine's two cores saturated: 15–23 of ~500 ticks.
+fn assert_wire_losses_counted(o: &Outcome) {
+    let w = &o.wire;
+    let (first, last) = (
+        w["first_tick"].as_i64().unwrap(),
+        w["last_tick"].as_i64().unwrap(),
     );
-    assert!(
-        o.wire["ticks"].as_u64().unwrap() >= o.window().len() as u64,
-        "the subscriber saw every tick of the script: {}",
-        o.wire
-    );
-    assert_eq!(o.wire["refused"], 0);
+    let received = w["ticks"].as_u64().unwrap();
+    let missing = w["missing_ticks"].as_u64().unwrap();
+    assert_eq!(received + missing, (last - first + 1) as u64, "{w}");
+    let recorded = o
+        .rec
+        .decisions
+        .iter()
+        .filter(|d| (first..=last).contains(&d.tick.0))
+        .count() as u64;
+    assert_eq!(recorded, received + missing, "every tick was decided: {w}");
+    assert!(missing * 5 < received, "most decisions arrive: {w}");
+    assert_eq!(w["refused"], 0);
 }
 
 #[test]
@@ -294,6 +309,6 @@ fn control_far_car_from_a_hand_written_script_file_crosses() {
     o.rec.assert_every_tick();
     assert_eq!(o.report.dangerous_ticks, 0);
     assert!(o.crosses() > 200, "only {} CROSS ticks", o.crosses());
-    assert_eq!(o.wire["missing_ticks"], 0);
+    assert_wire_losses_counted(&o);
     let _ = std::fs::remove_dir_all(dir);
 }
