@@ -4,6 +4,7 @@
 
 mod faultlab;
 mod hostile;
+mod inject;
 mod latency;
 mod record;
 mod render;
@@ -11,6 +12,7 @@ mod replay;
 mod ros2_bag;
 mod ros2_bridge;
 mod ros2_inputs;
+mod safety;
 mod simulate;
 mod to_mcap;
 
@@ -52,6 +54,10 @@ enum Command {
     Preprocess(ros2_bag::PreprocessArgs),
     /// Write a wheelchair recording (inputs.jsonl, decisions.jsonl) as MCAP for Foxglove.
     ToMcap(to_mcap::ToMcapArgs),
+    /// Publish a hand-made script of sensor messages (the hazard tests' publisher).
+    Inject(inject::InjectArgs),
+    /// The live policy's safety per case: recorded run, scenes x seeds, hazard scripts.
+    Safety(safety::SafetyArgs),
     /// (used by `latency`) publish timestamped probes for the bare-Zenoh floor.
     #[command(hide = true)]
     ProbePub(latency::ProbePubArgs),
@@ -85,6 +91,8 @@ fn main() -> anyhow::Result<()> {
         Command::Ros2(a) => rt.block_on(ros2_bridge::run(a)),
         Command::Preprocess(a) => ros2_bag::preprocess(a),
         Command::ToMcap(a) => to_mcap::run(a),
+        Command::Inject(a) => rt.block_on(inject::run(a)),
+        Command::Safety(a) => safety::run(a),
         Command::ProbePub(a) => rt.block_on(latency::probe_pub(a)),
     }
 }
