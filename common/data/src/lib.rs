@@ -3,6 +3,8 @@
 //! * [`dataset`] / [`dataset_write`] — the published synchronised CSV table
 //!   (errors name file, line and column);
 //! * [`record`] — the agents' JSON Lines recordings (inputs and decisions);
+//! * [`segments`] — bounded recordings: rotated, compressed segments with a
+//!   retention limit, read back as one recording;
 //! * [`replay_streams`] — a table turned back into the sensor streams that
 //!   produced it;
 //! * [`scenario`] — the seeded scenario simulator with ground truth;
@@ -25,3 +27,4 @@ pub mod replay_streams;
 pub mod safety_cases;
 pub mod scenario;
 pub mod score;
+pub mod segments;
