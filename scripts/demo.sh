@@ -28,7 +28,7 @@ run_one() { # $1 = label, rest = the sim-bridge feeding command
   wait "$rec" || true
   kill -TERM "$wc" "$dr" 2>/dev/null || true; wait "$wc" "$dr" 2>/dev/null || true
   echo "-- the same inputs replayed offline through the same decider:"
-  "$B/wheelchair" evaluate "$OUT/$label/wheelchair/inputs.jsonl" --decisions "$OUT/$label/wheelchair/decisions.jsonl"
+  "$B/wheelchair" evaluate "$OUT/$label/wheelchair/inputs" --decisions "$OUT/$label/wheelchair/decisions"
   echo
 }
 

@@ -11,6 +11,7 @@ use std::time::Duration;
 
 use anyhow::{anyhow, Context, Result};
 use crossing_data::record::{write_line, DroneInputEvent};
+use crossing_data::segments::{SegmentConfig, StreamRecorder};
 use crossing_net::agent::{declare_status, declare_token, write_json_atomic, Lifetime, Wake};
 use crossing_net::session::{process_epoch, wall_now, NetArgs};
 use crossing_wire::wire::{self, DistanceEstimate};
@@ -27,10 +28,18 @@ pub struct RunArgs {
     /// This drone's id (names its liveliness token and status key).
     #[arg(long, default_value = "drone")]
     id: String,
-    /// Write inputs.jsonl (every input, replayable with `drone replay`) and
-    /// status.json (every second and at exit) here.
+    /// Record every input under DIR/inputs/ (a bounded segment directory,
+    /// replayable with `drone replay DIR/inputs`) and write status.json
+    /// (every second and at exit) here.
     #[arg(long, value_name = "DIR")]
     record: Option<PathBuf>,
+    /// Rotate the input recording at this many bytes (uncompressed).
+    #[arg(long, default_value_t = SegmentConfig::default().segment_bytes)]
+    record_segment_bytes: u64,
+    /// Keep at most this many bytes of input recording on disk (oldest
+    /// segments deleted first).
+    #[arg(long, default_value_t = SegmentConfig::default().retention_bytes)]
+    record_retention_bytes: u64,
     /// Stop after this many seconds (default: run until SIGINT/SIGTERM).
     #[arg(long)]
     duration: Option<f64>,
@@ -46,12 +55,17 @@ struct Status {
     core: DroneStatus,
     published: u64,
     publish_errors: u64,
+    /// Recording I/O errors (input recording and --dump).
     record_errors: u64,
+    /// Input lines not recorded (queue full, failed write).
+    record_dropped: u64,
+    /// Bytes of the input recording on disk.
+    record_bytes: u64,
 }
 
 struct Live {
     publisher: zenoh::pubsub::Publisher<'static>,
-    inputs: Option<BufWriter<File>>,
+    inputs: Option<StreamRecorder<DroneInputEvent>>,
     dump: Option<BufWriter<File>>,
     published: u64,
     publish_errors: u64,
@@ -86,7 +100,9 @@ impl Outputs for Live {
         Live::append(&mut self.dump, &out, &mut self.record_errors);
     }
     fn input(&mut self, e: &DroneInputEvent) {
-        Live::append(&mut self.inputs, e, &mut self.record_errors);
+        if let Some(r) = &self.inputs {
+            r.record(e.clone());
+        }
     }
 }
 
@@ -97,12 +113,15 @@ struct Agent {
 
 impl Agent {
     fn status(&self, id: &str) -> Status {
+        let rec = self.live.inputs.as_ref().map(|r| r.stats()).unwrap_or_default();
         Status {
             id: id.to_owned(),
             core: self.core.status(),
             published: self.live.published,
             publish_errors: self.live.publish_errors,
-            record_errors: self.live.record_errors,
+            record_errors: self.live.record_errors + rec.errors,
+            record_dropped: rec.dropped,
+            record_bytes: rec.disk_bytes,
         }
     }
 }
@@ -126,8 +145,20 @@ pub fn run(args: RunArgs) -> Result<()> {
 }
 
 async fn run_async(args: RunArgs) -> Result<()> {
+    let seg = SegmentConfig {
+        segment_bytes: args.record_segment_bytes,
+        retention_bytes: args.record_retention_bytes,
+        ..SegmentConfig::default()
+    };
+    seg.validate().map_err(anyhow::Error::msg)?;
     let inputs = match &args.record {
-        Some(dir) => Some(create(&dir.join("inputs.jsonl"))?),
+        Some(dir) => {
+            let d = dir.join("inputs");
+            Some(
+                StreamRecorder::start(&d, seg, 1 << 16)
+                    .with_context(|| format!("starting the recording in {}", d.display()))?,
+            )
+        }
         None => None,
     };
     let dump = match &args.dump {
@@ -182,10 +213,16 @@ async fn run_async(args: RunArgs) -> Result<()> {
     }
     let status = {
         let a = &mut *lock(&agent);
-        for w in [&mut a.live.inputs, &mut a.live.dump].into_iter().flatten() {
+        if let Some(w) = &mut a.live.dump {
             let _ = w.flush();
         }
-        a.status(&args.id)
+        let mut status = a.status(&args.id);
+        if let Some(r) = a.live.inputs.take() {
+            let rec = r.finish();
+            status.record_errors = a.live.record_errors + rec.errors;
+            (status.record_dropped, status.record_bytes) = (rec.dropped, rec.disk_bytes);
+        }
+        status
     };
     if let Some(dir) = &args.record {
         write_json_atomic(&dir.join("status.json"), &status);

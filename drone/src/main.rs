@@ -11,7 +11,8 @@ mod agent;
 use std::path::PathBuf;
 
 use clap::{Parser, Subcommand};
-use crossing_data::record::{read_jsonl, DroneInputEvent};
+use crossing_data::record::DroneInputEvent;
+use crossing_data::segments::read_recording;
 
 #[derive(Parser)]
 #[command(version, about = "The drone's agent of the road-crossing system")]
@@ -24,9 +25,9 @@ struct Cli {
 enum Command {
     /// Run the live agent.
     Run(agent::RunArgs),
-    /// Replay an input recording (`inputs.jsonl`) and print the estimates.
+    /// Replay an input recording (`DIR/inputs`, or one `.jsonl` file) and print the estimates.
     Replay {
-        /// The drone's `inputs.jsonl`.
+        /// The drone's input recording (segment directory or file).
         inputs: PathBuf,
     },
 }
@@ -36,7 +37,7 @@ fn main() -> anyhow::Result<()> {
     match Cli::parse().command {
         Command::Run(a) => agent::run(a),
         Command::Replay { inputs } => {
-            let events: Vec<DroneInputEvent> = read_jsonl(&inputs)?;
+            let events: Vec<DroneInputEvent> = read_recording(&inputs)?.events;
             let (estimates, status) = drone::drone_core::replay(&events, 0);
             for e in &estimates {
                 println!("{}", serde_json::to_string(e)?);

@@ -780,8 +780,8 @@ fn run_one(n: usize, fault: Fault, transport: &str, dir: &Path) -> Result<RunDat
         let d = dir.join(name);
         if d.exists() {
             wheelchairs.push((
-                read_jsonl_tolerant(&d.join("decisions.jsonl"))?,
-                read_jsonl_tolerant(&d.join("inputs.jsonl"))?,
+                crossing_data::segments::read_recording(&d.join("decisions"))?.events,
+                crossing_data::segments::read_recording(&d.join("inputs"))?.events,
             ));
         }
     }

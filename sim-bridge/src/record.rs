@@ -9,7 +9,8 @@ use std::time::Duration;
 use anyhow::{anyhow, Context, Result};
 use crossing_core::policy::Decision;
 use crossing_core::{DangerParams, Kinematics, TimeNs};
-use crossing_data::record::{last_per_tick, read_jsonl, write_line, InputEvent};
+use crossing_data::record::{last_per_tick, write_line, InputEvent};
+use crossing_data::segments::read_recording;
 use crossing_data::score::score;
 use crossing_net::session::{wall_now, NetArgs};
 use crossing_wire::wire::{self, DecisionMsg, DecodeCounters, TruthSample};
@@ -28,14 +29,18 @@ pub struct RecordArgs {
     /// Print a line whenever the verdict or the mode changes.
     #[arg(long)]
     follow: bool,
+    /// Print a `record_stats` JSON line this often (s): decisions heard,
+    /// ticks missing between them, worst lateness (published_ns - tick time).
+    #[arg(long, value_name = "SECONDS")]
+    stats_every: Option<f64>,
 }
 
 /// `sim-bridge score` options.
 #[derive(Debug, clap::Args)]
 pub struct ScoreArgs {
-    /// decisions.jsonl (from `sim-bridge record` or the wheelchair's recording).
+    /// decisions.jsonl (from `sim-bridge record`) or the wheelchair's `decisions/` recording.
     decisions: PathBuf,
-    /// Truth: truth.jsonl from `sim-bridge record`, or a wheelchair inputs.jsonl.
+    /// Truth: truth.jsonl from `sim-bridge record`, or a wheelchair's `inputs/` recording.
     #[arg(long)]
     truth: PathBuf,
 }
@@ -46,6 +51,23 @@ struct Store {
     shown: Option<(crossing_core::Verdict, crossing_core::policy::Mode)>,
     truth: Vec<(TimeNs, Kinematics)>,
     refused: DecodeCounters,
+    /// Newest tick heard.
+    last_tick: Option<i64>,
+    /// Ticks skipped between consecutive new ticks heard.
+    gaps: u64,
+    /// Largest published_ns - tick time of a first revision (ns).
+    worst_late_ns: i64,
+}
+
+impl Store {
+    fn stats_line(&self) -> serde_json::Value {
+        serde_json::json!({
+            "event": "record_stats",
+            "decisions": self.decisions.len(),
+            "gaps": self.gaps,
+            "worst_late_ms": self.worst_late_ns as f64 / 1e6,
+        })
+    }
 }
 
 /// Runs `record`.
@@ -61,6 +83,14 @@ pub async fn run(a: RecordArgs) -> Result<()> {
             let mut st = s.lock().unwrap_or_else(|p| p.into_inner());
             match wire::decode::<DecisionMsg>(&sample.payload().to_bytes()) {
                 Ok(m) => {
+                    if m.revision == 0 {
+                        st.worst_late_ns = st.worst_late_ns.max(m.published_ns - m.time_ns);
+                    }
+                    match st.last_tick {
+                        Some(l) if m.tick > l + 1 => st.gaps += (m.tick - l - 1) as u64,
+                        _ => {}
+                    }
+                    st.last_tick = Some(st.last_tick.map_or(m.tick, |l| l.max(m.tick)));
                     let d = m.decision();
                     if follow && st.shown != Some((d.verdict, d.mode)) {
                         st.shown = Some((d.verdict, d.mode));
@@ -103,11 +133,30 @@ pub async fn run(a: RecordArgs) -> Result<()> {
         }
     };
     let mut sigterm = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate())?;
+    let stats_store = store.clone();
+    let stats_every = a.stats_every;
+    let stats = async move {
+        let Some(every) = stats_every.filter(|s| s.is_finite() && *s > 0.0) else {
+            return std::future::pending().await;
+        };
+        let mut t = tokio::time::interval(Duration::from_secs_f64(every));
+        t.tick().await;
+        loop {
+            t.tick().await;
+            let line = stats_store
+                .lock()
+                .unwrap_or_else(|p| p.into_inner())
+                .stats_line();
+            println!("{line}");
+        }
+    };
     tokio::select! {
         _ = stop => {}
         _ = tokio::signal::ctrl_c() => {}
         _ = sigterm.recv() => {}
+        _ = stats => {}
     }
+    println!("{}", store.lock().unwrap_or_else(|p| p.into_inner()).stats_line());
     let st = std::mem::take(&mut *store.lock().unwrap_or_else(|p| p.into_inner()));
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     let mut decisions = st.decisions;
@@ -146,8 +195,8 @@ pub async fn run(a: RecordArgs) -> Result<()> {
 
 /// Runs `score`.
 pub fn score_cmd(a: ScoreArgs) -> Result<()> {
-    let decisions: Vec<Decision> = read_jsonl(&a.decisions)?;
-    let events: Vec<InputEvent> = read_jsonl(&a.truth)?;
+    let decisions: Vec<Decision> = read_recording(&a.decisions)?.events;
+    let events: Vec<InputEvent> = read_recording(&a.truth)?.events;
     let truth: Vec<(TimeNs, Kinematics)> = events
         .iter()
         .filter_map(|e| match e {
@@ -155,8 +204,19 @@ pub fn score_cmd(a: ScoreArgs) -> Result<()> {
             _ => None,
         })
         .collect();
-    let s = score(&last_per_tick(decisions), &truth, &DangerParams::default());
+    let decisions = last_per_tick(decisions);
+    let s = score(&decisions, &truth, &DangerParams::default());
     println!("{}", s.to_text());
     println!("{}", serde_json::to_string(&s)?);
+    // The truth-based safety metric (unsafe CROSS), as the safety cases judge.
+    let safety = crossing_core::safety::assess(
+        "recording",
+        &decisions,
+        &truth,
+        &DangerParams::default(),
+        &crossing_core::safety::SafetyConfig::default(),
+    );
+    println!("{}", safety.to_text());
+    println!("{}", serde_json::to_string(&safety)?);
     Ok(())
 }

@@ -8,7 +8,8 @@ use std::time::Duration;
 use anyhow::Result;
 use crossing_core::policy::Decision;
 use crossing_core::Source;
-use crossing_data::record::{read_jsonl, InputEvent};
+use crossing_data::record::InputEvent;
+use crossing_data::segments::read_recording;
 
 use crate::{bin, free_port, temp_dir, Proc};
 
@@ -167,9 +168,9 @@ impl Drop for Rig {
 pub struct Recording {
     /// Its directory.
     pub dir: PathBuf,
-    /// decisions.jsonl: the last decision of every tick.
+    /// decisions/: the last decision of every tick.
     pub decisions: Vec<Decision>,
-    /// inputs.jsonl.
+    /// inputs/.
     pub inputs: Vec<InputEvent>,
     /// status.json.
     pub status: serde_json::Value,
@@ -180,8 +181,8 @@ impl Recording {
     pub fn read(dir: &Path) -> Result<Recording> {
         Ok(Recording {
             dir: dir.to_owned(),
-            decisions: read_jsonl(&dir.join("decisions.jsonl"))?,
-            inputs: read_jsonl(&dir.join("inputs.jsonl"))?,
+            decisions: read_recording(&dir.join("decisions"))?.events,
+            inputs: read_recording(&dir.join("inputs"))?.events,
             status: serde_json::from_slice(&std::fs::read(dir.join("status.json"))?)?,
         })
     }
@@ -215,13 +216,13 @@ impl Recording {
         }
     }
 
-    /// `wheelchair evaluate inputs.jsonl --decisions decisions.jsonl --format json`.
+    /// `wheelchair evaluate DIR/inputs --decisions DIR/decisions --format json`.
     pub fn offline(&self, config: Option<&Path>) -> serde_json::Value {
         let mut cmd = std::process::Command::new(bin("wheelchair"));
         cmd.arg("evaluate")
-            .arg(self.dir.join("inputs.jsonl"))
+            .arg(self.dir.join("inputs"))
             .arg("--decisions")
-            .arg(self.dir.join("decisions.jsonl"))
+            .arg(self.dir.join("decisions"))
             .args(["--format", "json"]);
         if let Some(c) = config {
             cmd.arg("--config").arg(c);

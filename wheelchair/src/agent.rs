@@ -3,15 +3,14 @@
 //! decisions are published and, with every input event, queued for the
 //! recorder thread.
 //!
-//! The queue to the recorder is bounded: when the disk cannot keep up the
-//! lines that do not fit are counted (`record_dropped`) and the decisions go
-//! on; the decider never waits for the disk.
+//! The recordings (`inputs/` and `decisions/` under `--record`) are bounded
+//! ([`crossing_data::segments`]: rotated, compressed, retention limit from the
+//! `[record]` settings). Each has its own writer thread behind a bounded
+//! queue: when the disk cannot keep up or is full, the lines that do not fit
+//! are counted (`record_dropped`, `record_errors`) and the decisions go on;
+//! the decider never waits for the disk, and recording resumes by itself.
 
-use std::fs::File;
-use std::io::BufWriter;
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::mpsc;
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Duration;
 
@@ -19,7 +18,8 @@ use anyhow::{anyhow, Context, Result};
 use crossing_core::policy::Decision;
 use crossing_core::units::TICK_NS;
 use crossing_core::Source;
-use crossing_data::record::{write_line, InputEvent};
+use crossing_data::record::InputEvent;
+use crossing_data::segments::{RecordStats, StreamRecorder};
 use crossing_net::agent::{declare_status, declare_token, write_json_atomic, Lifetime, Wake};
 use crossing_net::session::{wall_now, NetArgs};
 use crossing_wire::wire::{self, DecisionMsg};
@@ -41,7 +41,9 @@ pub struct RunArgs {
     /// Settings file (TOML); defaults apply without one.
     #[arg(short, long, value_name = "FILE")]
     config: Option<PathBuf>,
-    /// Directory for inputs.jsonl, decisions.jsonl and status.json.
+    /// Directory for the recordings `inputs/` and `decisions/` (segment
+    /// directories, read with `crossing_data::segments::read_recording`) and
+    /// status.json.
     #[arg(long, default_value = "wheelchair-record")]
     record: PathBuf,
     /// Stop after this many seconds (default: run until SIGINT/SIGTERM).
@@ -52,11 +54,6 @@ pub struct RunArgs {
 /// Lines queued for the recorder thread at most; more are counted and dropped.
 const RECORD_QUEUE: usize = 1 << 16;
 
-/// What the recorder thread writes.
-enum RecordLine {
-    Input(InputEvent),
-    Decision(Decision),
-}
 
 /// Counters exposed on the status key and in status.json.
 #[derive(Debug, Clone, Serialize)]
@@ -66,24 +63,55 @@ struct Status {
     core: CoreStatus,
     published: u64,
     publish_errors: u64,
+    /// Lines not recorded (queue full or failed write), both streams.
     record_dropped: u64,
+    /// Recording I/O errors (disk full, …), both streams.
+    record_errors: u64,
+    /// Bytes of both recordings on disk.
+    record_bytes: u64,
+    /// Segments deleted by the retention limit.
+    record_deleted: u64,
 }
 
 /// The live outputs: Zenoh for decisions, the recorder queue for both.
 struct Live {
     publisher: zenoh::pubsub::Publisher<'static>,
-    recorder: Option<mpsc::SyncSender<RecordLine>>,
-    record_dropped: Arc<AtomicU64>,
+    inputs: Option<StreamRecorder<InputEvent>>,
+    decisions: Option<StreamRecorder<Decision>>,
+    /// The tick's decision so far: only the last of each tick is recorded.
+    pending: Option<Decision>,
     published: u64,
     publish_errors: u64,
 }
 
 impl Live {
-    fn record(&self, line: RecordLine) {
-        if let Some(tx) = &self.recorder {
-            if tx.try_send(line).is_err() {
-                self.record_dropped.fetch_add(1, Ordering::Relaxed);
-            }
+    fn record_stats(&self) -> RecordStats {
+        let a = self.inputs.as_ref().map(|r| r.stats()).unwrap_or_default();
+        let b = self.decisions.as_ref().map(|r| r.stats()).unwrap_or_default();
+        RecordStats {
+            written: a.written + b.written,
+            dropped: a.dropped + b.dropped,
+            errors: a.errors + b.errors,
+            segments: a.segments + b.segments,
+            deleted: a.deleted + b.deleted,
+            disk_bytes: a.disk_bytes + b.disk_bytes,
+        }
+    }
+
+    /// Records the pending decision and closes both recordings.
+    fn finish_recording(&mut self) -> RecordStats {
+        if let (Some(p), Some(r)) = (self.pending.take(), &self.decisions) {
+            r.record(p);
+        }
+        let a = self.inputs.take().map(|r| r.finish()).unwrap_or_default();
+        let b = self.decisions.take().map(|r| r.finish()).unwrap_or_default();
+        RecordStats {
+            written: a.written + b.written,
+            dropped: a.dropped + b.dropped,
+            errors: a.errors + b.errors,
+            segments: a.segments + b.segments,
+            deleted: a.deleted + b.deleted,
+            disk_bytes: a.disk_bytes + b.disk_bytes,
         }
     }
 }
@@ -98,10 +126,17 @@ impl Outputs for Live {
                 tracing::warn!("publishing decision failed: {e}");
             }
         }
-        self.record(RecordLine::Decision(*d));
+        if let Some(p) = self.pending.filter(|p| p.tick != d.tick) {
+            if let Some(r) = &self.decisions {
+                r.record(p);
+            }
+        }
+        self.pending = Some(*d);
     }
     fn input(&mut self, e: &InputEvent) {
-        self.record(RecordLine::Input(e.clone()));
+        if let Some(r) = &self.inputs {
+            r.record(e.clone());
+        }
     }
 }
 
@@ -112,53 +147,22 @@ struct Agent {
 
 impl Agent {
     fn status(&self, id: &str) -> Status {
+        let rec = self.live.record_stats();
         Status {
             id: id.to_owned(),
             core: self.core.status(),
             published: self.live.published,
             publish_errors: self.live.publish_errors,
-            record_dropped: self.live.record_dropped.load(Ordering::Relaxed),
+            record_dropped: rec.dropped,
+            record_errors: rec.errors,
+            record_bytes: rec.disk_bytes,
+            record_deleted: rec.deleted,
         }
     }
 }
 
 fn lock(a: &Mutex<Agent>) -> MutexGuard<'_, Agent> {
     a.lock().unwrap_or_else(|p| p.into_inner())
-}
-
-fn recorder(dir: PathBuf, rx: mpsc::Receiver<RecordLine>) -> Result<std::thread::JoinHandle<()>> {
-    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
-    let open = |name: &str| -> Result<BufWriter<File>> {
-        let p = dir.join(name);
-        Ok(BufWriter::new(
-            File::create(&p).with_context(|| format!("creating {}", p.display()))?,
-        ))
-    };
-    let (mut inputs, mut decisions) = (open("inputs.jsonl")?, open("decisions.jsonl")?);
-    Ok(std::thread::spawn(move || {
-        let mut pending: Option<Decision> = None;
-        let mut failed = false;
-        let mut fail = |e: std::io::Error| {
-            if !failed {
-                tracing::error!("recording failed: {e}");
-                failed = true;
-            }
-        };
-        for line in rx {
-            match line {
-                RecordLine::Input(e) => write_line(&mut inputs, &e).unwrap_or_else(&mut fail),
-                RecordLine::Decision(d) => {
-                    if let Some(p) = pending.filter(|p| p.tick != d.tick) {
-                        write_line(&mut decisions, &p).unwrap_or_else(&mut fail);
-                    }
-                    pending = Some(d);
-                }
-            }
-        }
-        if let Some(p) = pending {
-            write_line(&mut decisions, &p).unwrap_or_else(&mut fail);
-        }
-    }))
 }
 
 /// Runs the agent until a signal or `--duration`.
@@ -171,8 +175,12 @@ pub fn run(args: RunArgs) -> Result<()> {
 async fn run_async(args: RunArgs, cfg: AgentConfig) -> Result<()> {
     let keys = args.net.keys();
     let session = args.net.open().await?;
-    let (tx, rx) = mpsc::sync_channel(RECORD_QUEUE);
-    let rec = recorder(args.record.clone(), rx)?;
+    let open = |name: &str| {
+        let d = args.record.join(name);
+        StreamRecorder::start(&d, cfg.record, RECORD_QUEUE)
+            .with_context(|| format!("starting the recording in {}", d.display()))
+    };
+    let (inputs_rec, decisions_rec) = (open("inputs")?, open("decisions")?);
     let publisher = session
         .declare_publisher(keys.decision())
         .congestion_control(CongestionControl::Drop)
@@ -184,8 +192,9 @@ async fn run_async(args: RunArgs, cfg: AgentConfig) -> Result<()> {
         core: AgentCore::new(cfg.policy),
         live: Live {
             publisher,
-            recorder: Some(tx),
-            record_dropped: Arc::new(AtomicU64::new(0)),
+            inputs: Some(inputs_rec),
+            decisions: Some(decisions_rec),
+            pending: None,
             published: 0,
             publish_errors: 0,
         },
@@ -275,12 +284,13 @@ async fn run_async(args: RunArgs, cfg: AgentConfig) -> Result<()> {
     {
         let a = &mut *lock(&agent);
         a.core.on_shutdown(wall_now(), &mut a.live);
-        let status = a.status(&args.id);
+        let rec = a.live.finish_recording();
+        let mut status = a.status(&args.id);
+        (status.record_dropped, status.record_errors) = (rec.dropped, rec.errors);
+        (status.record_bytes, status.record_deleted) = (rec.disk_bytes, rec.deleted);
         write_json_atomic(&status_path, &status);
         tracing::info!(status = %serde_json::to_string(&status).unwrap_or_default(), "wheelchair agent stopping");
-        a.live.recorder = None;
     }
-    let _ = rec.join();
     drop(subscribers);
     let _ = session.close().await;
     Ok(())

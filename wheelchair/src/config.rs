@@ -12,6 +12,11 @@
 //! [policy.degraded]
 //! policy = "single"            # or "local"
 //! source = "range"
+//! [record]                     # bounded recordings (crossing_data::segments)
+//! segment_bytes = 16777216     # rotate at 16 MiB ...
+//! segment_seconds = 3600       # ... or after an hour
+//! retention_bytes = 1073741824 # per stream: oldest segments deleted beyond 1 GiB
+//! compress = true              # zstd for closed segments
 //! ```
 //!
 //! The camera's own settings (`[vision]`) belong to `crossing-camera`.
@@ -21,6 +26,7 @@ use std::path::Path;
 use anyhow::{bail, Context, Result};
 use crossing_core::policy::PolicyConfig;
 use crossing_core::DangerVariant;
+use crossing_data::segments::SegmentConfig;
 use serde::Deserialize;
 
 /// Everything the agent reads from its settings file.
@@ -29,6 +35,8 @@ use serde::Deserialize;
 pub struct AgentConfig {
     /// The decision policy.
     pub policy: PolicyConfig,
+    /// How the input and decision recordings are cut, compressed and bounded.
+    pub record: SegmentConfig,
 }
 
 impl AgentConfig {
@@ -46,6 +54,10 @@ impl AgentConfig {
         cfg.policy
             .validate()
             .context("refusing unsafe policy settings")?;
+        cfg.record
+            .validate()
+            .map_err(anyhow::Error::msg)
+            .context("refusing recording settings")?;
         Ok(cfg)
     }
 

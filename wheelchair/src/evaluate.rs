@@ -12,7 +12,8 @@ use crossing_core::policy::Decision;
 use crossing_core::{DangerVariant, TimeNs};
 use crossing_data::dataset;
 use crossing_data::evaluate::evaluate;
-use crossing_data::record::{read_jsonl, InputEvent};
+use crossing_data::record::InputEvent;
+use crossing_data::segments::read_recording;
 use crossing_data::score::{score, LiveScore};
 use serde::Serialize;
 use wheelchair::agent_core::replay;
@@ -31,7 +32,8 @@ pub enum Format {
 /// `wheelchair evaluate` options.
 #[derive(Debug, clap::Args)]
 pub struct EvaluateArgs {
-    /// A dataset table (`.csv`) or an agent's input recording (`inputs.jsonl`).
+    /// A dataset table (`.csv`) or an agent's input recording (the `inputs/`
+    /// segment directory, or one `.jsonl`/`.jsonl.zst` file).
     input: PathBuf,
     /// Output format.
     #[arg(long, value_enum, default_value = "text")]
@@ -45,7 +47,8 @@ pub struct EvaluateArgs {
     /// Agent settings (TOML) for input recordings: the policy to replay with.
     #[arg(short, long, value_name = "FILE")]
     config: Option<PathBuf>,
-    /// For input recordings: the live `decisions.jsonl` to compare, tick by tick.
+    /// For input recordings: the live decision recording (`decisions/`) to
+    /// compare, tick by tick.
     #[arg(long, value_name = "FILE")]
     decisions: Option<PathBuf>,
 }
@@ -61,10 +64,11 @@ pub enum Variant {
 
 /// Runs the command.
 pub fn run(a: EvaluateArgs) -> Result<()> {
-    let is_log = a
-        .input
-        .extension()
-        .is_some_and(|e| e == "jsonl" || e == "json");
+    let name = a.input.to_string_lossy();
+    let is_log = a.input.is_dir()
+        || [".jsonl", ".json", ".jsonl.zst"]
+            .iter()
+            .any(|e| name.ends_with(e));
     if is_log {
         evaluate_log(&a)
     } else {
@@ -102,6 +106,8 @@ struct LogReport {
     counters: crossing_core::policy::DeciderCounters,
     /// Present with `--decisions`.
     comparison: Option<Comparison>,
+    /// Segment ends lost to a crash or a failed write (empty: nothing lost).
+    truncated: Vec<String>,
 }
 
 #[derive(Debug, Serialize)]
@@ -117,7 +123,9 @@ fn evaluate_log(a: &EvaluateArgs) -> Result<()> {
         bail!("--plot works on dataset tables (.csv), not on input recordings");
     }
     let cfg = AgentConfig::load(a.config.as_deref())?;
-    let events: Vec<InputEvent> = read_jsonl(&a.input)?;
+    let rec = read_recording::<InputEvent>(&a.input)?;
+    let mut truncated = rec.truncated;
+    let events = rec.events;
     let bar = indicatif::ProgressBar::new(events.len() as u64);
     bar.set_message("replaying");
     let (decisions, counters) = replay(&events, cfg.policy, |i| bar.set_position(i as u64));
@@ -133,9 +141,10 @@ fn evaluate_log(a: &EvaluateArgs) -> Result<()> {
     let comparison = match &a.decisions {
         None => None,
         Some(p) => {
-            let recorded: Vec<Decision> =
-                read_jsonl(p).with_context(|| format!("reading {}", p.display()))?;
-            Some(compare(&recorded, &decisions))
+            let rec = read_recording::<Decision>(p)
+                .with_context(|| format!("reading {}", p.display()))?;
+            truncated.extend(rec.truncated);
+            Some(compare(&rec.events, &decisions))
         }
     };
     let report = LogReport {
@@ -145,6 +154,7 @@ fn evaluate_log(a: &EvaluateArgs) -> Result<()> {
         score: s,
         counters,
         comparison,
+        truncated,
     };
     match a.format {
         Format::Json => println!("{}", serde_json::to_string_pretty(&report)?),
@@ -155,6 +165,9 @@ fn evaluate_log(a: &EvaluateArgs) -> Result<()> {
             );
             println!("{}", s.to_text());
             println!("truth: guarded danger of the tracker's kinematics; positive class: dangerous (WAIT)");
+            for t in &report.truncated {
+                println!("recording truncated: {t}");
+            }
             if let Some(c) = &report.comparison {
                 println!(
                     "against the live decisions: {} ticks compared, {} mismatches",

@@ -1,0 +1,280 @@
+#!/usr/bin/env python3
+"""Soak run: the whole live system at full rates for DURATION seconds.
+
+Starts the wheelchair and drone agents, both camera nodes
+(`crossing-camera run --robot wheelchair|drone --camera zenoh`), a
+`sim-bridge record` listener, and loops simulated scenarios with a new seed
+each time: `sim-bridge simulate --publish` (RSU 10 Hz, truth) with
+`sim-bridge render --publish` on the same clock (both cameras 30 Hz, real
+frames through the vision pipeline). Each minute and at the end it prints one
+JSON line: RSS and CPU per process (/proc), decision gaps and worst tick
+lateness (from the listener), recording bytes on disk, and the safety metric
+(crossing_core::safety via `sim-bridge score` on the wheelchair's own
+recording). The last line, `soak_result`, says whether the targets held:
+RSS flat within 10 % after the first minute, 0 decision gaps, 0 unsafe CROSS,
+recordings within the retention limit.
+
+Usage: scripts/soak.py DURATION_S [--out DIR] [--bin target/release]
+Exit status 0 when every target held, 1 otherwise.
+"""
+
+import argparse
+import itertools
+import json
+import os
+import random
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+SCENARIOS = ["passing", "braking", "accelerating", "stop_and_go", "far_start", "two_cars"]
+RETENTION_BYTES = 1 << 30  # the default [record] retention_bytes, per stream
+CLK_TCK = os.sysconf("SC_CLK_TCK")
+PAGE = os.sysconf("SC_PAGE_SIZE")
+
+
+def free_port():
+    for _ in range(200):
+        p = random.randint(20000, 32000)
+        with socket.socket() as s:
+            try:
+                s.bind(("127.0.0.1", p))
+                return p
+            except OSError:
+                continue
+    raise SystemExit("no free port")
+
+
+def proc_stats(pid):
+    """(rss bytes, cpu seconds) of a live process, or None."""
+    try:
+        with open(f"/proc/{pid}/statm") as f:
+            rss = int(f.read().split()[1]) * PAGE
+        with open(f"/proc/{pid}/stat") as f:
+            fields = f.read().rsplit(")", 1)[1].split()
+        cpu = (int(fields[11]) + int(fields[12])) / CLK_TCK
+        return rss, cpu
+    except (OSError, IndexError, ValueError):
+        return None
+
+
+def write_syscalls(pid):
+    """write(2)-family calls so far (/proc/PID/io syscw), or None."""
+    try:
+        with open(f"/proc/{pid}/io") as f:
+            for line in f:
+                if line.startswith("syscw:"):
+                    return int(line.split()[1])
+    except (OSError, IndexError, ValueError):
+        return None
+
+
+def dir_bytes(d):
+    return sum(p.stat().st_size for p in Path(d).rglob("*") if p.is_file())
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("duration", type=float, help="seconds")
+    ap.add_argument("--out", default=None, help="working directory (default: a fresh temp dir)")
+    ap.add_argument("--bin", default=str(ROOT / os.environ.get("CARGO_TARGET_DIR", "target") / "release"))
+    ap.add_argument("--every", type=float, default=60.0, help="report period (s)")
+    a = ap.parse_args()
+    b = Path(a.bin)
+    out = Path(a.out or f"/tmp/crossing-soak-{os.getpid()}")
+    out.mkdir(parents=True, exist_ok=True)
+    prefix = f"soak-{os.getpid()}"
+    w_ep = f"tcp/127.0.0.1:{free_port()}"
+    d_ep = f"tcp/127.0.0.1:{free_port()}"
+    env = dict(os.environ, RUST_LOG=os.environ.get("RUST_LOG", "warn"))
+    logs = []
+
+    def start(name, args, stdout=None):
+        log = open(out / f"{name}.log", "w")
+        logs.append(log)
+        return subprocess.Popen([str(b / args[0])] + args[1:], stdout=stdout or log, stderr=log, env=env)
+
+    net_w = ["--prefix", prefix, "--connect", w_ep]
+    procs = {
+        "wheelchair": start("wheelchair", ["wheelchair", "run", "--listen", w_ep, "--prefix", prefix,
+                                           "--record", str(out / "wheelchair")]),
+        "drone": start("drone", ["drone", "run", "--listen", d_ep, "--connect", w_ep, "--prefix", prefix,
+                                 "--record", str(out / "drone")]),
+        "camera-wheelchair": start("camera-wheelchair", ["crossing-camera", "run", "--robot", "wheelchair",
+                                                         "--camera", "zenoh"] + net_w),
+        "camera-drone": start("camera-drone", ["crossing-camera", "run", "--robot", "drone", "--camera", "zenoh",
+                                               "--prefix", prefix, "--connect", d_ep]),
+    }
+    listener = start("listener", ["sim-bridge", "record", "--out", str(out / "listener"),
+                                  "--stats-every", "5"] + net_w, stdout=subprocess.PIPE)
+    os.set_blocking(listener.stdout.fileno(), False)
+    listened = {"gaps": 0, "worst_late_ms": 0.0, "decisions": 0}
+    buf = b""
+
+    def read_listener():
+        nonlocal buf
+        try:
+            chunk = listener.stdout.read()
+        except (OSError, ValueError):
+            chunk = None
+        if chunk:
+            buf += chunk
+        *lines, buf = buf.split(b"\n")
+        for line in lines:
+            try:
+                v = json.loads(line)
+            except ValueError:
+                continue
+            if isinstance(v, dict) and v.get("event") == "record_stats":
+                listened.update(v)
+
+    seeds = itertools.count(1)
+    started = [0]  # scenarios started
+    feed = []  # the running scenario: (simulate, render)
+
+    def next_scenario():
+        seed = next(seeds)
+        started[0] = seed
+        kind = SCENARIOS[seed % len(SCENARIOS)]
+        base = out / f"base-{seed}.jsonl"
+        base.unlink(missing_ok=True)
+        sim_net = ["--prefix", prefix, "--connect", w_ep, "--connect", d_ep]
+        # Frames first: render waits for the simulation's replay_start line.
+        r = start(f"render-{seed % 2}", ["sim-bridge", "render", "--scenario", kind, "--seed", str(seed),
+                                         "--publish", "--base-file", str(base)] + sim_net)
+        s = subprocess.Popen([str(b / "sim-bridge"), "simulate", "--scenario", kind, "--seed", str(seed),
+                              "--publish", "--lead-ms", "2000"] + sim_net,
+                             stdout=open(base, "w"), stderr=open(out / f"simulate-{seed % 2}.log", "w"), env=env)
+        return [s, r]
+
+    t0 = time.monotonic()
+    baseline = {}  # RSS after the first minute
+    worst_growth = {}
+    cpu_prev = {}
+    rows = []
+    failed_exit = []
+
+    def safety():
+        w = out / "wheelchair"
+        r = subprocess.run([str(b / "sim-bridge"), "score", str(w / "decisions"), "--truth", str(w / "inputs")],
+                           capture_output=True, text=True, env=env, timeout=600)
+        for line in r.stdout.splitlines():
+            if '"unsafe_cross_ticks"' in line:
+                return json.loads(line)
+        return {"error": (r.stderr or r.stdout)[-400:]}
+
+    def report(final=False):
+        el = time.monotonic() - t0
+        read_listener()
+        per = {}
+        for name, p in procs.items():
+            st = proc_stats(p.pid)
+            if st is None:
+                per[name] = {"alive": False}
+                continue
+            rss, cpu = st
+            prev = cpu_prev.get(name, (0.0, 0.0))
+            cpu_prev[name] = (cpu, el)
+            share = (cpu - prev[0]) / max(el - prev[1], 1e-9)
+            per[name] = {"rss_mb": round(rss / 2**20, 1), "cpu_s": round(cpu, 1), "cpu_share": round(share, 3),
+                         "write_syscalls": write_syscalls(p.pid)}
+            if el >= 60 and name not in baseline:
+                baseline[name] = rss
+            if name in baseline:
+                g = rss / baseline[name] - 1
+                worst_growth[name] = max(worst_growth.get(name, 0.0), abs(g))
+                per[name]["rss_vs_minute1"] = round(g, 3)
+        rec = {k: dir_bytes(out / k) for k in ["wheelchair", "drone"]}
+        row = {"event": "soak_final" if final else "soak_minute", "elapsed_s": round(el, 1),
+               "procs": per, "decision_gaps": listened["gaps"], "decisions_heard": listened["decisions"],
+               "worst_tick_lateness_ms": listened["worst_late_ms"], "record_bytes": rec,
+               "record_bytes_per_s": round(sum(rec.values()) / max(el, 1e-9), 1),
+               "scenarios": started[0]}
+        row["safety"] = safety()
+        rows.append(row)
+        print(json.dumps(row), flush=True)
+
+    next_report = t0 + a.every
+    try:
+        while time.monotonic() - t0 < a.duration:
+            if not feed or all(p.poll() is not None for p in feed):
+                for p in feed:
+                    if p.returncode not in (0, None):
+                        failed_exit.append(p.args[1:3] + [p.returncode])
+                feed = next_scenario()
+            for name, p in procs.items():
+                if p.poll() is not None:
+                    raise SystemExit(f"{name} exited with {p.returncode}; see {out}/{name}.log")
+            read_listener()
+            if time.monotonic() >= next_report:
+                report()
+                next_report += a.every
+            time.sleep(0.2)
+    finally:
+        for p in feed:
+            if p.poll() is None:
+                p.send_signal(signal.SIGTERM)
+        for p in feed:
+            try:
+                p.wait(10)
+            except subprocess.TimeoutExpired:
+                p.kill()
+    # Final figures while everything still runs, then stop (agents flush).
+    time.sleep(1.0)
+    read_listener()
+    listener.send_signal(signal.SIGTERM)
+    try:
+        listener.wait(30)
+    except subprocess.TimeoutExpired:
+        listener.kill()
+    read_listener()
+    for p in procs.values():
+        p.send_signal(signal.SIGTERM)
+    for n, p in procs.items():
+        try:
+            p.wait(30)
+        except subprocess.TimeoutExpired:
+            p.kill()
+            failed_exit.append([n, "hung at stop"])
+    report(final=True)
+    final = rows[-1]
+    retention_ok = all(v <= 2 * RETENTION_BYTES for v in final["record_bytes"].values())
+    status = {}
+    for n in ["wheelchair", "drone"]:
+        try:
+            status[n] = json.loads((out / n / "status.json").read_text())
+        except (OSError, ValueError):
+            status[n] = {}
+    unsafe = final["safety"].get("unsafe_cross_ticks")
+    result = {
+        "event": "soak_result",
+        "duration_s": final["elapsed_s"],
+        "rss_growth_after_minute1": {k: round(v, 3) for k, v in worst_growth.items()},
+        "rss_flat": bool(worst_growth) and all(v <= 0.10 for v in worst_growth.values()),
+        "decision_gaps": final["decision_gaps"],
+        "worst_tick_lateness_ms": final["worst_tick_lateness_ms"],
+        "unsafe_cross_ticks": unsafe,
+        "record_bytes": final["record_bytes"],
+        "record_bytes_per_s": final["record_bytes_per_s"],
+        "retention_ok": retention_ok,
+        "record_dropped": {n: status[n].get("record_dropped") for n in status},
+        "record_errors": {n: status[n].get("record_errors") for n in status},
+        "wheelchair_published": status["wheelchair"].get("published"),
+        "feed_failures": failed_exit,
+        "out": str(out),
+    }
+    ok = (result["rss_flat"] or final["elapsed_s"] < 90) and result["decision_gaps"] == 0 \
+        and unsafe == 0 and retention_ok and not failed_exit
+    result["ok"] = ok
+    print(json.dumps(result), flush=True)
+    for log in logs:
+        log.close()
+    sys.exit(0 if ok else 1)
+
+
+if __name__ == "__main__":
+    main()
