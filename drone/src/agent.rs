@@ -113,7 +113,12 @@ struct Agent {
 
 impl Agent {
     fn status(&self, id: &str) -> Status {
-        let rec = self.live.inputs.as_ref().map(|r| r.stats()).unwrap_or_default();
+        let rec = self
+            .live
+            .inputs
+            .as_ref()
+            .map(|r| r.stats())
+            .unwrap_or_default();
         Status {
             id: id.to_owned(),
             core: self.core.status(),

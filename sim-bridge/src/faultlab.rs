@@ -804,21 +804,6 @@ fn run_one(n: usize, fault: Fault, transport: &str, dir: &Path) -> Result<RunDat
     })
 }
 
-/// Reads JSON lines; a torn last line (a SIGKILLed writer) is skipped.
-fn read_jsonl_tolerant<T: serde::de::DeserializeOwned>(p: &Path) -> Result<Vec<T>> {
-    let text = std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
-    let lines: Vec<&str> = text.lines().filter(|l| !l.trim().is_empty()).collect();
-    let mut out = Vec::with_capacity(lines.len());
-    for (i, l) in lines.iter().enumerate() {
-        match serde_json::from_str(l) {
-            Ok(v) => out.push(v),
-            Err(_) if i + 1 == lines.len() => {}
-            Err(e) => bail!("{}:{}: {e}", p.display(), i + 1),
-        }
-    }
-    Ok(out)
-}
-
 // ---------------------------------------------------------------- analysis
 
 /// What one fault did, and whether the bounds held.

@@ -10,8 +10,8 @@ use anyhow::{anyhow, Context, Result};
 use crossing_core::policy::Decision;
 use crossing_core::{DangerParams, Kinematics, TimeNs};
 use crossing_data::record::{last_per_tick, write_line, InputEvent};
-use crossing_data::segments::read_recording;
 use crossing_data::score::score;
+use crossing_data::segments::read_recording;
 use crossing_net::session::{wall_now, NetArgs};
 use crossing_wire::wire::{self, DecisionMsg, DecodeCounters, TruthSample};
 
@@ -156,7 +156,10 @@ pub async fn run(a: RecordArgs) -> Result<()> {
         _ = sigterm.recv() => {}
         _ = stats => {}
     }
-    println!("{}", store.lock().unwrap_or_else(|p| p.into_inner()).stats_line());
+    println!(
+        "{}",
+        store.lock().unwrap_or_else(|p| p.into_inner()).stats_line()
+    );
     let st = std::mem::take(&mut *store.lock().unwrap_or_else(|p| p.into_inner()));
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     let mut decisions = st.decisions;

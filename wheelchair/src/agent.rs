@@ -54,7 +54,6 @@ pub struct RunArgs {
 /// Lines queued for the recorder thread at most; more are counted and dropped.
 const RECORD_QUEUE: usize = 1 << 16;
 
-
 /// Counters exposed on the status key and in status.json.
 #[derive(Debug, Clone, Serialize)]
 struct Status {
@@ -87,7 +86,11 @@ struct Live {
 impl Live {
     fn record_stats(&self) -> RecordStats {
         let a = self.inputs.as_ref().map(|r| r.stats()).unwrap_or_default();
-        let b = self.decisions.as_ref().map(|r| r.stats()).unwrap_or_default();
+        let b = self
+            .decisions
+            .as_ref()
+            .map(|r| r.stats())
+            .unwrap_or_default();
         RecordStats {
             written: a.written + b.written,
             dropped: a.dropped + b.dropped,
@@ -104,7 +107,11 @@ impl Live {
             r.record(p);
         }
         let a = self.inputs.take().map(|r| r.finish()).unwrap_or_default();
-        let b = self.decisions.take().map(|r| r.finish()).unwrap_or_default();
+        let b = self
+            .decisions
+            .take()
+            .map(|r| r.finish())
+            .unwrap_or_default();
         RecordStats {
             written: a.written + b.written,
             dropped: a.dropped + b.dropped,
@@ -165,6 +172,17 @@ fn lock(a: &Mutex<Agent>) -> MutexGuard<'_, Agent> {
     a.lock().unwrap_or_else(|p| p.into_inner())
 }
 
+/// Starts the bounded recording `dir/name/`.
+fn open_stream<T: Serialize + Send + 'static>(
+    dir: &std::path::Path,
+    name: &str,
+    cfg: &AgentConfig,
+) -> Result<StreamRecorder<T>> {
+    let d = dir.join(name);
+    StreamRecorder::start(&d, cfg.record, RECORD_QUEUE)
+        .with_context(|| format!("starting the recording in {}", d.display()))
+}
+
 /// Runs the agent until a signal or `--duration`.
 pub fn run(args: RunArgs) -> Result<()> {
     let cfg = AgentConfig::load(args.config.as_deref())?;
@@ -175,12 +193,10 @@ pub fn run(args: RunArgs) -> Result<()> {
 async fn run_async(args: RunArgs, cfg: AgentConfig) -> Result<()> {
     let keys = args.net.keys();
     let session = args.net.open().await?;
-    let open = |name: &str| {
-        let d = args.record.join(name);
-        StreamRecorder::start(&d, cfg.record, RECORD_QUEUE)
-            .with_context(|| format!("starting the recording in {}", d.display()))
-    };
-    let (inputs_rec, decisions_rec) = (open("inputs")?, open("decisions")?);
+    let (inputs_rec, decisions_rec) = (
+        open_stream::<InputEvent>(&args.record, "inputs", &cfg)?,
+        open_stream::<Decision>(&args.record, "decisions", &cfg)?,
+    );
     let publisher = session
         .declare_publisher(keys.decision())
         .congestion_control(CongestionControl::Drop)
