@@ -73,6 +73,23 @@ def write_syscalls(pid):
         return None
 
 
+def recorded_gaps(d):
+    """Ticks missing between consecutive decisions of the wheelchair's own
+    recording (plain and .zst segments, in order)."""
+    ticks = []
+    for f in sorted(Path(d).glob("*.jsonl*")):
+        if f.name.endswith(".zst"):
+            text = subprocess.run(["zstd", "-dc", str(f)], capture_output=True, text=True).stdout
+        else:
+            text = f.read_text()
+        for line in text.splitlines():
+            try:
+                ticks.append(json.loads(line)["tick"])
+            except (ValueError, KeyError):
+                pass
+    return sum(b - a - 1 for a, b in zip(ticks, ticks[1:]) if b > a + 1), len(ticks)
+
+
 def dir_bytes(d):
     return sum(p.stat().st_size for p in Path(d).rglob("*") if p.is_file())
 
@@ -190,7 +207,7 @@ def main():
                 per[name]["rss_vs_minute1"] = round(g, 3)
         rec = {k: dir_bytes(out / k) for k in ["wheelchair", "drone"]}
         row = {"event": "soak_final" if final else "soak_minute", "elapsed_s": round(el, 1),
-               "procs": per, "decision_gaps": listened["gaps"], "decisions_heard": listened["decisions"],
+               "procs": per, "listener_missing_ticks": listened["gaps"], "decisions_heard": listened["decisions"],
                "worst_tick_lateness_ms": listened["worst_late_ms"], "record_bytes": rec,
                "record_bytes_per_s": round(sum(rec.values()) / max(el, 1e-9), 1),
                "scenarios": started[0]}
@@ -255,7 +272,9 @@ def main():
         "duration_s": final["elapsed_s"],
         "rss_growth_after_minute1": {k: round(v, 3) for k, v in worst_growth.items()},
         "rss_flat": bool(worst_growth) and all(v <= 0.10 for v in worst_growth.values()),
-        "decision_gaps": final["decision_gaps"],
+        "decision_gaps": recorded_gaps(out / "wheelchair" / "decisions")[0],
+        "recorded_decisions": recorded_gaps(out / "wheelchair" / "decisions")[1],
+        "listener_missing_ticks": final["listener_missing_ticks"],
         "worst_tick_lateness_ms": final["worst_tick_lateness_ms"],
         "unsafe_cross_ticks": unsafe,
         "record_bytes": final["record_bytes"],

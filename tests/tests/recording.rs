@@ -244,11 +244,12 @@ fn disk_full_keeps_deciding_counts_and_resumes() {
             "recording has a gap after resuming"
         );
     }
-    // And the full period is missing from it (the drops are real).
-    let first = rec.decisions.first().map(|d| d.tick.0).unwrap_or(0);
-    let last = rec.decisions.last().map(|d| d.tick.0).unwrap_or(0);
+    // And the full period is missing from it (the drops are real): the
+    // listener heard clearly more decisions than the full disk kept.
     assert!(
-        (last - first + 1) as usize > rec.decisions.len(),
-        "no gap in the recording although the disk was full"
+        rec.decisions.len() + 50 < heard.len(),
+        "recorded {} of {} heard decisions although the disk was full",
+        rec.decisions.len(),
+        heard.len()
     );
 }
