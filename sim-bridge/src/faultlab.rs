@@ -780,8 +780,8 @@ fn run_one(n: usize, fault: Fault, transport: &str, dir: &Path) -> Result<RunDat
         let d = dir.join(name);
         if d.exists() {
             wheelchairs.push((
-                read_jsonl_tolerant(&d.join("decisions.jsonl"))?,
-                read_jsonl_tolerant(&d.join("inputs.jsonl"))?,
+                crossing_data::segments::read_recording(&d.join("decisions"))?.events,
+                crossing_data::segments::read_recording(&d.join("inputs"))?.events,
             ));
         }
     }
@@ -802,21 +802,6 @@ fn run_one(n: usize, fault: Fault, transport: &str, dir: &Path) -> Result<RunDat
         wheelchairs,
         drone_published,
     })
-}
-
-/// Reads JSON lines; a torn last line (a SIGKILLed writer) is skipped.
-fn read_jsonl_tolerant<T: serde::de::DeserializeOwned>(p: &Path) -> Result<Vec<T>> {
-    let text = std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
-    let lines: Vec<&str> = text.lines().filter(|l| !l.trim().is_empty()).collect();
-    let mut out = Vec::with_capacity(lines.len());
-    for (i, l) in lines.iter().enumerate() {
-        match serde_json::from_str(l) {
-            Ok(v) => out.push(v),
-            Err(_) if i + 1 == lines.len() => {}
-            Err(e) => bail!("{}:{}: {e}", p.display(), i + 1),
-        }
-    }
-    Ok(out)
 }
 
 // ---------------------------------------------------------------- analysis
