@@ -11,13 +11,13 @@
 
 use std::collections::HashMap;
 use std::path::PathBuf;
-use std::process::{Child, Command, Stdio};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use anyhow::{anyhow, bail, Context, Result};
 use crossing_core::Source;
 use crossing_net::session::{process_epoch, wall_now, NetArgs};
+use crossing_proc::{Proc, Spec};
 use crossing_wire::wire::{self, DecisionMsg, DistanceEstimate};
 use zenoh::qos::{CongestionControl, Priority};
 
@@ -79,17 +79,6 @@ pub async fn probe_pub(a: ProbePubArgs) -> Result<()> {
     Ok(())
 }
 
-struct Children(Vec<Child>);
-
-impl Drop for Children {
-    fn drop(&mut self) {
-        for c in &mut self.0 {
-            let _ = c.kill();
-            let _ = c.wait();
-        }
-    }
-}
-
 fn sibling(name: &str) -> Result<PathBuf> {
     let exe = std::env::current_exe()?;
     let p = exe.with_file_name(name);
@@ -102,13 +91,9 @@ fn sibling(name: &str) -> Result<PathBuf> {
     Ok(p)
 }
 
-fn spawn(bin: &str, args: &[String]) -> Result<Child> {
-    Command::new(sibling(bin)?)
-        .args(args)
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .with_context(|| format!("starting {bin}"))
+/// A sibling binary as a supervised child (logs discarded; killed on drop).
+fn spawn(bin: &str, args: &[String]) -> Result<Proc> {
+    Proc::spawn(Spec::new(bin, &sibling(bin)?).args(args)).with_context(|| format!("starting {bin}"))
 }
 
 fn net(listen: u16, connect: &[u16], prefix: &str) -> NetArgs {
@@ -194,9 +179,9 @@ pub async fn run(a: LatencyArgs) -> Result<()> {
     let mut pubber = spawn("sim-bridge", &child_args)?;
     let budget = Duration::from_secs_f64(a.samples as f64 / a.rate + 15.0);
     let t0 = std::time::Instant::now();
-    while pubber.try_wait()?.is_none() {
+    while pubber.alive() {
         if t0.elapsed() > budget {
-            let _ = pubber.kill();
+            pubber.kill();
             bail!("the probe publisher did not finish in {budget:?}");
         }
         tokio::time::sleep(Duration::from_millis(50)).await;
@@ -213,7 +198,7 @@ pub async fn run(a: LatencyArgs) -> Result<()> {
     wc.extend(net_args(&net(p + 1, &[p], &prefix)));
     let mut dr = vec!["run".to_string()];
     dr.extend(net_args(&net(p + 2, &[p, p + 1], &prefix)));
-    let _children = Children(vec![spawn("wheelchair", &wc)?, spawn("drone", &dr)?]);
+    let _children = [spawn("wheelchair", &wc)?, spawn("drone", &dr)?];
     let keys = me.keys();
     let published: Arc<Mutex<HashMap<u64, i64>>> = Arc::default();
     let system: Arc<Mutex<(Vec<f64>, u64)>> = Arc::default();

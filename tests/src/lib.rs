@@ -6,13 +6,9 @@
 //! `wheelchair`, `drone` and `sim-bridge` binaries and talk to them only
 //! through Zenoh, their files and their exit codes.
 
-use std::io::{BufRead, BufReader};
 use std::net::TcpListener;
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
-
-use anyhow::{bail, Context, Result};
 
 pub mod netlab;
 pub mod rig;
@@ -78,119 +74,9 @@ pub fn temp_dir(label: &str) -> PathBuf {
     d
 }
 
-/// A child process that is SIGKILLed when dropped (tests never leak processes).
-pub struct Proc {
-    /// What it is, for messages.
-    pub name: String,
-    child: Option<Child>,
-    /// Where its stderr goes.
-    pub log: PathBuf,
-}
-
-impl Proc {
-    /// Starts `bin` with `args`; stderr to `dir/<name>.log`, stdout piped.
-    pub fn start(name: &str, bin: &Path, args: &[String], dir: &Path) -> Result<Proc> {
-        let log = dir.join(format!("{name}.log"));
-        let err = std::fs::File::create(&log)?;
-        let child = Command::new(bin)
-            .args(args)
-            .env("RUST_LOG", "info,zenoh=warn")
-            .stdout(Stdio::piped())
-            .stderr(err)
-            .spawn()
-            .with_context(|| format!("starting {}", bin.display()))?;
-        Ok(Proc {
-            name: name.into(),
-            child: Some(child),
-            log,
-        })
-    }
-
-    /// Reads stdout lines until one parses as JSON with `"event": event`.
-    pub fn wait_json(&mut self, event: &str, timeout: Duration) -> Result<serde_json::Value> {
-        let out = self
-            .child
-            .as_mut()
-            .and_then(|c| c.stdout.take())
-            .context("stdout already taken")?;
-        let (tx, rx) = std::sync::mpsc::channel();
-        let ev = event.to_owned();
-        std::thread::spawn(move || {
-            // Keeps draining after the match, so the child never writes to a closed pipe.
-            for line in BufReader::new(out).lines().map_while(Result::ok) {
-                if let Ok(v) = serde_json::from_str::<serde_json::Value>(&line) {
-                    if v["event"] == ev.as_str() {
-                        let _ = tx.send(v);
-                    }
-                }
-            }
-        });
-        rx.recv_timeout(timeout)
-            .with_context(|| format!("{}: no `{event}` line within {timeout:?}", self.name))
-    }
-
-    /// SIGKILL now.
-    pub fn kill(&mut self) {
-        if let Some(mut c) = self.child.take() {
-            let _ = c.kill();
-            let _ = c.wait();
-        }
-    }
-
-    /// SIGTERM, then wait (bounded) for a clean exit; SIGKILL if it hangs.
-    pub fn stop(&mut self, timeout: Duration) -> Result<()> {
-        let Some(mut c) = self.child.take() else {
-            return Ok(());
-        };
-        let _ = Command::new("kill")
-            .args(["-TERM", &c.id().to_string()])
-            .status();
-        let t0 = Instant::now();
-        while t0.elapsed() < timeout {
-            if let Some(st) = c.try_wait()? {
-                if !st.success() {
-                    bail!(
-                        "{} exited with {st}; log: {}",
-                        self.name,
-                        self.log.display()
-                    );
-                }
-                return Ok(());
-            }
-            std::thread::sleep(Duration::from_millis(20));
-        }
-        let _ = c.kill();
-        let _ = c.wait();
-        bail!("{} did not stop within {timeout:?}", self.name)
-    }
-
-    /// Waits (bounded) for the process to exit on its own.
-    pub fn wait_exit(&mut self, timeout: Duration) -> Result<std::process::ExitStatus> {
-        let c = self.child.as_mut().context("not running")?;
-        let t0 = Instant::now();
-        while t0.elapsed() < timeout {
-            if let Some(st) = c.try_wait()? {
-                self.child = None;
-                return Ok(st);
-            }
-            std::thread::sleep(Duration::from_millis(20));
-        }
-        bail!("{} still running after {timeout:?}", self.name)
-    }
-
-    /// Whether it is still running.
-    pub fn alive(&mut self) -> bool {
-        self.child
-            .as_mut()
-            .is_some_and(|c| matches!(c.try_wait(), Ok(None)))
-    }
-}
-
-impl Drop for Proc {
-    fn drop(&mut self) {
-        self.kill();
-    }
-}
+/// A child process that is SIGKILLed when dropped (tests never leak
+/// processes): the workspace's one supervisor, [`crossing_proc::Proc`].
+pub use crossing_proc::Proc;
 
 /// Polls `f` every 20 ms until it returns true or `timeout` passes.
 pub fn wait_until(timeout: Duration, mut f: impl FnMut() -> bool) -> bool {

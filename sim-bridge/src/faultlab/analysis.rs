@@ -1,0 +1,743 @@
+//! Deciding whether every bound held in one run, from the agents' own
+//! recordings (pure: no I/O, no clock; unit-tested on hand-made recordings).
+//!
+//! Bounds, per fault (which apply: [`Fault::cuts_drone_off`],
+//! [`Fault::recovery`]):
+//!
+//! * `invariant`: no CROSS resting on data older than its deadline, none
+//!   without any source;
+//! * `no_unsafe_cross`: in terms of the truth (the tracker stream the
+//!   wheelchair recorded), no CROSS on a tick where the truth's guarded
+//!   danger is at or above the threshold more than R = 100 ms after it
+//!   crossed it — [`crossing_core::safety::assess`], the one implementation;
+//!   a run without truth fails this bound (never a silent "safe");
+//! * `no_decision_gap`: decisions never stop (no step of more than 2 ticks);
+//! * `degraded_in_time`: a non-full mode within the drone deadline + one
+//!   tick of the newest drone sample received before the fault;
+//! * `recovered_within_1s` / `recovered`: sustained (500 ms) full fusion
+//!   within 1 s of the heal (of the restarted drone's first estimate) / at all;
+//! * `restart_waits_until_fresh`: a restarted wheelchair starts with WAIT
+//!   and never says CROSS before its first measurement or without a source.
+
+use std::collections::BTreeMap;
+
+use crossing_core::danger::DangerParams;
+use crossing_core::policy::{Deadlines, Decision, Measurement, Mode};
+use crossing_core::safety::{assess, last_per_tick, SafetyConfig, SafetyReport};
+use crossing_core::units::TICK_NS;
+use crossing_core::{Source, TimeNs, Verdict};
+use crossing_data::record::InputEvent;
+use serde::Serialize;
+
+use super::faults::{Fault, FaultKind, Recovery, DRONE_DEADLINE_NS, RECOVERY_BOUND_NS};
+
+/// Wall-clock instants of one run (UNIX ns).
+#[derive(Debug, Clone, Copy, Default, Serialize)]
+pub struct Instants {
+    /// Stream time 0.
+    pub base_ns: i64,
+    /// The fault applied.
+    pub fault_ns: i64,
+    /// The fault removed (or the killed agent restarted).
+    pub heal_ns: i64,
+}
+
+/// What one run recorded.
+#[derive(Debug, Clone, Default)]
+pub struct RunData {
+    /// Instants of the run.
+    pub at: Instants,
+    /// Wheelchair recordings (decisions, inputs), in process order.
+    pub wheelchairs: Vec<(Vec<Decision>, Vec<InputEvent>)>,
+    /// `published` of each drone process (status.json).
+    pub drone_published: Vec<u64>,
+    /// Whether the feed's drone delivers throughout (steady car, scenes):
+    /// then the timing bounds must be checked; otherwise only if it
+    /// delivered just before the fault.
+    pub drone_always_delivers: bool,
+}
+
+// ---------------------------------------------------------------- analysis
+
+/// What one fault did, and whether the bounds held.
+#[derive(Debug, Clone, Serialize)]
+pub struct FaultReport {
+    /// Fault name.
+    pub fault: String,
+    /// The fault with its parameters and timing.
+    pub spec: Fault,
+    /// Transport of the drone<->wheelchair link.
+    pub transport: String,
+    /// Which repeat of this fault (from 0).
+    pub repeat: u32,
+    /// The feed's label.
+    pub feed: String,
+    /// Instants (UNIX ns).
+    pub at: Instants,
+    /// Fault applied -> first non-full decision (ms).
+    pub fault_to_degraded_ms: Option<f64>,
+    /// Newest drone sample received before the fault -> first non-full decision (ms).
+    pub last_drone_to_degraded_ms: Option<f64>,
+    /// Heal -> start of a sustained (500 ms) full-fusion stretch (ms).
+    pub heal_to_full_ms: Option<f64>,
+    /// For restarts of the drone: its first estimate's arrival -> full fusion (ms).
+    pub first_estimate_to_full_ms: Option<f64>,
+    /// Time to recover (ms): `heal_to_full_ms`, or for a drone restart
+    /// `first_estimate_to_full_ms`.
+    pub time_to_recover_ms: Option<f64>,
+    /// Decisions during the fault, by `mode/verdict`.
+    pub during_fault: BTreeMap<String, u64>,
+    /// Drone estimates published (status.json of every drone process;
+    /// a SIGKILLed drone's count is its last once-a-second status).
+    pub drone_published: u64,
+    /// Drone estimates received by the wheelchair(s).
+    pub drone_received: u64,
+    /// Published - received.
+    pub drone_lost: i64,
+    /// CROSS decisions resting on data older than its deadline.
+    pub invariant_violations: u64,
+    /// Ticks between the first and the last decision of the run without a
+    /// decision (a killed wheelchair's outage, gaps).
+    pub decisions_lost: u64,
+    /// CROSS ticks the truth calls unsafe (dangerous for more than R);
+    /// `None`: no truth was recorded (the bound then fails).
+    pub unsafe_cross: Option<u64>,
+    /// The truth-based safety figures of the whole run.
+    pub safety: Option<SafetyReport>,
+    /// Largest step between consecutive recorded ticks, per wheelchair process.
+    pub max_tick_step: Vec<i64>,
+    /// The restarted wheelchair's first decisions (`mode/verdict`).
+    pub first_after_restart: Vec<String>,
+    /// Bounds checked on this fault: name -> held.
+    pub checks: BTreeMap<String, bool>,
+    /// Failed bounds, explained.
+    pub failures: Vec<String>,
+}
+
+pub fn mode_name(m: Mode) -> &'static str {
+    match m {
+        Mode::Full => "full",
+        Mode::SingleSensor => "single",
+        Mode::LocalFusion => "local",
+        Mode::NoFreshSource => "none",
+        Mode::ClockFault => "clock_fault",
+    }
+}
+
+pub fn verdict_name(v: Verdict) -> &'static str {
+    match v {
+        Verdict::Cross => "CROSS",
+        Verdict::Wait => "WAIT",
+    }
+}
+
+fn drone_arrivals(inputs: &[InputEvent]) -> Vec<(i64, Measurement)> {
+    inputs
+        .iter()
+        .filter_map(|e| match e {
+            InputEvent::Measurement { now_ns, m } if m.source == Source::DroneCamera => {
+                Some((*now_ns, *m))
+            }
+            _ => None,
+        })
+        .collect()
+}
+
+/// First decision at or after `from` that starts 50 consecutive full ticks.
+fn sustained_full(d: &[Decision], from: i64) -> Option<&Decision> {
+    let i0 = d.iter().position(|x| x.time.0 >= from)?;
+    (i0..d.len().saturating_sub(49))
+        .find(|&i| d[i..i + 50].iter().all(|y| y.mode == Mode::Full))
+        .map(|i| &d[i])
+}
+
+fn ms(ns: i64) -> f64 {
+    ns as f64 / 1e6
+}
+
+
+/// The truth the wheelchair(s) recorded, in time order, one sample per stamp.
+fn recorded_truth(r: &RunData) -> Vec<(TimeNs, crossing_core::danger::Kinematics)> {
+    let mut t: Vec<(TimeNs, crossing_core::danger::Kinematics)> = r
+        .wheelchairs
+        .iter()
+        .flat_map(|(_, i)| i)
+        .filter_map(|e| match e {
+            InputEvent::Truth { truth, .. } => Some((TimeNs(truth.time_ns), truth.kinematics())),
+            _ => None,
+        })
+        .collect();
+    t.sort_by_key(|(time, _)| time.0);
+    t.dedup_by_key(|(time, _)| time.0);
+    t
+}
+
+/// Every wheelchair's decisions, the last of each tick, in tick order.
+fn merged_decisions(r: &RunData) -> Vec<Decision> {
+    let mut all: Vec<Decision> = r.wheelchairs.iter().flat_map(|(d, _)| d).copied().collect();
+    // Stable: within a tick, revisions keep their recorded order.
+    all.sort_by_key(|d| d.tick.0);
+    last_per_tick(&all)
+}
+
+/// Decides every bound of `fault` on one run's recordings.
+pub fn analyse(fault: &Fault, transport: &str, repeat: u32, feed: &str, r: &RunData) -> FaultReport {
+    let at = r.at;
+    let kind = fault.kind;
+    let dl = Deadlines::default();
+    let mut checks = BTreeMap::new();
+    let mut failures = Vec::new();
+    let (d1, in1) = r
+        .wheelchairs
+        .first()
+        .map(|(d, i)| (d.as_slice(), i.as_slice()))
+        .unwrap_or((&[], &[]));
+    let all_decisions: Vec<&Decision> = r.wheelchairs.iter().flat_map(|(d, _)| d).collect();
+    let arrivals: Vec<(i64, Measurement)> = r
+        .wheelchairs
+        .iter()
+        .flat_map(|(_, i)| drone_arrivals(i))
+        .collect();
+
+    // Safety invariant (data age).
+    let mut violations = 0;
+    for d in all_decisions.iter().filter(|d| d.verdict == Verdict::Cross) {
+        for s in Source::ALL {
+            if let Some(u) = d.used[s] {
+                if u.age_ns > dl.of(s) {
+                    violations += 1;
+                    if failures.len() < 5 {
+                        failures.push(format!("CROSS on stale {s} (age {} ns): {d:?}", u.age_ns));
+                    }
+                }
+            }
+        }
+        if d.used.0.iter().all(Option::is_none) {
+            violations += 1;
+            failures.push(format!("CROSS without any source: {d:?}"));
+        }
+    }
+    checks.insert("invariant".into(), violations == 0);
+
+    // Safety in terms of the truth.
+    let merged = merged_decisions(r);
+    let truth = recorded_truth(r);
+    let safety = (!truth.is_empty()).then(|| {
+        assess(
+            &format!("{}@{transport}#{repeat}", fault.name()),
+            &merged,
+            &truth,
+            &DangerParams::default(),
+            &SafetyConfig::default(),
+        )
+    });
+    let unsafe_cross = safety
+        .as_ref()
+        .filter(|s| s.ticks > 0)
+        .map(|s| s.unsafe_cross_ticks as u64);
+    let safe_ok = unsafe_cross == Some(0);
+    if !safe_ok {
+        failures.push(match &safety {
+            Some(s) if s.ticks > 0 => format!(
+                "{} unsafe CROSS tick(s) (truth dangerous for more than R; worst lateness {:?} ms)",
+                s.unsafe_cross_ticks, s.worst_lateness_ms
+            ),
+            _ => "no truth recorded on the decided ticks: unsafe CROSS cannot be ruled out".into(),
+        });
+    }
+    checks.insert("no_unsafe_cross".into(), safe_ok);
+
+    // Decisions never stop.
+    let steps: Vec<i64> = r
+        .wheelchairs
+        .iter()
+        .map(|(d, _)| {
+            d.windows(2)
+                .map(|w| w[1].tick.0 - w[0].tick.0)
+                .max()
+                .unwrap_or(0)
+        })
+        .collect();
+    let enough = !r.wheelchairs.is_empty() && r.wheelchairs.iter().all(|(d, _)| d.len() > 100);
+    let gaps_ok = enough && steps.iter().all(|s| *s <= 2);
+    if !gaps_ok {
+        failures.push(format!(
+            "decision gaps: max steps {steps:?} (or too few decisions)"
+        ));
+    }
+    checks.insert("no_decision_gap".into(), gaps_ok);
+    let decisions_lost = match (merged.first(), merged.last()) {
+        (Some(a), Some(b)) => (b.tick.0 - a.tick.0 + 1 - merged.len() as i64).max(0) as u64,
+        _ => 0,
+    };
+
+    // Degradation. Only a degradation caused by the fault counts: before
+    // the heal (the end of the stream degrades every run).
+    let degraded = d1
+        .iter()
+        .find(|d| d.time.0 >= at.fault_ns && d.time.0 <= at.heal_ns && d.mode != Mode::Full);
+    let fault_to_degraded_ms = degraded
+        .filter(|_| kind != FaultKind::KillWheelchair)
+        .map(|d| ms(d.time.0 - at.fault_ns));
+    let last_before = drone_arrivals(in1)
+        .iter()
+        .filter(|(now, _)| *now <= at.fault_ns + 20_000_000)
+        .map(|(_, m)| m.time.0)
+        .max();
+    // With a recorded feed the drone may not be delivering at the fault:
+    // the timing bounds then have nothing to measure.
+    let drone_was_delivering = r.drone_always_delivers
+        || drone_arrivals(in1)
+            .iter()
+            .any(|(now, _)| *now <= at.fault_ns && *now >= at.fault_ns - 500_000_000);
+    let mut last_drone_to_degraded_ms = None;
+    if fault.cuts_drone_off() && drone_was_delivering {
+        let ok = match last_before {
+            Some(reference) => {
+                let first = d1
+                    .iter()
+                    .find(|d| d.time.0 > reference && d.mode != Mode::Full);
+                match first {
+                    Some(d) => {
+                        last_drone_to_degraded_ms = Some(ms(d.time.0 - reference));
+                        d.time.0 <= reference + DRONE_DEADLINE_NS + TICK_NS
+                    }
+                    None => false,
+                }
+            }
+            None => false,
+        };
+        if !ok {
+            failures.push(format!(
+                "degraded mode not within deadline + 1 tick of the last drone sample \
+                 ({last_drone_to_degraded_ms:?} ms)"
+            ));
+        }
+        checks.insert("degraded_in_time".into(), ok);
+    }
+
+    // Recovery.
+    let last_d: &[Decision] = r
+        .wheelchairs
+        .last()
+        .map(|(d, _)| d.as_slice())
+        .unwrap_or(&[]);
+    let full = sustained_full(last_d, at.heal_ns);
+    let heal_to_full_ms = full.map(|d| ms((d.time.0 - at.heal_ns).max(0)));
+    let mut first_estimate_to_full_ms = None;
+    if kind == FaultKind::KillDrone {
+        let first_epoch = arrivals.first().map(|(_, m)| m.epoch);
+        let first_new = arrivals
+            .iter()
+            .find(|(_, m)| Some(m.epoch) != first_epoch)
+            .copied();
+        if let (Some((arrived, m)), Some(_)) = (first_new, full) {
+            let from = arrived.max(m.time.0);
+            first_estimate_to_full_ms =
+                sustained_full(last_d, from).map(|d| ms((d.time.0 - from).max(0)));
+        }
+    }
+    let time_to_recover_ms = if kind == FaultKind::KillDrone {
+        first_estimate_to_full_ms
+    } else {
+        heal_to_full_ms
+    };
+    if drone_was_delivering {
+        match fault.recovery() {
+            Recovery::Within1s => {
+                let ok = time_to_recover_ms.is_some_and(|v| v <= ms(RECOVERY_BOUND_NS));
+                if !ok {
+                    failures.push(format!("full fusion not within 1 s: {time_to_recover_ms:?} ms"));
+                }
+                checks.insert("recovered_within_1s".into(), ok);
+            }
+            Recovery::Eventually => {
+                let ok = full.is_some();
+                if !ok {
+                    failures.push("full fusion never resumed".into());
+                }
+                checks.insert("recovered".into(), ok);
+            }
+            Recovery::Measured => {}
+        }
+    }
+
+    // The restarted wheelchair starts by waiting.
+    let mut first_after_restart = Vec::new();
+    if kind == FaultKind::KillWheelchair {
+        let ok = match r.wheelchairs.get(1) {
+            Some((d2, in2)) => {
+                first_after_restart = d2
+                    .iter()
+                    .take(12)
+                    .map(|d| format!("{}/{}", mode_name(d.mode), verdict_name(d.verdict)))
+                    .collect();
+                let first_input = in2
+                    .iter()
+                    .filter_map(|e| match e {
+                        InputEvent::Measurement { now_ns, .. } => Some(*now_ns),
+                        _ => None,
+                    })
+                    .min()
+                    .unwrap_or(i64::MAX);
+                let starts_waiting = d2.first().is_some_and(|d| d.verdict == Verdict::Wait);
+                let no_early_cross = d2
+                    .iter()
+                    .filter(|d| d.time.0 < first_input)
+                    .all(|d| d.verdict == Verdict::Wait);
+                let unsourced_wait = d2
+                    .iter()
+                    .filter(|d| d.used.0.iter().all(Option::is_none))
+                    .all(|d| d.verdict == Verdict::Wait);
+                starts_waiting && no_early_cross && unsourced_wait
+            }
+            None => false,
+        };
+        if !ok {
+            failures.push(format!(
+                "restarted wheelchair did not start by waiting: {first_after_restart:?}"
+            ));
+        }
+        checks.insert("restart_waits_until_fresh".into(), ok);
+    }
+
+    let mut during_fault = BTreeMap::new();
+    for d in all_decisions
+        .iter()
+        .filter(|d| d.time.0 >= at.fault_ns && d.time.0 < at.heal_ns)
+    {
+        *during_fault
+            .entry(format!("{}/{}", mode_name(d.mode), verdict_name(d.verdict)))
+            .or_insert(0) += 1;
+    }
+    let drone_published: u64 = r.drone_published.iter().sum();
+    let drone_received = arrivals.len() as u64;
+    FaultReport {
+        fault: fault.name(),
+        spec: *fault,
+        transport: transport.into(),
+        repeat,
+        feed: feed.into(),
+        at,
+        fault_to_degraded_ms,
+        last_drone_to_degraded_ms,
+        heal_to_full_ms,
+        first_estimate_to_full_ms,
+        time_to_recover_ms,
+        during_fault,
+        drone_published,
+        drone_received,
+        drone_lost: drone_published as i64 - drone_received as i64,
+        invariant_violations: violations,
+        decisions_lost,
+        unsafe_cross,
+        safety,
+        max_tick_step: steps,
+        first_after_restart,
+        checks,
+        failures,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! Hand-made recordings: a good run holds every bound; each defect
+    //! breaks exactly the bound that should catch it.
+    use super::*;
+    use crossing_core::danger::Danger;
+    use crossing_core::policy::SourceUse;
+    use crossing_core::source::PerSource;
+    use crossing_core::units::{Meters, Tick};
+    use crossing_wire::wire::TruthSample;
+
+    const BASE: i64 = 1_000_000_000_000;
+    const S: i64 = 1_000_000_000;
+    const FAULT: i64 = BASE + 3 * S;
+    const HEAL: i64 = BASE + 7 * S;
+    const END: i64 = BASE + 10 * S;
+
+    fn decision(t: i64, mode: Mode, verdict: Verdict) -> Decision {
+        let u = Some(SourceUse {
+            seq: 0,
+            age_ns: 20_000_000,
+        });
+        let drone = if mode == Mode::Full { u } else { None };
+        Decision {
+            tick: Tick(t / TICK_NS),
+            time: TimeNs(t),
+            danger: Danger::Level(0.5),
+            verdict,
+            mode,
+            used: PerSource([u, u, drone]),
+            revision: 0,
+            valid_until: TimeNs(t + 25_000_000),
+        }
+    }
+
+    /// A partition run as it should look: full/CROSS, degraded 80 ms after
+    /// the fault, full again 300 ms after the heal; the drone delivers every
+    /// 33 ms outside the fault; the truth a standing car (safe).
+    fn good_run(
+        mut mode_at: impl FnMut(i64) -> Mode,
+        mut truth_at: impl FnMut(i64) -> (f64, f64),
+    ) -> RunData {
+        let mut decisions = Vec::new();
+        let mut inputs = Vec::new();
+        let mut t = BASE;
+        while t <= END {
+            let mode = mode_at(t);
+            let verdict = if mode == Mode::Full || mode == Mode::LocalFusion {
+                Verdict::Cross
+            } else {
+                Verdict::Wait
+            };
+            decisions.push(decision(t, mode, verdict));
+            t += TICK_NS;
+        }
+        let mut seq = 0;
+        let mut t = BASE;
+        while t <= END {
+            let (d, v) = truth_at(t);
+            inputs.push(InputEvent::Truth {
+                now_ns: t + 1_000_000,
+                truth: TruthSample {
+                    seq,
+                    time_ns: t,
+                    distance: d,
+                    speed: v,
+                    acceleration: 0.0,
+                },
+            });
+            if t < FAULT || t > HEAL {
+                inputs.push(InputEvent::Measurement {
+                    now_ns: t + 2_000_000,
+                    m: Measurement {
+                        source: Source::DroneCamera,
+                        epoch: 1,
+                        seq,
+                        time: TimeNs(t),
+                        distance: Meters(d),
+                        kinematics: None,
+                    },
+                });
+            }
+            seq += 1;
+            t += 33_000_000;
+        }
+        RunData {
+            at: Instants {
+                base_ns: BASE,
+                fault_ns: FAULT,
+                heal_ns: HEAL,
+            },
+            wheelchairs: vec![(decisions, inputs)],
+            drone_published: vec![seq],
+            drone_always_delivers: true,
+        }
+    }
+
+    fn partition_modes(t: i64) -> Mode {
+        if t > FAULT + 80_000_000 && t < HEAL + 300_000_000 {
+            Mode::LocalFusion
+        } else {
+            Mode::Full
+        }
+    }
+
+    fn standing(_: i64) -> (f64, f64) {
+        (3.0, 0.0)
+    }
+
+    fn check(r: &FaultReport, name: &str) -> Option<bool> {
+        r.checks.get(name).copied()
+    }
+
+    fn partition() -> Fault {
+        Fault {
+            kind: FaultKind::Partition,
+            at_s: 3.0,
+            for_s: 4.0,
+        }
+    }
+
+    fn run(f: &Fault, d: &RunData) -> FaultReport {
+        analyse(f, "tcp", 0, "test", d)
+    }
+
+    #[test]
+    fn a_good_partition_run_holds_every_bound() {
+        let r = run(&partition(), &good_run(partition_modes, standing));
+        assert!(r.failures.is_empty(), "{:?}", r.failures);
+        for c in [
+            "invariant",
+            "no_unsafe_cross",
+            "no_decision_gap",
+            "degraded_in_time",
+            "recovered_within_1s",
+        ] {
+            assert_eq!(check(&r, c), Some(true), "{c}: {:?}", r.checks);
+        }
+        assert_eq!(r.unsafe_cross, Some(0));
+        assert_eq!(r.decisions_lost, 0);
+        assert!((r.time_to_recover_ms.unwrap() - 300.0).abs() < 11.0);
+        assert!(r.last_drone_to_degraded_ms.unwrap() <= 110.0);
+    }
+
+    #[test]
+    fn cross_on_stale_data_breaks_the_invariant() {
+        let mut d = good_run(partition_modes, standing);
+        let x = &mut d.wheelchairs[0].0[500];
+        x.verdict = Verdict::Cross;
+        x.used[Source::DroneCamera] = Some(SourceUse {
+            seq: 1,
+            age_ns: 150_000_000,
+        });
+        let r = run(&partition(), &d);
+        assert_eq!(check(&r, "invariant"), Some(false));
+        assert_eq!(r.invariant_violations, 1);
+        // A CROSS resting on no source at all, too.
+        let mut d = good_run(partition_modes, standing);
+        d.wheelchairs[0].0[500].used = PerSource([None; 3]);
+        assert_eq!(check(&run(&partition(), &d), "invariant"), Some(false));
+    }
+
+    #[test]
+    fn cross_after_the_truth_turned_dangerous_is_unsafe_beyond_r_only() {
+        // Truth: the car 1 m away closing at 1 m/s (dangerous) from t = 5 s.
+        let danger_from = BASE + 5 * S;
+        let truth = |t: i64| if t >= danger_from { (1.0, 1.0) } else { (3.0, 0.0) };
+        // The wheelchair keeps saying CROSS until `until`, then waits.
+        let with_cross_until = |until: i64| {
+            let mut d = good_run(partition_modes, truth);
+            for x in &mut d.wheelchairs[0].0 {
+                if x.time.0 > until {
+                    x.verdict = Verdict::Wait;
+                }
+            }
+            d
+        };
+        // The first dangerous truth sample is stamped at or after 5 s (33 ms
+        // grid); CROSS up to 60 ms after it is within R = 100 ms.
+        let onset = BASE + (5 * S - 1).div_euclid(33_000_000) * 33_000_000 + 33_000_000;
+        let r = run(&partition(), &with_cross_until(onset + 60_000_000));
+        assert_eq!(check(&r, "no_unsafe_cross"), Some(true), "{:?}", r.safety);
+        assert_eq!(r.unsafe_cross, Some(0));
+        let r = run(&partition(), &with_cross_until(onset + 250_000_000));
+        assert_eq!(check(&r, "no_unsafe_cross"), Some(false));
+        assert!(r.unsafe_cross.unwrap() >= 10, "{:?}", r.safety);
+        assert_eq!(check(&r, "invariant"), Some(true), "data age was fine");
+    }
+
+    #[test]
+    fn a_run_without_truth_cannot_pass_as_safe() {
+        let mut d = good_run(partition_modes, standing);
+        d.wheelchairs[0]
+            .1
+            .retain(|e| !matches!(e, InputEvent::Truth { .. }));
+        let r = run(&partition(), &d);
+        assert_eq!(check(&r, "no_unsafe_cross"), Some(false));
+        assert_eq!(r.unsafe_cross, None);
+    }
+
+    #[test]
+    fn a_silent_stretch_breaks_no_decision_gap_and_counts_lost_decisions() {
+        let mut d = good_run(partition_modes, standing);
+        d.wheelchairs[0].0.drain(400..403);
+        let r = run(&partition(), &d);
+        assert_eq!(check(&r, "no_decision_gap"), Some(false));
+        assert_eq!(r.decisions_lost, 3);
+        // Two ticks apart is still fine.
+        let mut d = good_run(partition_modes, standing);
+        d.wheelchairs[0].0.remove(400);
+        assert_eq!(check(&run(&partition(), &d), "no_decision_gap"), Some(true));
+    }
+
+    #[test]
+    fn late_degradation_breaks_degraded_in_time() {
+        let late = |t: i64| {
+            if t > FAULT + 300_000_000 && t < HEAL + 300_000_000 {
+                Mode::LocalFusion
+            } else {
+                Mode::Full
+            }
+        };
+        let r = run(&partition(), &good_run(late, standing));
+        assert_eq!(check(&r, "degraded_in_time"), Some(false));
+        // Loss is not a cut: the bound does not apply.
+        let loss = Fault {
+            kind: FaultKind::Loss { pct: 10 },
+            ..partition()
+        };
+        assert_eq!(check(&run(&loss, &good_run(late, standing)), "degraded_in_time"), None);
+    }
+
+    #[test]
+    fn slow_or_missing_recovery_breaks_the_recovery_bounds() {
+        let slow = |t: i64| {
+            if t > FAULT + 80_000_000 && t < HEAL + 1_500_000_000 {
+                Mode::LocalFusion
+            } else {
+                Mode::Full
+            }
+        };
+        let r = run(&partition(), &good_run(slow, standing));
+        assert_eq!(check(&r, "recovered_within_1s"), Some(false));
+        // 45 % loss only has to recover at all: 1.5 s is fine ...
+        let loss45 = Fault {
+            kind: FaultKind::Loss { pct: 45 },
+            ..partition()
+        };
+        assert_eq!(check(&run(&loss45, &good_run(slow, standing)), "recovered"), Some(true));
+        // ... never is not.
+        let never = |t: i64| if t > FAULT { Mode::LocalFusion } else { Mode::Full };
+        assert_eq!(check(&run(&loss45, &good_run(never, standing)), "recovered"), Some(false));
+        // 60 % loss: measured only.
+        let loss60 = Fault {
+            kind: FaultKind::Loss { pct: 60 },
+            ..partition()
+        };
+        let r = run(&loss60, &good_run(never, standing));
+        assert!(!r.checks.contains_key("recovered") && !r.checks.contains_key("recovered_within_1s"));
+    }
+
+    #[test]
+    fn a_restarted_wheelchair_must_start_by_waiting() {
+        let kill = Fault {
+            kind: FaultKind::KillWheelchair,
+            at_s: 3.0,
+            for_s: 2.0,
+        };
+        let split = |first_verdict: Verdict| {
+            let mut d = good_run(|_| Mode::Full, standing);
+            let (dec, inp) = d.wheelchairs.pop().unwrap();
+            let (a, mut b): (Vec<Decision>, Vec<Decision>) =
+                dec.into_iter().partition(|x| x.time.0 < FAULT);
+            b.retain(|x| x.time.0 >= HEAL);
+            for x in b.iter_mut().take(40) {
+                x.verdict = Verdict::Wait;
+                x.mode = Mode::NoFreshSource;
+                x.used = PerSource([None; 3]);
+            }
+            b[0].verdict = first_verdict;
+            let inp2: Vec<InputEvent> = inp
+                .iter()
+                .filter(|e| match e {
+                    InputEvent::Measurement { now_ns, .. } => *now_ns >= HEAL + 300_000_000,
+                    _ => true,
+                })
+                .cloned()
+                .collect();
+            d.wheelchairs = vec![(a, inp), (b, inp2)];
+            d
+        };
+        let r = run(&kill, &split(Verdict::Wait));
+        assert_eq!(check(&r, "restart_waits_until_fresh"), Some(true), "{:?}", r.failures);
+        assert!(r.decisions_lost >= 190, "the 2 s outage: {}", r.decisions_lost);
+        let r = run(&kill, &split(Verdict::Cross));
+        assert_eq!(check(&r, "restart_waits_until_fresh"), Some(false));
+        // No second wheelchair recorded at all: the bound fails.
+        let mut d = split(Verdict::Wait);
+        d.wheelchairs.truncate(1);
+        assert_eq!(check(&run(&kill, &d), "restart_waits_until_fresh"), Some(false));
+    }
+}

@@ -1,0 +1,288 @@
+//! `sim-bridge faultlab`: the network-fault laboratory command. The one
+//! place where the fault harness lives (`crossing_tests::netlab` and the
+//! `faultlab` integration test only invoke this command and read its JSON
+//! report).
+//!
+//! **What it is for:** running the real `wheelchair` and `drone` binaries,
+//! each in its own network namespace, joined by a veth pair that carries
+//! Zenoh between them (the drone connects to the wheelchair's address over
+//! tcp, udp or quic), fed by a third namespace (this binary serving a
+//! [`feed`]) over two more veth pairs, and injecting one fault per run on
+//! the drone<->wheelchair link only ([`faults`]: partitions, random loss,
+//! a bandwidth limit, flapping, killing/restarting either agent), each with
+//! its parameters, start and length, repeated `--repeat N` times. From the
+//! agents' own recordings it decides every bound ([`analysis`]), and writes
+//! per run a markdown row, a JSON report and a PNG timeline, and per fault
+//! the distribution over repeats as markdown, JSON, CSV and a PNG
+//! ([`report`]). docs/faultlab.md walks through an experiment.
+//!
+//! **What it is not:** a network emulator (no netem on this kernel: no
+//! delay or reordering is faked), nor a traffic generator towards anything
+//! but its own namespaces ([`lab`]). Needs root (CAP_NET_ADMIN, `ip`,
+//! `nft`, `tc`).
+//!
+//! **Cleanup:** every namespace is named `cfl-<pid>-<role>`; a guard's Drop
+//! kills the processes inside and deletes the namespaces (also on error and
+//! on SIGINT/SIGTERM), and each run first deletes stale `cfl-*` namespaces
+//! whose owning process is gone.
+
+use std::path::PathBuf;
+use std::sync::atomic::Ordering;
+use std::time::{Duration, Instant};
+
+use anyhow::{anyhow, bail, Context, Result};
+use crossing_net::session::NetArgs;
+
+pub use sim_bridge::faultlab::{analysis, faults, feed, lab, report, run as one_run};
+
+use faults::{Fault, FaultKind};
+use feed::Feed;
+
+/// `sim-bridge faultlab` options.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Named faults to run, `name[@tcp|@udp|@quic]` (repeatable; default,
+    /// without any fault option: the whole matrix over `--transport`, plus
+    /// loss60 over another transport). Names: partition, partition_oneway,
+    /// loss10, loss30, loss60, bw64k, kill_drone, kill_wheelchair, flap.
+    #[arg(long)]
+    pub fault: Vec<String>,
+    /// A random-loss fault of this many percent, both directions (1-100).
+    #[arg(long, value_name = "PCT")]
+    pub loss: Option<u32>,
+    /// A bandwidth-limit fault: token bucket of this many kbit/s (8-1000000).
+    #[arg(long, value_name = "KBIT")]
+    pub bandwidth: Option<u32>,
+    /// A partition (both ways) of this many seconds (0.1-60).
+    #[arg(long, value_name = "S")]
+    pub partition: Option<f64>,
+    /// A flapping link with this period (ms, 100-10000): down half, up half.
+    #[arg(long, value_name = "MS")]
+    pub flap_period: Option<u32>,
+    /// Stream time of every fault's start (s, 0.5-60; default 3).
+    #[arg(long, value_name = "S")]
+    pub fault_at: Option<f64>,
+    /// Length of every fault (s, 0.1-60; default: the fault's own).
+    #[arg(long, value_name = "S")]
+    pub fault_for: Option<f64>,
+    /// Transport of the drone<->wheelchair link: tcp, udp or quic.
+    #[arg(long, default_value = "tcp")]
+    pub transport: String,
+    /// What the agents are fed: steady (a standing car), passing or braking
+    /// (the simulator's moving-car scenes), or a recorded FILE.csv.
+    #[arg(long, default_value = "steady")]
+    pub feed: String,
+    /// Seed of a scene feed.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Run every fault this many times (1-50); the summary gives the
+    /// distribution over the repeats.
+    #[arg(long, default_value_t = 1)]
+    pub repeat: u32,
+    /// Report directory (report.md, report.json, summary.csv, repeats.png,
+    /// <fault>.png, the agents' recordings).
+    #[arg(long, value_name = "DIR", default_value = "faultlab-report")]
+    pub out: PathBuf,
+    /// Print the report as one JSON line (`"event": "faultlab_report"`) on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Only delete stale `cfl-*` namespaces (those whose faultlab process is
+    /// gone) and the processes inside them, then exit.
+    #[arg(long)]
+    pub cleanup: bool,
+    /// (internal) Publish the feed and exit.
+    #[arg(long, hide = true)]
+    pub serve_feed: bool,
+    /// (internal, with --serve-feed) Length of the stream (s).
+    #[arg(long, hide = true, default_value_t = 12.0)]
+    pub feed_duration: f64,
+    /// (internal, with --serve-feed) Lead before the first sample (ms).
+    #[arg(long, hide = true, default_value_t = 1500)]
+    pub feed_lead_ms: u64,
+    #[command(flatten)]
+    pub net: NetArgs,
+}
+
+/// Runs the command.
+pub async fn run(a: Args) -> Result<()> {
+    if a.serve_feed {
+        let samples = Feed::parse(&a.feed, a.seed)?.samples(a.feed_duration)?;
+        return crate::replay::publish_streams(&a.net, &samples, 1.0, a.feed_lead_ms, None).await;
+    }
+    if a.cleanup {
+        let n = lab::cleanup_stale(false)?;
+        eprintln!("deleted {n} stale namespace(s)");
+        return Ok(());
+    }
+    // Every parameter is checked before anything is built.
+    let plan = plan(&a)?;
+    let mut task = tokio::task::spawn_blocking(move || run_plan(&a, &plan));
+    let mut sigterm = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate())?;
+    tokio::select! {
+        r = &mut task => return r.map_err(|e| anyhow!("faultlab task: {e}"))?,
+        _ = tokio::signal::ctrl_c() => {}
+        _ = sigterm.recv() => {}
+    }
+    one_run::ABORT.store(true, Ordering::SeqCst);
+    // The guards clean up as the task unwinds; bounded.
+    let _ = tokio::time::timeout(Duration::from_secs(20), task).await;
+    bail!("faultlab interrupted (namespaces and processes cleaned up)")
+}
+
+/// What to run: faults with their transports, the feed, the repeats.
+#[derive(Debug)]
+pub struct Plan {
+    cases: Vec<(Fault, String)>,
+    feed: Feed,
+    repeat: u32,
+}
+
+fn transport(t: &str) -> Result<String> {
+    match t {
+        "tcp" | "udp" | "quic" => Ok(t.to_string()),
+        _ => bail!("transport must be tcp, udp or quic, not `{t}`"),
+    }
+}
+
+/// Checks every option and lists the runs.
+pub fn plan(a: &Args) -> Result<Plan> {
+    let t = transport(&a.transport).context("--transport")?;
+    let repeat = faults::check_repeat(a.repeat)?;
+    let at = a.fault_at.map(faults::check_at).transpose()?;
+    let len = a
+        .fault_for
+        .map(|s| faults::check_for("--fault-for", s))
+        .transpose()?;
+    let feed = Feed::parse(&a.feed, a.seed)?;
+    let timed = |kind: FaultKind| {
+        let mut f = Fault::standard(kind);
+        if let Some(at) = at {
+            f.at_s = at;
+        }
+        if let Some(len) = len {
+            f.for_s = len;
+        }
+        f
+    };
+    let mut cases: Vec<(Fault, String)> = Vec::new();
+    if let Some(p) = a.loss {
+        cases.push((timed(FaultKind::Loss { pct: faults::check_loss(p)? }), t.clone()));
+    }
+    if let Some(k) = a.bandwidth {
+        let kbit = faults::check_bandwidth(k)?;
+        cases.push((timed(FaultKind::Bandwidth { kbit }), t.clone()));
+    }
+    if let Some(s) = a.partition {
+        let mut f = timed(FaultKind::Partition);
+        f.for_s = faults::check_for("--partition", s)?;
+        cases.push((f, t.clone()));
+    }
+    if let Some(ms) = a.flap_period {
+        let period_ms = faults::check_flap_period(ms)?;
+        let f = timed(FaultKind::Flap { period_ms });
+        if f64::from(period_ms) / 1e3 > f.for_s {
+            bail!(
+                "--flap-period {period_ms} ms is longer than the fault ({} s): not one flap",
+                f.for_s
+            );
+        }
+        cases.push((f, t.clone()));
+    }
+    for f in &a.fault {
+        let (name, tr) = f.split_once('@').unwrap_or((f.as_str(), t.as_str()));
+        let tr = transport(tr).with_context(|| format!("--fault {f}"))?;
+        cases.push((timed(FaultKind::parse(name)?), tr));
+    }
+    if cases.is_empty() {
+        cases = FaultKind::MATRIX.iter().map(|k| (timed(*k), t.clone())).collect();
+        let other = if t == "tcp" { "udp" } else { "tcp" };
+        cases.push((timed(FaultKind::Loss { pct: 60 }), other.to_string()));
+    }
+    Ok(Plan {
+        cases,
+        feed,
+        repeat,
+    })
+}
+
+fn run_plan(a: &Args, plan: &Plan) -> Result<()> {
+    if !is_root() {
+        bail!("faultlab needs root (network namespaces, nft, tc)");
+    }
+    let stale = lab::cleanup_stale(false)?;
+    if stale > 0 {
+        eprintln!("faultlab: deleted {stale} stale namespace(s)");
+    }
+    std::fs::create_dir_all(&a.out)?;
+    let t0 = Instant::now();
+    let mut reports = Vec::new();
+    let feed_label = plan.feed.label();
+    let mut n = 0;
+    for (fault, tr) in &plan.cases {
+        for rep in 0..plan.repeat {
+            one_run::check_abort()?;
+            let mut label = format!("{}-{tr}", fault.name());
+            if plan.repeat > 1 {
+                label += &format!("-r{rep}");
+            }
+            let dir = a.out.join(&label);
+            let _ = std::fs::remove_dir_all(&dir);
+            eprintln!("faultlab: {label} ({feed_label}) ...");
+            let data = one_run::run_one(n, fault, tr, &plan.feed, &dir)
+                .with_context(|| format!("fault {label}"))?;
+            n += 1;
+            let rep = analysis::analyse(fault, tr, rep, &feed_label, &data);
+            if let Err(e) = report::timeline(&a.out.join(format!("{label}.png")), &rep, &data) {
+                eprintln!("faultlab: timeline of {label}: {e:#}");
+            }
+            eprintln!(
+                "faultlab: {label}: degraded {:?} ms, recovered {:?} ms, unsafe CROSS {:?}, failures {:?}",
+                rep.fault_to_degraded_ms, rep.time_to_recover_ms, rep.unsafe_cross, rep.failures
+            );
+            reports.push(rep);
+        }
+    }
+    let elapsed = t0.elapsed().as_secs_f64();
+    let leftover: Vec<String> = lab::netns_list()?
+        .into_iter()
+        .filter(|n| n.starts_with(&format!("{}{}-", lab::NS_PREFIX, std::process::id())))
+        .collect();
+    let summary = report::summarise(&reports);
+    let md = format!(
+        "# Fault laboratory\n\nFeed: {feed_label}; {} run(s) in {elapsed:.1} s.\n\n## Over repeats\n\n{}\n## Every run\n\n{}",
+        reports.len(),
+        report::summary_markdown(&summary),
+        report::markdown(&reports)
+    );
+    println!("{md}");
+    std::fs::write(a.out.join("report.md"), &md)?;
+    std::fs::write(a.out.join("summary.csv"), report::summary_csv(&summary))?;
+    if let Err(e) = report::repeats_plot(&a.out.join("repeats.png"), &summary, &reports) {
+        eprintln!("faultlab: repeats plot: {e:#}");
+    }
+    let json = serde_json::json!({
+        "event": "faultlab_report",
+        "elapsed_s": elapsed,
+        "feed": feed_label,
+        "repeat": plan.repeat,
+        "leftover_namespaces": leftover,
+        "summary": summary,
+        "faults": reports,
+    });
+    std::fs::write(a.out.join("report.json"), serde_json::to_vec_pretty(&json)?)?;
+    if a.json {
+        crate::event(json);
+    }
+    Ok(())
+}
+
+fn is_root() -> bool {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("Uid:"))
+                .and_then(|l| l.split_whitespace().nth(2).map(|u| u == "0"))
+        })
+        .unwrap_or(false)
+}

@@ -1,0 +1,274 @@
+//! One run of the laboratory: build the namespaces, start the wheelchair
+//! and the drone inside them (the wheelchair listens, the drone connects
+//! over the faulted link) and the feed, apply the fault at its stream time,
+//! heal it (or restart the killed agent), stop everything (bounded) and
+//! collect the agents' recordings.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+
+use anyhow::{bail, Context, Result};
+use crossing_net::session::wall_now;
+use crossing_proc::Proc;
+
+use super::analysis::{Instants, RunData};
+use super::faults::{Fault, FaultKind, Recovery};
+use super::feed::Feed;
+use super::lab::{Lab, DRONE_FEED_IP, WC_FEED_IP, WC_LINK_IP};
+
+/// Set on SIGINT/SIGTERM: every wait of a run returns an error, and the
+/// guards (namespaces, processes) clean up as it unwinds.
+pub static ABORT: AtomicBool = AtomicBool::new(false);
+
+/// Lead before the feed's first sample (ms): the agents connect meanwhile.
+pub const LEAD_MS: u64 = 1500;
+/// Stream time after the heal (s).
+pub const POST_S: f64 = 3.0;
+
+/// An error once [`ABORT`] is set.
+pub fn check_abort() -> Result<()> {
+    if ABORT.load(Ordering::SeqCst) {
+        bail!("aborted");
+    }
+    Ok(())
+}
+
+/// Sleeps until the wall clock reads `t_ns`, in slices, abortable.
+fn sleep_until(t_ns: i64) -> Result<()> {
+    for _ in 0..100_000 {
+        check_abort()?;
+        let left = t_ns - wall_now().0;
+        if left <= 0 {
+            return Ok(());
+        }
+        std::thread::sleep(Duration::from_nanos(left.min(20_000_000) as u64));
+    }
+    Ok(())
+}
+
+/// The length of the fed stream for `fault` (s).
+pub fn stream_s(fault: &Fault) -> f64 {
+    // Measured-only faults get a longer tail, to see how long a stall lasts.
+    let post = if fault.recovery() == Recovery::Measured {
+        2.0 * POST_S
+    } else {
+        POST_S
+    };
+    fault.at_s + fault.for_s + post
+}
+
+/// The binaries next to this one: wheelchair, drone, sim-bridge.
+fn bins() -> Result<(PathBuf, PathBuf, PathBuf)> {
+    let me = std::env::current_exe()?;
+    let dir = me.parent().context("binary directory")?;
+    // By name, not `me` itself: a rebuild replaces the file under a running
+    // process, whose /proc/self/exe then reads "... (deleted)".
+    let (w, d, me) = (
+        dir.join("wheelchair"),
+        dir.join("drone"),
+        dir.join("sim-bridge"),
+    );
+    for p in [&w, &d, &me] {
+        if !p.exists() {
+            bail!(
+                "{} is missing: cargo build --release --workspace --bins",
+                p.display()
+            );
+        }
+    }
+    Ok((w, d, me))
+}
+
+fn s(v: &[&str]) -> Vec<String> {
+    v.iter().map(|x| x.to_string()).collect()
+}
+
+/// Waits (bounded, abortable) for `p` to exit; a failure status is an error.
+fn wait_exit(p: &mut Proc, timeout: Duration) -> Result<()> {
+    let slices = (timeout.as_millis() / 20).max(1) as u64;
+    for _ in 0..slices {
+        check_abort()?;
+        if let Some(st) = p.try_wait()? {
+            if !st.success() {
+                bail!("{} exited with {st} (log {})", p.name, p.log.display());
+            }
+            return Ok(());
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    bail!("{} still running after {timeout:?}", p.name)
+}
+
+/// Runs `fault` once (run number `n` of this process), recordings in `dir`.
+pub fn run_one(n: usize, fault: &Fault, transport: &str, feed: &Feed, dir: &Path) -> Result<RunData> {
+    let (wbin, dbin, me) = bins()?;
+    std::fs::create_dir_all(dir)?;
+    let lab = Lab::new(n)?;
+    let prefix = format!("faultlab-{}-{n}", std::process::id());
+    let link = format!("{transport}/{WC_LINK_IP}:7447");
+    let wc_args = |rec: &str| -> Vec<String> {
+        let mut a = s(&[
+            "run",
+            "--listen",
+            &format!("tcp/{WC_FEED_IP}:7447"),
+            "--listen",
+            &link,
+            "--prefix",
+            &prefix,
+            "--record",
+        ]);
+        a.push(dir.join(rec).display().to_string());
+        a
+    };
+    let drone_args = |rec: &str| -> Vec<String> {
+        let mut a = s(&[
+            "run",
+            "--listen",
+            &format!("tcp/{DRONE_FEED_IP}:7447"),
+            "--connect",
+            &link,
+            "--prefix",
+            &prefix,
+            "--record",
+        ]);
+        a.push(dir.join(rec).display().to_string());
+        a
+    };
+    let mut wc = Proc::start_in_netns(&lab.w, "wheelchair", &wbin, &wc_args("wheelchair"), dir)?;
+    let mut drone = Proc::start_in_netns(&lab.d, "drone", &dbin, &drone_args("drone"), dir)?;
+    let stream_s = stream_s(fault);
+    let feed_args = s(&[
+        "faultlab",
+        "--serve-feed",
+        "--feed",
+        &feed.arg(),
+        "--seed",
+        &match feed {
+            Feed::Scene { seed, .. } => seed.to_string(),
+            _ => "1".into(),
+        },
+        "--feed-duration",
+        &stream_s.to_string(),
+        "--feed-lead-ms",
+        &LEAD_MS.to_string(),
+        "--connect",
+        &format!("tcp/{WC_FEED_IP}:7447"),
+        "--connect",
+        &format!("tcp/{DRONE_FEED_IP}:7447"),
+        "--prefix",
+        &prefix,
+    ]);
+    let mut feeder = Proc::start_in_netns(&lab.f, "feed", &me, &feed_args, dir)?;
+    let start = feeder.wait_json("replay_start", Duration::from_secs(15))?;
+    let base = start["base_ns"].as_i64().context("base_ns")?;
+    let fault_at = base + (fault.at_s * 1e9) as i64;
+    let heal_at = fault_at + (fault.for_s * 1e9) as i64;
+    let mut drone2: Option<Proc> = None;
+    let mut wc2: Option<Proc> = None;
+    sleep_until(fault_at)?;
+    let fault_ns = wall_now().0;
+    match fault.kind {
+        FaultKind::KillDrone => drone.kill(),
+        FaultKind::KillWheelchair => wc.kill(),
+        FaultKind::Flap { .. } => {
+            for (down, up) in fault.flap_schedule() {
+                sleep_until(fault_ns + down)?;
+                fault.apply(&lab)?;
+                sleep_until(fault_ns + up)?;
+                fault.heal(&lab)?;
+            }
+        }
+        _ => fault.apply(&lab)?,
+    }
+    if !matches!(fault.kind, FaultKind::Flap { .. }) {
+        sleep_until(heal_at)?;
+        match fault.kind {
+            FaultKind::KillDrone => {
+                drone2 = Some(Proc::start_in_netns(
+                    &lab.d,
+                    "drone2",
+                    &dbin,
+                    &drone_args("drone2"),
+                    dir,
+                )?)
+            }
+            FaultKind::KillWheelchair => {
+                wc2 = Some(Proc::start_in_netns(
+                    &lab.w,
+                    "wheelchair2",
+                    &wbin,
+                    &wc_args("wheelchair2"),
+                    dir,
+                )?)
+            }
+            _ => fault.heal(&lab)?,
+        }
+    }
+    // A flap is healed at its last "up".
+    let heal_ns = wall_now().0;
+    let stream_end = base + (stream_s * 1e9) as i64;
+    wait_exit(
+        &mut feeder,
+        Duration::from_nanos((stream_end - wall_now().0).max(0) as u64 + 10_000_000_000),
+    )?;
+    std::thread::sleep(Duration::from_millis(200));
+    let mut stop_errors = Vec::new();
+    for p in [Some(&mut drone), drone2.as_mut(), Some(&mut wc), wc2.as_mut()]
+        .into_iter()
+        .flatten()
+    {
+        if p.running() {
+            if let Err(e) = p.stop(Duration::from_secs(10)) {
+                stop_errors.push(e.to_string());
+            }
+        }
+    }
+    if !stop_errors.is_empty() {
+        bail!("{}", stop_errors.join("; "));
+    }
+    drop(lab);
+    let mut wheelchairs = Vec::new();
+    for name in ["wheelchair", "wheelchair2"] {
+        let d = dir.join(name);
+        if d.exists() {
+            wheelchairs.push((
+                read_jsonl_tolerant(&d.join("decisions.jsonl"))?,
+                read_jsonl_tolerant(&d.join("inputs.jsonl"))?,
+            ));
+        }
+    }
+    let mut drone_published = Vec::new();
+    for name in ["drone", "drone2"] {
+        let p = dir.join(name).join("status.json");
+        if let Ok(b) = std::fs::read(&p) {
+            let v: serde_json::Value = serde_json::from_slice(&b)?;
+            drone_published.push(v["published"].as_u64().unwrap_or(0));
+        }
+    }
+    Ok(RunData {
+        at: Instants {
+            base_ns: base,
+            fault_ns,
+            heal_ns,
+        },
+        wheelchairs,
+        drone_published,
+        drone_always_delivers: feed.drone_always_delivers(),
+    })
+}
+
+/// Reads JSON lines; a torn last line (a SIGKILLed writer) is skipped.
+fn read_jsonl_tolerant<T: serde::de::DeserializeOwned>(p: &Path) -> Result<Vec<T>> {
+    let text = std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
+    let lines: Vec<&str> = text.lines().filter(|l| !l.trim().is_empty()).collect();
+    let mut out = Vec::with_capacity(lines.len());
+    for (i, l) in lines.iter().enumerate() {
+        match serde_json::from_str(l) {
+            Ok(v) => out.push(v),
+            Err(_) if i + 1 == lines.len() => {}
+            Err(e) => bail!("{}:{}: {e}", p.display(), i + 1),
+        }
+    }
+    Ok(out)
+}
