@@ -2,7 +2,7 @@
 //!
 //! The harness itself — namespaces, veth pairs, nftables/tc faults, the
 //! agents inside, the analysis and the report — lives in ONE place,
-//! `sim-bridge faultlab` (sim-bridge/src/faultlab.rs). This module only
+//! `sim-bridge faultlab` (sim-bridge/src/faultlab/). This module only
 //! checks that network namespaces can be created here, runs that command
 //! (bounded) and returns its JSON report, and cleans up and lists the
 //! laboratory's namespaces. It is not a second harness.

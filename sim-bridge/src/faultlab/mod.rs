@@ -6,7 +6,7 @@
 //! **What it is for:** running the real `wheelchair` and `drone` binaries,
 //! each in its own network namespace, joined by a veth pair that carries
 //! Zenoh between them (the drone connects to the wheelchair's address over
-//! tcp, udp or quic), fed by a third namespace (this binary serving a
+//! tcp or udp), fed by a third namespace (this binary serving a
 //! [`feed`]) over two more veth pairs, and injecting one fault per run on
 //! the drone<->wheelchair link only ([`faults`]: partitions, random loss,
 //! a bandwidth limit, flapping, killing/restarting either agent), each with
@@ -41,7 +41,7 @@ use feed::Feed;
 /// `sim-bridge faultlab` options.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Named faults to run, `name[@tcp|@udp|@quic]` (repeatable; default,
+    /// Named faults to run, `name[@tcp|@udp]` (repeatable; default,
     /// without any fault option: the whole matrix over `--transport`, plus
     /// loss60 over another transport). Names: partition, partition_oneway,
     /// loss10, loss30, loss60, bw64k, kill_drone, kill_wheelchair, flap.
@@ -65,12 +65,14 @@ pub struct Args {
     /// Length of every fault (s, 0.1-60; default: the fault's own).
     #[arg(long, value_name = "S")]
     pub fault_for: Option<f64>,
-    /// Transport of the drone<->wheelchair link: tcp, udp or quic.
+    /// Transport of the drone<->wheelchair link: tcp or udp (quic is
+    /// refused: it needs certificates the laboratory does not provision).
     #[arg(long, default_value = "tcp")]
     pub transport: String,
-    /// What the agents are fed: steady (a standing car), passing or braking
-    /// (the simulator's moving-car scenes), or a recorded FILE.csv.
-    #[arg(long, default_value = "steady")]
+    /// What the agents are fed: passing or braking (the simulator's
+    /// moving-car scenes), steady (a standing car: staleness only), or a
+    /// recorded FILE.csv.
+    #[arg(long, default_value = "passing")]
     pub feed: String,
     /// Seed of a scene feed.
     #[arg(long, default_value_t = 1)]
@@ -139,7 +141,13 @@ pub struct Plan {
 
 fn transport(t: &str) -> Result<String> {
     match t {
-        "tcp" | "udp" | "quic" => Ok(t.to_string()),
+        "tcp" | "udp" => Ok(t.to_string()),
+        // Zenoh's QUIC link needs a server certificate and key; the
+        // laboratory does not provision them (yet): refused, not faked.
+        "quic" => bail!(
+            "transport quic needs TLS certificates, which the fault laboratory does not \
+             provision yet: use tcp or udp"
+        ),
         _ => bail!("transport must be tcp, udp or quic, not `{t}`"),
     }
 }
