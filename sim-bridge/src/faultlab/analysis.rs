@@ -474,7 +474,7 @@ mod tests {
         }
     }
 
-    /// A partition run as it should look: full/CROSS, degraded 80 ms after
+    /// A partition run as it should look: full/CROSS, degraded 40 ms after
     /// the fault, full again 300 ms after the heal; the drone delivers every
     /// 33 ms outside the fault; the truth a standing car (safe).
     fn good_run(
@@ -537,7 +537,7 @@ mod tests {
     }
 
     fn partition_modes(t: i64) -> Mode {
-        if t > FAULT + 80_000_000 && t < HEAL + 300_000_000 {
+        if t > FAULT + 40_000_000 && t < HEAL + 300_000_000 {
             Mode::LocalFusion
         } else {
             Mode::Full
