@@ -93,7 +93,8 @@ fn sibling(name: &str) -> Result<PathBuf> {
 
 /// A sibling binary as a supervised child (logs discarded; killed on drop).
 fn spawn(bin: &str, args: &[String]) -> Result<Proc> {
-    Proc::spawn(Spec::new(bin, &sibling(bin)?).args(args)).with_context(|| format!("starting {bin}"))
+    Proc::spawn(Spec::new(bin, &sibling(bin)?).args(args))
+        .with_context(|| format!("starting {bin}"))
 }
 
 fn net(listen: u16, connect: &[u16], prefix: &str) -> NetArgs {

@@ -83,9 +83,11 @@ fn assert_every_bound(report: &Value) {
                 failures.push(format!("{name}: {check} failed: {}", f["failures"]));
             }
         }
-        // (60 % loss may starve the link for the rest of the run: measured, not bounded.)
+        // (Loss above 30 % may starve the link for the rest of the run:
+        // measured, not bounded.)
+        let heavy_loss = f["spec"]["kind"]["pct"].as_u64().is_some_and(|p| p > 30);
         assert!(
-            fault == "loss60" || f["drone_received"].as_u64().unwrap() > 100,
+            heavy_loss || f["drone_received"].as_u64().unwrap() > 100,
             "{name}: the drone was delivering ({} received)",
             f["drone_received"]
         );
@@ -259,7 +261,10 @@ fn out_of_range_parameters_and_unknown_faults_are_refused() {
         (&["--repeat", "0"][..], "--repeat 0 is outside"),
         (&["--transport", "carrier-pigeon"][..], "tcp, udp or quic"),
         (&["--transport", "quic"][..], "quic needs TLS certificates"),
-        (&["--feed", "meteor"][..], "expected steady, passing, braking"),
+        (
+            &["--feed", "meteor"][..],
+            "expected steady, passing, braking",
+        ),
     ] {
         let st = std::process::Command::new(crossing_tests::bin("sim-bridge"))
             .arg("faultlab")

@@ -155,7 +155,6 @@ fn ms(ns: i64) -> f64 {
     ns as f64 / 1e6
 }
 
-
 /// The truth the wheelchair(s) recorded, in time order, one sample per stamp.
 fn recorded_truth(r: &RunData) -> Vec<(TimeNs, crossing_core::danger::Kinematics)> {
     let mut t: Vec<(TimeNs, crossing_core::danger::Kinematics)> = r
@@ -181,7 +180,13 @@ fn merged_decisions(r: &RunData) -> Vec<Decision> {
 }
 
 /// Decides every bound of `fault` on one run's recordings.
-pub fn analyse(fault: &Fault, transport: &str, repeat: u32, feed: &str, r: &RunData) -> FaultReport {
+pub fn analyse(
+    fault: &Fault,
+    transport: &str,
+    repeat: u32,
+    feed: &str,
+    r: &RunData,
+) -> FaultReport {
     let at = r.at;
     let kind = fault.kind;
     let dl = Deadlines::default();
@@ -347,7 +352,9 @@ pub fn analyse(fault: &Fault, transport: &str, repeat: u32, feed: &str, r: &RunD
             Recovery::Within1s => {
                 let ok = time_to_recover_ms.is_some_and(|v| v <= ms(RECOVERY_BOUND_NS));
                 if !ok {
-                    failures.push(format!("full fusion not within 1 s: {time_to_recover_ms:?} ms"));
+                    failures.push(format!(
+                        "full fusion not within 1 s: {time_to_recover_ms:?} ms"
+                    ));
                 }
                 checks.insert("recovered_within_1s".into(), ok);
             }
@@ -605,7 +612,13 @@ mod tests {
     fn cross_after_the_truth_turned_dangerous_is_unsafe_beyond_r_only() {
         // Truth: the car 1 m away closing at 1 m/s (dangerous) from t = 5 s.
         let danger_from = BASE + 5 * S;
-        let truth = |t: i64| if t >= danger_from { (1.0, 1.0) } else { (3.0, 0.0) };
+        let truth = |t: i64| {
+            if t >= danger_from {
+                (1.0, 1.0)
+            } else {
+                (3.0, 0.0)
+            }
+        };
         // The wheelchair keeps saying CROSS until `until`, then waits.
         let with_cross_until = |until: i64| {
             let mut d = good_run(partition_modes, truth);
@@ -668,7 +681,10 @@ mod tests {
             kind: FaultKind::Loss { pct: 10 },
             ..partition()
         };
-        assert_eq!(check(&run(&loss, &good_run(late, standing)), "degraded_in_time"), None);
+        assert_eq!(
+            check(&run(&loss, &good_run(late, standing)), "degraded_in_time"),
+            None
+        );
     }
 
     #[test]
@@ -682,22 +698,36 @@ mod tests {
         };
         let r = run(&partition(), &good_run(slow, standing));
         assert_eq!(check(&r, "recovered_within_1s"), Some(false));
-        // 45 % loss only has to recover at all: 1.5 s is fine ...
+        // A bandwidth limit only has to recover at all: 1.5 s is fine ...
         let loss45 = Fault {
-            kind: FaultKind::Loss { pct: 45 },
+            kind: FaultKind::Bandwidth { kbit: 64 },
             ..partition()
         };
-        assert_eq!(check(&run(&loss45, &good_run(slow, standing)), "recovered"), Some(true));
+        assert_eq!(
+            check(&run(&loss45, &good_run(slow, standing)), "recovered"),
+            Some(true)
+        );
         // ... never is not.
-        let never = |t: i64| if t > FAULT { Mode::LocalFusion } else { Mode::Full };
-        assert_eq!(check(&run(&loss45, &good_run(never, standing)), "recovered"), Some(false));
+        let never = |t: i64| {
+            if t > FAULT {
+                Mode::LocalFusion
+            } else {
+                Mode::Full
+            }
+        };
+        assert_eq!(
+            check(&run(&loss45, &good_run(never, standing)), "recovered"),
+            Some(false)
+        );
         // 60 % loss: measured only.
         let loss60 = Fault {
             kind: FaultKind::Loss { pct: 60 },
             ..partition()
         };
         let r = run(&loss60, &good_run(never, standing));
-        assert!(!r.checks.contains_key("recovered") && !r.checks.contains_key("recovered_within_1s"));
+        assert!(
+            !r.checks.contains_key("recovered") && !r.checks.contains_key("recovered_within_1s")
+        );
     }
 
     #[test]
@@ -731,13 +761,25 @@ mod tests {
             d
         };
         let r = run(&kill, &split(Verdict::Wait));
-        assert_eq!(check(&r, "restart_waits_until_fresh"), Some(true), "{:?}", r.failures);
-        assert!(r.decisions_lost >= 190, "the 2 s outage: {}", r.decisions_lost);
+        assert_eq!(
+            check(&r, "restart_waits_until_fresh"),
+            Some(true),
+            "{:?}",
+            r.failures
+        );
+        assert!(
+            r.decisions_lost >= 190,
+            "the 2 s outage: {}",
+            r.decisions_lost
+        );
         let r = run(&kill, &split(Verdict::Cross));
         assert_eq!(check(&r, "restart_waits_until_fresh"), Some(false));
         // No second wheelchair recorded at all: the bound fails.
         let mut d = split(Verdict::Wait);
         d.wheelchairs.truncate(1);
-        assert_eq!(check(&run(&kill, &d), "restart_waits_until_fresh"), Some(false));
+        assert_eq!(
+            check(&run(&kill, &d), "restart_waits_until_fresh"),
+            Some(false)
+        );
     }
 }

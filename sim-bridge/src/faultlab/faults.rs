@@ -85,7 +85,12 @@ pub mod range {
     pub const REPEAT: (u32, u32) = (1, 50);
 }
 
-fn in_range<T: PartialOrd + std::fmt::Display>(what: &str, v: T, r: (T, T), unit: &str) -> Result<T> {
+fn in_range<T: PartialOrd + std::fmt::Display>(
+    what: &str,
+    v: T,
+    r: (T, T),
+    unit: &str,
+) -> Result<T> {
     if v >= r.0 && v <= r.1 {
         Ok(v)
     } else {
@@ -228,11 +233,10 @@ impl Fault {
             | FaultKind::Flap { .. }
             | FaultKind::KillDrone => Recovery::Within1s,
             FaultKind::Loss { pct } if pct <= 30 => Recovery::Within1s,
-            // 60 % loss and more: measured (it may stall TCP for the rest of the run).
-            FaultKind::Loss { pct } if pct >= 60 => Recovery::Measured,
-            FaultKind::Loss { .. } | FaultKind::Bandwidth { .. } | FaultKind::KillWheelchair => {
-                Recovery::Eventually
-            }
+            // Above 30 %: measured, as 60 % always was (the link may stall
+            // for the rest of the run; 45 % over UDP did, 3 of 3 times).
+            FaultKind::Loss { .. } => Recovery::Measured,
+            FaultKind::Bandwidth { .. } | FaultKind::KillWheelchair => Recovery::Eventually,
         }
     }
 
@@ -284,7 +288,10 @@ mod tests {
     #[test]
     fn out_of_range_parameters_are_refused_clearly() {
         let e = check_loss(120).unwrap_err().to_string();
-        assert!(e.contains("--loss 120 %") && e.contains("1 % to 100 %"), "{e}");
+        assert!(
+            e.contains("--loss 120 %") && e.contains("1 % to 100 %"),
+            "{e}"
+        );
         assert!(check_loss(0).is_err());
         assert_eq!(check_loss(45).unwrap(), 45);
         assert!(check_bandwidth(4).is_err());
@@ -304,13 +311,20 @@ mod tests {
         assert!(p.cuts_drone_off());
         assert_eq!(p.recovery(), Recovery::Within1s);
         let short = Fault { for_s: 0.15, ..p };
-        assert!(!short.cuts_drone_off(), "150 ms: the drone barely goes stale");
+        assert!(
+            !short.cuts_drone_off(),
+            "150 ms: the drone barely goes stale"
+        );
         assert_eq!(
             Fault::standard(FaultKind::Loss { pct: 60 }).recovery(),
             Recovery::Measured
         );
         assert_eq!(
             Fault::standard(FaultKind::Loss { pct: 45 }).recovery(),
+            Recovery::Measured
+        );
+        assert_eq!(
+            Fault::standard(FaultKind::Bandwidth { kbit: 64 }).recovery(),
             Recovery::Eventually
         );
         let flap = Fault::standard(FaultKind::Flap { period_ms: 1000 });

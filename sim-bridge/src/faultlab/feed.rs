@@ -170,7 +170,10 @@ mod tests {
                 .iter()
                 .filter(|x| x.source == StreamSource::Onboard(Source::DroneCamera))
                 .count();
-            assert!(drone > 300, "{kind}: the drone delivers throughout ({drone})");
+            assert!(
+                drone > 300,
+                "{kind}: the drone delivers throughout ({drone})"
+            );
             let dangerous: Vec<bool> = s
                 .iter()
                 .filter(|x| x.source == StreamSource::Tracker)

@@ -237,4 +237,3 @@ impl Drop for Lab {
         }
     }
 }
-

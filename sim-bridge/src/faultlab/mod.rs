@@ -174,7 +174,12 @@ pub fn plan(a: &Args) -> Result<Plan> {
     };
     let mut cases: Vec<(Fault, String)> = Vec::new();
     if let Some(p) = a.loss {
-        cases.push((timed(FaultKind::Loss { pct: faults::check_loss(p)? }), t.clone()));
+        cases.push((
+            timed(FaultKind::Loss {
+                pct: faults::check_loss(p)?,
+            }),
+            t.clone(),
+        ));
     }
     if let Some(k) = a.bandwidth {
         let kbit = faults::check_bandwidth(k)?;
@@ -202,7 +207,10 @@ pub fn plan(a: &Args) -> Result<Plan> {
         cases.push((timed(FaultKind::parse(name)?), tr));
     }
     if cases.is_empty() {
-        cases = FaultKind::MATRIX.iter().map(|k| (timed(*k), t.clone())).collect();
+        cases = FaultKind::MATRIX
+            .iter()
+            .map(|k| (timed(*k), t.clone()))
+            .collect();
         let other = if t == "tcp" { "udp" } else { "tcp" };
         cases.push((timed(FaultKind::Loss { pct: 60 }), other.to_string()));
     }

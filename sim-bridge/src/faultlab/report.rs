@@ -187,7 +187,6 @@ pub fn timeline(path: &Path, r: &FaultReport, data: &RunData) -> Result<()> {
     Ok(())
 }
 
-
 // ---------------------------------------------------------------- over repeats
 
 /// Median, p95 and max of one measure over the repeats that measured it.
@@ -334,7 +333,13 @@ pub fn summary_csv(rows: &[SummaryRow]) -> String {
             r.repeats_all_bounds_held
         );
         for d in measures(r) {
-            t += &format!(",{},{},{},{}", d.n, cell(d.median), cell(d.p95), cell(d.max));
+            t += &format!(
+                ",{},{},{},{}",
+                d.n,
+                cell(d.median),
+                cell(d.p95),
+                cell(d.max)
+            );
         }
         t.push('\n');
     }
@@ -454,7 +459,10 @@ mod tests {
     #[test]
     fn distributions_use_nearest_rank() {
         let d = Dist::of([3.0, 1.0, 2.0]);
-        assert_eq!((d.n, d.median, d.p95, d.max), (3, Some(2.0), Some(3.0), Some(3.0)));
+        assert_eq!(
+            (d.n, d.median, d.p95, d.max),
+            (3, Some(2.0), Some(3.0), Some(3.0))
+        );
         let d = Dist::of((1..=100).map(f64::from));
         assert_eq!((d.median, d.p95), (Some(50.0), Some(95.0)));
         let d = Dist::of(std::iter::empty());

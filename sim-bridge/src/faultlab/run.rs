@@ -101,7 +101,13 @@ fn wait_exit(p: &mut Proc, timeout: Duration) -> Result<()> {
 }
 
 /// Runs `fault` once (run number `n` of this process), recordings in `dir`.
-pub fn run_one(n: usize, fault: &Fault, transport: &str, feed: &Feed, dir: &Path) -> Result<RunData> {
+pub fn run_one(
+    n: usize,
+    fault: &Fault,
+    transport: &str,
+    feed: &Feed,
+    dir: &Path,
+) -> Result<RunData> {
     let (wbin, dbin, me) = bins()?;
     std::fs::create_dir_all(dir)?;
     let lab = Lab::new(n)?;
@@ -214,9 +220,14 @@ pub fn run_one(n: usize, fault: &Fault, transport: &str, feed: &Feed, dir: &Path
     )?;
     std::thread::sleep(Duration::from_millis(200));
     let mut stop_errors = Vec::new();
-    for p in [Some(&mut drone), drone2.as_mut(), Some(&mut wc), wc2.as_mut()]
-        .into_iter()
-        .flatten()
+    for p in [
+        Some(&mut drone),
+        drone2.as_mut(),
+        Some(&mut wc),
+        wc2.as_mut(),
+    ]
+    .into_iter()
+    .flatten()
     {
         if p.running() {
             if let Err(e) = p.stop(Duration::from_secs(10)) {
