@@ -50,8 +50,10 @@ fn assert_every_bound(report: &Value) {
             "{name}: unsafe CROSS (truth dangerous for more than R): {} {}",
             f["safety"], f["failures"]
         );
+        // (A killed wheelchair may be down for the whole dangerous stretch.)
         assert!(
-            f["safety"]["dangerous_ticks"].as_u64().unwrap_or(0) > 0,
+            f["fault"] == "kill_wheelchair"
+                || f["safety"]["dangerous_ticks"].as_u64().unwrap_or(0) > 0,
             "{name}: the moving car was dangerous at some point: {}",
             f["safety"]
         );
