@@ -9,6 +9,7 @@ mod record;
 mod render;
 mod replay;
 mod simulate;
+mod status;
 
 use clap::{Parser, Subcommand};
 
@@ -40,6 +41,8 @@ enum Command {
     Render(render::Args),
     /// Detection rate and distance error of the marker detector under each filter and level.
     Robustness(render::RobustnessArgs),
+    /// Ask an agent for its status counters (a Zenoh get on `<prefix>/<id>/status`).
+    Status(status::StatusArgs),
     /// Network-fault laboratory: agents in network namespaces, faults, report.
     Faultlab(faultlab::Args),
     /// (used by `latency`) publish timestamped probes for the bare-Zenoh floor.
@@ -71,6 +74,7 @@ fn main() -> anyhow::Result<()> {
         Command::Simulate(a) => rt.block_on(simulate::run(a)),
         Command::Render(a) => rt.block_on(render::run(a)),
         Command::Robustness(a) => render::robustness(a),
+        Command::Status(a) => rt.block_on(status::run(a)),
         Command::Faultlab(a) => rt.block_on(faultlab::run(a)),
         Command::ProbePub(a) => rt.block_on(latency::probe_pub(a)),
     }

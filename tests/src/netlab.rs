@@ -59,6 +59,7 @@ pub fn require_namespaces() -> bool {
                 panic!("{msg}; this is required in CI");
             }
             eprintln!("\n!!!!!!!! SKIPPING: {msg} !!!!!!!!\n");
+            crossing_data::dataset::report_skip(&msg);
             false
         }
     }

@@ -18,10 +18,7 @@ use std::process::Command;
 use std::time::Duration;
 
 use crossing_core::danger::{Danger, DangerParams, Verdict};
-use crossing_core::DangerVariant;
-use crossing_data::dataset;
 use crossing_data::dataset_write::to_csv_string;
-use crossing_data::evaluate::{evaluate, Series};
 use crossing_data::scenario::{simulate, ScenarioConfig, ScenarioKind};
 use crossing_tests::rig::Rig;
 use crossing_tests::{bin, temp_dir, Proc};
@@ -32,10 +29,65 @@ const ONSET_LAG_TICKS: usize = 30;
 const DISTANCE_FUSION_DIP_SEEDS: [u64; 1] = [5];
 const SEEDS: std::ops::RangeInclusive<u64> = 1..=10;
 
-/// Writes the scenario with the binary, evaluates the file with the binary
-/// (its JSON table) and, for the per-tick series the JSON leaves out, with
-/// the library on the same file; the two tables must agree.
-fn write_and_evaluate(kind: ScenarioKind, seed: u64, dir: &Path) -> (serde_json::Value, Series) {
+/// What `wheelchair evaluate --format json --series` printed: the series
+/// and the verdicts are the binary's own, nothing is recomputed here.
+struct BinSeries {
+    time_s: Vec<f64>,
+    tracker_danger: Vec<Option<f64>>,
+    /// Fused danger, by row name.
+    fused: std::collections::HashMap<&'static str, Vec<Option<f64>>>,
+    /// Fused verdict, by row name.
+    verdicts: std::collections::HashMap<&'static str, Vec<Verdict>>,
+}
+
+fn opt_series(v: &serde_json::Value) -> Vec<Option<f64>> {
+    v.as_array()
+        .expect("a series")
+        .iter()
+        .map(|x| {
+            assert!(x.is_null() || x.is_f64() || x.is_i64() || x.is_u64(), "{x}");
+            x.as_f64()
+        })
+        .collect()
+}
+
+impl BinSeries {
+    fn from_json(json: &serde_json::Value, what: &str) -> BinSeries {
+        let ser = &json["series"];
+        let time_s: Vec<f64> = ser["time_s"]
+            .as_array()
+            .unwrap_or_else(|| panic!("{what}: no series in the JSON output"))
+            .iter()
+            .map(|x| x.as_f64().expect("time"))
+            .collect();
+        let mut fused = std::collections::HashMap::new();
+        let mut verdicts = std::collections::HashMap::new();
+        for name in ["distance_fusion", "danger_fusion"] {
+            let f = opt_series(&ser[name]);
+            assert_eq!(f.len(), time_s.len(), "{what}: {name}");
+            fused.insert(name, f);
+        }
+        for name in ["distance_fusion", "danger_fusion", "voting_fusion"] {
+            let v: Vec<Verdict> = serde_json::from_value(json["verdicts"][name].clone())
+                .unwrap_or_else(|e| panic!("{what}: verdicts of {name}: {e}"));
+            assert_eq!(v.len(), time_s.len(), "{what}: {name}");
+            verdicts.insert(name, v);
+        }
+        let tracker_danger = opt_series(&ser["tracker_danger"]);
+        assert_eq!(tracker_danger.len(), time_s.len(), "{what}");
+        BinSeries {
+            time_s,
+            tracker_danger,
+            fused,
+            verdicts,
+        }
+    }
+}
+
+/// Writes the scenario with the binary (checked to be the library's table
+/// byte for byte) and evaluates the file with the binary: its JSON table,
+/// series and verdicts.
+fn write_and_evaluate(kind: ScenarioKind, seed: u64, dir: &Path) -> (serde_json::Value, BinSeries) {
     let csv = dir.join(format!("{kind}-{seed}.csv"));
     let st = Command::new(bin("sim-bridge"))
         .args(["simulate", "--scenario", kind.name(), "--seed"])
@@ -58,7 +110,7 @@ fn write_and_evaluate(kind: ScenarioKind, seed: u64, dir: &Path) -> (serde_json:
     let out = Command::new(bin("wheelchair"))
         .arg("evaluate")
         .arg(&csv)
-        .args(["--variant", "guarded", "--format", "json"])
+        .args(["--variant", "guarded", "--format", "json", "--series"])
         .output()
         .unwrap();
     assert!(
@@ -67,27 +119,20 @@ fn write_and_evaluate(kind: ScenarioKind, seed: u64, dir: &Path) -> (serde_json:
         String::from_utf8_lossy(&out.stderr)
     );
     let json: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON evaluation");
-    let ev = evaluate(
-        &dataset::load(&csv).unwrap(),
-        &DangerParams::default(),
-        DangerVariant::Guarded,
-    );
-    let rows = json["rows"].as_array().expect("rows");
-    assert_eq!(rows.len(), ev.rows.len(), "{kind}/{seed}");
-    for (j, r) in rows.iter().zip(&ev.rows) {
-        assert_eq!(j["name"], r.name, "{kind}/{seed}");
-        assert_eq!(
-            j["accuracy"].as_f64(),
-            r.accuracy,
-            "{kind}/{seed}: {}",
-            r.name
-        );
+    let ser = BinSeries::from_json(&json, &format!("{kind}/{seed}"));
+    // The verdicts are those of the printed fused dangers (an undefined
+    // danger is unknown, hence WAIT).
+    let p = DangerParams::default();
+    for name in ["distance_fusion", "danger_fusion"] {
+        for (g, v) in ser.fused[name].iter().zip(&ser.verdicts[name]) {
+            assert_eq!(
+                p.verdict(g.map_or(Danger::Unknown, Danger::Level)),
+                *v,
+                "{kind}/{seed}: {name}"
+            );
+        }
     }
-    (json, ev.series)
-}
-
-fn verdict(p: &DangerParams, g: Option<f64>) -> Verdict {
-    p.verdict(g.map_or(Danger::Unknown, Danger::Level))
+    (json, ser)
 }
 
 #[test]
@@ -135,13 +180,9 @@ fn passing_fused_verdict_waits_from_true_danger_until_the_car_has_passed() {
             .unwrap();
         assert!(onset < closest, "seed {seed}");
         for name in ["distance_fusion", "danger_fusion"] {
-            let fused = if name == "distance_fusion" {
-                ser.distance_fusion.clone()
-            } else {
-                ser.danger_fusion.clone()
-            };
+            let verdicts = &ser.verdicts[name];
             let lag = (onset..=closest)
-                .filter(|&i| verdict(&p, fused[i]) != Verdict::Wait)
+                .filter(|&i| verdicts[i] != Verdict::Wait)
                 .map(|i| i - onset + 1)
                 .max()
                 .unwrap_or(0);
@@ -181,17 +222,14 @@ fn braking_fused_verdict_returns_to_cross_once_the_car_stands() {
         let settled = t.iter().position(|&x| x >= t[stopped] + 1.0).unwrap();
         assert!(settled + 100 < t.len(), "at least 1 s is checked");
         for name in ["distance_fusion", "danger_fusion"] {
-            let fused = if name == "distance_fusion" {
-                ser.distance_fusion.clone()
-            } else {
-                ser.danger_fusion.clone()
-            };
+            let fused = &ser.fused[name];
+            let verdicts = &ser.verdicts[name];
             assert!(
                 (0..stopped).any(|i| fused[i].is_some_and(|g| g >= p.threshold)),
                 "seed {seed}: {name} never warned while the car was coming"
             );
             let waits: Vec<f64> = (settled..t.len())
-                .filter(|&i| verdict(&p, fused[i]) == Verdict::Wait)
+                .filter(|&i| verdicts[i] == Verdict::Wait)
                 .map(|i| t[i])
                 .collect();
             assert!(
@@ -250,16 +288,71 @@ fn published_scenario_reaches_the_wheelchair_sample_for_sample() {
     std::thread::sleep(Duration::from_millis(300));
     let rec = rig.finish().unwrap();
     rec.assert_every_tick();
-    let want = streams
+    // Every onboard sample of the wheelchair and every truth sample the
+    // binary published arrived at the wheelchair, in order, with its
+    // sequence number, its stamp (base + scenario time, at speed 1) and
+    // its values bit for bit; and nothing else arrived on those streams.
+    use crossing_core::Source;
+    use crossing_data::record::InputEvent;
+    use crossing_data::replay_streams::StreamSource;
+    let base = start["base_ns"].as_i64().expect("base_ns");
+    for src in [Source::Range, Source::WheelchairCamera] {
+        let want: Vec<_> = streams
+            .iter()
+            .filter(|s| s.source == StreamSource::Onboard(src))
+            .collect();
+        let got = rec.measurements(src);
+        assert!(!want.is_empty(), "{src}: the scenario has samples");
+        assert_eq!(got.len(), want.len(), "{src}: samples published vs received");
+        let epoch = got[0].1.epoch;
+        for (i, (w, (_, m))) in want.iter().zip(&got).enumerate() {
+            let k = m.kinematics.unwrap_or_else(|| panic!("{src} #{i}: no rates"));
+            assert_eq!(
+                (m.epoch, m.seq, m.time.0, m.distance.0),
+                (epoch, w.seq, base + w.time.0, w.state.distance.0),
+                "{src} sample #{i}"
+            );
+            assert_eq!(
+                (k.distance.0, k.speed.0, k.acceleration.0),
+                (w.state.distance.0, w.state.speed.0, w.state.acceleration.0),
+                "{src} sample #{i}: rates"
+            );
+        }
+    }
+    let want: Vec<_> = streams
         .iter()
-        .filter(|s| {
-            s.source
-                == crossing_data::replay_streams::StreamSource::Onboard(
-                    crossing_core::Source::Range,
-                )
+        .filter(|s| s.source == StreamSource::Tracker)
+        .collect();
+    let got: Vec<_> = rec
+        .inputs
+        .iter()
+        .filter_map(|e| match e {
+            InputEvent::Truth { truth, .. } => Some(*truth),
+            _ => None,
         })
-        .count();
-    let got = rec.measurements(crossing_core::Source::Range).len();
-    assert_eq!(got, want, "every RSU sample of the scenario arrived");
+        .collect();
+    assert_eq!(got.len(), want.len(), "truth samples published vs received");
+    for (i, (w, t)) in want.iter().zip(&got).enumerate() {
+        assert_eq!(
+            (t.seq, t.time_ns, t.distance, t.speed, t.acceleration),
+            (
+                w.seq,
+                base + w.time.0,
+                w.state.distance.0,
+                w.state.speed.0,
+                w.state.acceleration.0
+            ),
+            "truth sample #{i}"
+        );
+    }
+    // The drone camera's samples went to the drone, whose estimates reached
+    // the wheelchair; no refused payload on any key.
+    assert!(!rec.measurements(Source::DroneCamera).is_empty());
+    assert!(
+        !rec.inputs
+            .iter()
+            .any(|e| matches!(e, InputEvent::Refused { .. })),
+        "a published payload was refused"
+    );
     assert!(rec.decisions.iter().any(|d| d.verdict == Verdict::Wait));
 }

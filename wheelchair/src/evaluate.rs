@@ -11,7 +11,8 @@ use anyhow::{bail, Context, Result};
 use crossing_core::policy::Decision;
 use crossing_core::{DangerVariant, TimeNs};
 use crossing_data::dataset;
-use crossing_data::evaluate::evaluate;
+use crossing_core::danger::{Danger, DangerParams, Verdict};
+use crossing_data::evaluate::{evaluate, Series};
 use crossing_data::record::{read_jsonl, InputEvent};
 use crossing_data::score::{score, LiveScore};
 use serde::Serialize;
@@ -48,6 +49,11 @@ pub struct EvaluateArgs {
     /// For input recordings: the live `decisions.jsonl` to compare, tick by tick.
     #[arg(long, value_name = "FILE")]
     decisions: Option<PathBuf>,
+    /// Tables, JSON output: add the per-tick series (times, each source's
+    /// and the tracker's distance and danger, the fused dangers) and the
+    /// verdict of every fusion on every tick, under `series` and `verdicts`.
+    #[arg(long)]
+    series: bool,
 }
 
 /// Danger function variant, for the command line.
@@ -73,6 +79,9 @@ pub fn run(a: EvaluateArgs) -> Result<()> {
 }
 
 fn evaluate_table(a: &EvaluateArgs) -> Result<()> {
+    if a.series && !matches!(a.format, Format::Json) {
+        bail!("--series needs --format json");
+    }
     let cfg = AgentConfig::load(a.config.as_deref())?;
     let run = dataset::load(&a.input)?;
     let variant = match a.variant {
@@ -82,6 +91,12 @@ fn evaluate_table(a: &EvaluateArgs) -> Result<()> {
     let ev = evaluate(&run, &cfg.policy.danger, variant);
     match a.format {
         Format::Text => print!("{}", ev.to_text()),
+        Format::Json if a.series => {
+            let mut v = serde_json::to_value(&ev)?;
+            v["series"] = serde_json::to_value(&ev.series)?;
+            v["verdicts"] = serde_json::to_value(fused_verdicts(&ev.series, &cfg.policy.danger))?;
+            println!("{}", serde_json::to_string_pretty(&v)?);
+        }
         Format::Json => println!("{}", serde_json::to_string_pretty(&ev)?),
     }
     if let Some(dir) = &a.plot {
@@ -90,6 +105,32 @@ fn evaluate_table(a: &EvaluateArgs) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// Per tick, the verdict of each fusion (an undefined fused danger is
+/// unknown, hence WAIT), as this evaluator decides it.
+#[derive(Debug, Serialize)]
+struct FusedVerdicts {
+    distance_fusion: Vec<Verdict>,
+    danger_fusion: Vec<Verdict>,
+    voting_fusion: Vec<Verdict>,
+}
+
+fn fused_verdicts(s: &Series, p: &DangerParams) -> FusedVerdicts {
+    let v = |xs: &[Option<f64>]| -> Vec<Verdict> {
+        xs.iter()
+            .map(|g| p.verdict(g.map_or(Danger::Unknown, Danger::Level)))
+            .collect()
+    };
+    FusedVerdicts {
+        distance_fusion: v(&s.distance_fusion),
+        danger_fusion: v(&s.danger_fusion),
+        voting_fusion: s
+            .voting_wait
+            .iter()
+            .map(|&w| if w { Verdict::Wait } else { Verdict::Cross })
+            .collect(),
+    }
 }
 
 /// The result of replaying an input recording.

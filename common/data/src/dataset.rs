@@ -303,7 +303,42 @@ pub fn recorded_run_for_tests(workspace_root: &Path) -> Option<PathBuf> {
         panic!("{msg}: it is required in CI");
     }
     eprintln!("\n!!!!!!!! WARNING: {msg}; SKIPPED outside CI !!!!!!!!\n");
+    report_skip(&msg);
     None
+}
+
+/// Environment variable naming the file where skipped tests are listed
+/// (set by `scripts/test.sh`, which counts them).
+pub const SKIP_LOG_ENV: &str = "CROSSING_SKIP_LOG";
+
+/// Records that the running test skips itself: prints
+/// `SKIPPED: <test name>: <reason>` on stderr and, when `CROSSING_SKIP_LOG`
+/// names a file, appends that line to it, so that `scripts/test.sh` counts
+/// the test as skipped rather than passed (libtest calls a test that
+/// returns early "ok"). The test name is the test thread's name, which
+/// libtest sets to the test's path.
+pub fn report_skip(reason: &str) {
+    use std::io::Write;
+    let name = std::thread::current()
+        .name()
+        .unwrap_or("<unnamed test>")
+        .to_owned();
+    let line = format!("SKIPPED: {name}: {}", reason.replace('\n', " "));
+    eprintln!("{line}");
+    if let Some(path) = std::env::var_os(SKIP_LOG_ENV) {
+        // One short append per line: concurrent test threads and processes
+        // do not interleave within a line.
+        match std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(&path)
+        {
+            Ok(mut f) => {
+                let _ = f.write_all(format!("{line}\n").as_bytes());
+            }
+            Err(e) => eprintln!("cannot append to {}: {e}", Path::new(&path).display()),
+        }
+    }
 }
 
 #[cfg(test)]

@@ -243,6 +243,16 @@ fn fixtures() -> Option<PathBuf> {
         panic!("CI must be able to generate the ONNX fixtures (pip install onnx): {why}");
     }
     eprintln!("SKIPPED real-ONNX YOLO test: {why} (pip install onnx to run it)");
+    // Counted as skipped by scripts/test.sh (same line format as
+    // crossing_data::dataset::report_skip; this crate does not depend on it).
+    if let Some(log) = std::env::var_os("CROSSING_SKIP_LOG") {
+        use std::io::Write;
+        let name = std::thread::current().name().unwrap_or("<unnamed test>").to_owned();
+        if let Ok(mut f) = std::fs::OpenOptions::new().create(true).append(true).open(log) {
+            let reason = why.replace('\n', " ");
+            let _ = f.write_all(format!("SKIPPED: {name}: {reason}\n").as_bytes());
+        }
+    }
     None
 }
 

@@ -515,13 +515,326 @@ mod tests {
         assert!(bad(wait).is_ok());
     }
 
+    // Structure-aware property tests. Random bytes alone almost never get
+    // past the version byte, so the inputs below are built from valid
+    // headers and valid messages, then mutated; every outcome is asserted.
+
+    fn source() -> impl Strategy<Value = Source> {
+        prop::sample::select(Source::ALL.to_vec())
+    }
+
+    fn mode() -> impl Strategy<Value = Mode> {
+        prop::sample::select(Mode::ALL.to_vec())
+    }
+
+    fn estimate() -> impl Strategy<Value = DistanceEstimate> {
+        (
+            source(),
+            any::<u64>(),
+            any::<u64>(),
+            any::<i64>(),
+            any::<i64>(),
+            prop_oneof![Just(0.0), 0.0..1e6f64],
+            proptest::option::of((-1e9..1e9f64, -1e9..1e9f64)),
+            proptest::option::of((1e-3f32..1e4f32, 0.0f32..=1.0f32)),
+        )
+            .prop_map(
+                |(source, epoch, seq, time_ns, published_ns, distance, rates, detection)| {
+                    DistanceEstimate {
+                        source,
+                        epoch,
+                        seq,
+                        time_ns,
+                        published_ns,
+                        distance,
+                        rates,
+                        detection,
+                    }
+                },
+            )
+    }
+
+    fn rsu() -> impl Strategy<Value = RsuReading> {
+        (any::<u64>(), any::<u64>(), any::<i64>(), [0.0..100f64; 4]).prop_map(
+            |(epoch, seq, time_ns, ranges)| RsuReading {
+                epoch,
+                seq,
+                time_ns,
+                ranges,
+            },
+        )
+    }
+
+    fn source_use() -> impl Strategy<Value = Option<SourceUse>> {
+        proptest::option::of(
+            (any::<u64>(), any::<i64>()).prop_map(|(seq, age_ns)| SourceUse { seq, age_ns }),
+        )
+    }
+
+    fn decision() -> impl Strategy<Value = DecisionMsg> {
+        (
+            (any::<i64>(), -1e18..1e18f64),
+            proptest::option::of(-1e6..1e6f64),
+            prop::bool::ANY,
+            mode(),
+            [source_use(), source_use(), source_use()],
+            any::<u32>(),
+            0..1_000_000_000i64,
+            any::<i64>(),
+        )
+            .prop_map(
+                |((tick, t), danger, cross, mode, used, revision, valid_for, published_ns)| {
+                    let time_ns = t as i64;
+                    DecisionMsg {
+                        tick,
+                        time_ns,
+                        danger,
+                        verdict: if cross { Verdict::Cross } else { Verdict::Wait },
+                        mode,
+                        used,
+                        revision,
+                        valid_until_ns: time_ns.saturating_add(valid_for),
+                        published_ns,
+                    }
+                },
+            )
+            .prop_filter("a valid decision", |m| m.validate().is_ok())
+    }
+
+    fn truth() -> impl Strategy<Value = TruthSample> {
+        (any::<u64>(), any::<i64>(), 0.0..1e6f64, -1e3..1e3f64, -1e4..1e4f64).prop_map(
+            |(seq, time_ns, distance, speed, acceleration)| TruthSample {
+                seq,
+                time_ns,
+                distance,
+                speed,
+                acceleration,
+            },
+        )
+    }
+
+    fn frame() -> impl Strategy<Value = FrameMsg> {
+        (
+            source(),
+            any::<u64>(),
+            any::<i64>(),
+            proptest::collection::vec(any::<u8>(), 1..200),
+        )
+            .prop_map(|(source, seq, time_ns, jpeg)| FrameMsg {
+                source,
+                seq,
+                time_ns,
+                jpeg,
+            })
+    }
+
+    /// A byte-level change of an encoded message.
+    #[derive(Debug, Clone)]
+    enum Mutation {
+        /// Replace the byte at (index modulo length) by a different value.
+        Set(usize, u8),
+        /// Keep only the first (n modulo length) bytes.
+        Truncate(usize),
+        /// Append bytes.
+        Append(Vec<u8>),
+        /// Insert a byte inside the body.
+        Insert(usize, u8),
+        /// Remove a byte of the body.
+        Remove(usize),
+    }
+
+    fn mutation() -> impl Strategy<Value = Mutation> {
+        prop_oneof![
+            (any::<usize>(), any::<u8>()).prop_map(|(i, b)| Mutation::Set(i, b)),
+            any::<usize>().prop_map(Mutation::Truncate),
+            proptest::collection::vec(any::<u8>(), 1..8).prop_map(Mutation::Append),
+            (any::<usize>(), any::<u8>()).prop_map(|(i, b)| Mutation::Insert(i, b)),
+            any::<usize>().prop_map(Mutation::Remove),
+        ]
+    }
+
+    /// Decodes a mutated encoding of `m` and checks the outcome the mutation
+    /// forces: a changed version byte is `WrongVersion`, a changed kind byte
+    /// `WrongKind`, a truncation `Empty`/`Malformed`, an appended tail
+    /// `TrailingBytes`; any change of the body decodes to a message that
+    /// validates and round-trips, or to a body error (never a header error).
+    fn check_mutation<M: Message + PartialEq + std::fmt::Debug>(
+        m: &M,
+        mutation: &Mutation,
+    ) -> Result<(), TestCaseError> {
+        let good = encode(m);
+        prop_assert_eq!(decode::<M>(&good).as_ref(), Ok(m), "the original decodes");
+        let mut b = good.clone();
+        let n = good.len();
+        let body = |i: usize| 2 + i % (n - 1).max(1);
+        match mutation {
+            Mutation::Set(i, v) => {
+                let i = i % n;
+                if b[i] == *v {
+                    return Ok(());
+                }
+                b[i] = *v;
+                let r = decode::<M>(&b);
+                match i {
+                    0 => prop_assert_eq!(r, Err(DecodeError::WrongVersion)),
+                    1 => prop_assert_eq!(r, Err(DecodeError::WrongKind)),
+                    _ => check_body_outcome(&b, r)?,
+                }
+            }
+            Mutation::Truncate(k) => {
+                let k = k % n;
+                let want = if k == 0 {
+                    DecodeError::Empty
+                } else {
+                    DecodeError::Malformed
+                };
+                prop_assert_eq!(decode::<M>(&b[..k]), Err(want));
+            }
+            Mutation::Append(tail) => {
+                b.extend(tail);
+                let want = if b.len() > M::MAX_BYTES {
+                    DecodeError::TooLarge
+                } else {
+                    DecodeError::TrailingBytes
+                };
+                prop_assert_eq!(decode::<M>(&b), Err(want));
+            }
+            Mutation::Insert(i, v) => {
+                b.insert(body(*i).min(n), *v);
+                let r = decode::<M>(&b);
+                check_body_outcome(&b, r)?;
+            }
+            Mutation::Remove(i) => {
+                if n <= 2 {
+                    return Ok(());
+                }
+                b.remove(2 + i % (n - 2));
+                let r = decode::<M>(&b);
+                check_body_outcome(&b, r)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// With a valid header, the outcome is a valid message that round-trips
+    /// or a body error; never a header error.
+    fn check_body_outcome<M: Message + PartialEq + std::fmt::Debug>(
+        bytes: &[u8],
+        r: Result<M, DecodeError>,
+    ) -> Result<(), TestCaseError> {
+        match r {
+            Ok(m) => {
+                prop_assert!(m.validate().is_ok());
+                prop_assert_eq!(decode::<M>(&encode(&m)), Ok(m));
+            }
+            Err(e) => prop_assert!(
+                matches!(
+                    e,
+                    DecodeError::Malformed | DecodeError::TrailingBytes | DecodeError::BadValue
+                ) || (e == DecodeError::TooLarge && bytes.len() > M::MAX_BYTES),
+                "{e:?} for a payload with a valid header"
+            ),
+        }
+        Ok(())
+    }
+
     proptest! {
+        #![proptest_config(ProptestConfig { cases: 512, ..ProptestConfig::default() })]
+
         #[test]
-        fn garbage_never_panics(bytes in proptest::collection::vec(any::<u8>(), 0..300)) {
-            let _ = decode::<DistanceEstimate>(&bytes);
+        fn garbage_never_panics_and_is_refused_by_its_first_bad_byte(
+            bytes in proptest::collection::vec(any::<u8>(), 0..300)
+        ) {
+            let r = decode::<DistanceEstimate>(&bytes);
+            match bytes.as_slice() {
+                [] => prop_assert_eq!(r, Err(DecodeError::Empty)),
+                [v, ..] if *v != WIRE_VERSION => prop_assert_eq!(r, Err(DecodeError::WrongVersion)),
+                [_] => prop_assert_eq!(r, Err(DecodeError::Malformed)),
+                [_, k, ..] if *k != Kind::Estimate as u8 => {
+                    prop_assert_eq!(r, Err(DecodeError::WrongKind))
+                }
+                _ => check_body_outcome(&bytes, r)?,
+            }
             let _ = decode::<RsuReading>(&bytes);
             let _ = decode::<DecisionMsg>(&bytes);
+            let _ = decode::<TruthSample>(&bytes);
             let _ = decode::<FrameMsg>(&bytes);
         }
+
+        #[test]
+        fn valid_header_random_body_is_a_valid_message_or_a_body_error(
+            body in proptest::collection::vec(any::<u8>(), 0..120)
+        ) {
+            let with = |k: Kind| {
+                let mut b = vec![WIRE_VERSION, k as u8];
+                b.extend(&body);
+                b
+            };
+            let b = with(Kind::Estimate);
+            check_body_outcome(&b, decode::<DistanceEstimate>(&b))?;
+            let b = with(Kind::Rsu);
+            check_body_outcome(&b, decode::<RsuReading>(&b))?;
+            let b = with(Kind::Decision);
+            check_body_outcome(&b, decode::<DecisionMsg>(&b))?;
+            let b = with(Kind::Truth);
+            check_body_outcome(&b, decode::<TruthSample>(&b))?;
+            let b = with(Kind::Frame);
+            check_body_outcome(&b, decode::<FrameMsg>(&b))?;
+        }
+
+        #[test]
+        fn random_valid_messages_round_trip(
+            e in estimate(), r in rsu(), d in decision(), t in truth(), f in frame()
+        ) {
+            prop_assert_eq!(decode::<DistanceEstimate>(&encode(&e)), Ok(e));
+            prop_assert_eq!(decode::<RsuReading>(&encode(&r)), Ok(r));
+            prop_assert_eq!(decode::<DecisionMsg>(&encode(&d)), Ok(d));
+            prop_assert_eq!(decode::<TruthSample>(&encode(&t)), Ok(t));
+            prop_assert_eq!(decode::<FrameMsg>(&encode(&f)), Ok(f.clone()));
+            // Each is refused on another message's key.
+            prop_assert_eq!(decode::<RsuReading>(&encode(&e)), Err(DecodeError::WrongKind));
+            prop_assert_eq!(decode::<DistanceEstimate>(&encode(&d)), Err(DecodeError::WrongKind));
+            // The decision survives the trip through `Decision`.
+            prop_assert_eq!(DecisionMsg::new(&d.decision(), d.published_ns), d);
+        }
+
+        #[test]
+        fn every_mutation_is_a_valid_message_or_its_named_error(
+            e in estimate(), r in rsu(), d in decision(), t in truth(), f in frame(),
+            mu in mutation()
+        ) {
+            check_mutation(&e, &mu)?;
+            check_mutation(&r, &mu)?;
+            check_mutation(&d, &mu)?;
+            check_mutation(&t, &mu)?;
+            check_mutation(&f, &mu)?;
+        }
+    }
+
+    /// The random-body inputs do reach validation: over a fixed sample of
+    /// bodies (a seeded generator) some decode and some are refused for
+    /// their values, so the properties above are not vacuous.
+    #[test]
+    fn random_bodies_reach_both_outcomes() {
+        let mut x: u64 = 0x9e37_79b9_7f4a_7c15;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x
+        };
+        let (mut ok, mut bad_value, mut body_err) = (0, 0, 0);
+        for _ in 0..5000 {
+            let n = 34 + (next() % 4) as usize;
+            let mut b = vec![WIRE_VERSION, Kind::Rsu as u8];
+            b.extend((0..n).map(|_| next() as u8));
+            match decode::<RsuReading>(&b) {
+                Ok(_) => ok += 1,
+                Err(DecodeError::BadValue) => bad_value += 1,
+                Err(DecodeError::Malformed | DecodeError::TrailingBytes) => body_err += 1,
+                Err(e) => panic!("header error {e:?} for a valid header"),
+            }
+        }
+        assert!(ok > 0 && bad_value > 0 && body_err > 0, "{ok} {bad_value} {body_err}");
     }
 }
