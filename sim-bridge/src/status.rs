@@ -33,7 +33,10 @@ pub async fn run(a: StatusArgs) -> Result<()> {
         let left = budget.saturating_sub(t0.elapsed());
         let replies = session
             .get(key.clone())
-            .timeout(left.min(Duration::from_millis(500)).max(Duration::from_millis(50)))
+            .timeout(
+                left.min(Duration::from_millis(500))
+                    .max(Duration::from_millis(50)),
+            )
             .await
             .map_err(|e| anyhow!("querying {key}: {e}"))?;
         if let Ok(reply) = replies.recv_async().await {

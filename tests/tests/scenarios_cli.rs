@@ -303,10 +303,16 @@ fn published_scenario_reaches_the_wheelchair_sample_for_sample() {
             .collect();
         let got = rec.measurements(src);
         assert!(!want.is_empty(), "{src}: the scenario has samples");
-        assert_eq!(got.len(), want.len(), "{src}: samples published vs received");
+        assert_eq!(
+            got.len(),
+            want.len(),
+            "{src}: samples published vs received"
+        );
         let epoch = got[0].1.epoch;
         for (i, (w, (_, m))) in want.iter().zip(&got).enumerate() {
-            let k = m.kinematics.unwrap_or_else(|| panic!("{src} #{i}: no rates"));
+            let k = m
+                .kinematics
+                .unwrap_or_else(|| panic!("{src} #{i}: no rates"));
             assert_eq!(
                 (m.epoch, m.seq, m.time.0, m.distance.0),
                 (epoch, w.seq, base + w.time.0, w.state.distance.0),

@@ -392,4 +392,70 @@ mod tests {
         ));
         assert_eq!(core.status().drone_tokens, 0);
     }
+
+    /// The clock-jump restart at the agent core (a real clock step needs
+    /// root, so the steps are given as `now` readings, as the live timer
+    /// would read them): a backward step and a forward jump each emit a
+    /// `ClockFault` WAIT from the very call that saw them, no CROSS follows
+    /// before fresh samples and the settling period, and the recording
+    /// replays to the same decisions (the jump's reading is recorded).
+    #[test]
+    fn clock_steps_emit_clock_fault_wait_at_once_and_replay() {
+        let mut core = AgentCore::new(PolicyConfig::default());
+        let mut out = Collect::default();
+        let mut seq = 0;
+        // Wall readings: 0..1000 ms, then the clock steps back by 600 ms
+        // (reads 400..1400), then jumps 10 s ahead (11_400..12_400).
+        let mut run = |core: &mut AgentCore, out: &mut Collect, from: i64, to: i64| {
+            for t in from..to {
+                if t % 10 == 0 {
+                    core.on_timer(ms(t), out);
+                }
+                if t % 100 == 0 {
+                    seq += 1;
+                    core.on_payload(InputKey::RsuRanges, "p/rsu", &rsu(seq, t, 4.0), ms(t), out);
+                }
+            }
+        };
+        run(&mut core, &mut out, 0, 1000);
+        assert_eq!(
+            out.decisions.last().map(|d| d.verdict),
+            Some(Verdict::Cross)
+        );
+        for (from, to) in [(400, 1400), (11_400, 12_400)] {
+            let n = out.decisions.len();
+            let jumps = core.decider().counters().clock_jumps;
+            core.on_timer(ms(from), &mut out);
+            assert_eq!(
+                core.decider().counters().clock_jumps,
+                jumps + 1,
+                "step to {from} ms"
+            );
+            let first = out.decisions.get(n).expect("a decision at once");
+            assert_eq!(
+                (first.verdict, first.mode),
+                (Verdict::Wait, Mode::ClockFault),
+                "step to {from} ms: {first:?}"
+            );
+            assert!(out.decisions[n..]
+                .iter()
+                .all(|d| d.verdict == Verdict::Wait));
+            run(&mut core, &mut out, from + 1, to);
+            let after: Vec<&Decision> = out.decisions[n..].iter().collect();
+            let first_cross = after
+                .iter()
+                .find(|d| d.verdict == Verdict::Cross)
+                .expect("CROSS again on fresh far samples");
+            // Two fresh RSU samples (100 ms apart) and 200 ms of settling.
+            assert!(
+                first_cross.time.0 >= ms(from + 200).0,
+                "CROSS {} ms after the step",
+                (first_cross.time.0 - ms(from).0) / 1_000_000
+            );
+        }
+        core.on_shutdown(ms(12_400), &mut out);
+        let (replayed, counters) = replay(&out.inputs, PolicyConfig::default(), |_| {});
+        assert_eq!(replayed, last_per_tick(out.decisions.clone()));
+        assert_eq!(counters.clock_jumps, 2);
+    }
 }

@@ -8,10 +8,10 @@
 use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
+use crossing_core::danger::{Danger, DangerParams, Verdict};
 use crossing_core::policy::Decision;
 use crossing_core::{DangerVariant, TimeNs};
 use crossing_data::dataset;
-use crossing_core::danger::{Danger, DangerParams, Verdict};
 use crossing_data::evaluate::{evaluate, Series};
 use crossing_data::record::{read_jsonl, InputEvent};
 use crossing_data::score::{score, LiveScore};

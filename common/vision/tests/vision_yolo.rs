@@ -247,8 +247,15 @@ fn fixtures() -> Option<PathBuf> {
     // crossing_data::dataset::report_skip; this crate does not depend on it).
     if let Some(log) = std::env::var_os("CROSSING_SKIP_LOG") {
         use std::io::Write;
-        let name = std::thread::current().name().unwrap_or("<unnamed test>").to_owned();
-        if let Ok(mut f) = std::fs::OpenOptions::new().create(true).append(true).open(log) {
+        let name = std::thread::current()
+            .name()
+            .unwrap_or("<unnamed test>")
+            .to_owned();
+        if let Ok(mut f) = std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(log)
+        {
             let reason = why.replace('\n', " ");
             let _ = f.write_all(format!("SKIPPED: {name}: {reason}\n").as_bytes());
         }

@@ -602,15 +602,22 @@ mod tests {
     }
 
     fn truth() -> impl Strategy<Value = TruthSample> {
-        (any::<u64>(), any::<i64>(), 0.0..1e6f64, -1e3..1e3f64, -1e4..1e4f64).prop_map(
-            |(seq, time_ns, distance, speed, acceleration)| TruthSample {
-                seq,
-                time_ns,
-                distance,
-                speed,
-                acceleration,
-            },
+        (
+            any::<u64>(),
+            any::<i64>(),
+            0.0..1e6f64,
+            -1e3..1e3f64,
+            -1e4..1e4f64,
         )
+            .prop_map(
+                |(seq, time_ns, distance, speed, acceleration)| TruthSample {
+                    seq,
+                    time_ns,
+                    distance,
+                    speed,
+                    acceleration,
+                },
+            )
     }
 
     fn frame() -> impl Strategy<Value = FrameMsg> {
@@ -835,6 +842,9 @@ mod tests {
                 Err(e) => panic!("header error {e:?} for a valid header"),
             }
         }
-        assert!(ok > 0 && bad_value > 0 && body_err > 0, "{ok} {bad_value} {body_err}");
+        assert!(
+            ok > 0 && bad_value > 0 && body_err > 0,
+            "{ok} {bad_value} {body_err}"
+        );
     }
 }
