@@ -555,7 +555,7 @@ mod tests {
     }
 
     fn rsu() -> impl Strategy<Value = RsuReading> {
-        (any::<u64>(), any::<u64>(), any::<i64>(), [0.0..100f64; 4]).prop_map(
+        (any::<u64>(), any::<u64>(), any::<i64>(), prop::array::uniform4(0.0..100f64)).prop_map(
             |(epoch, seq, time_ns, ranges)| RsuReading {
                 epoch,
                 seq,
@@ -577,7 +577,7 @@ mod tests {
             proptest::option::of(-1e6..1e6f64),
             prop::bool::ANY,
             mode(),
-            [source_use(), source_use(), source_use()],
+            prop::array::uniform3(source_use()),
             any::<u32>(),
             0..1_000_000_000i64,
             any::<i64>(),
