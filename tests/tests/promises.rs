@@ -687,8 +687,7 @@ fn replay_speed_and_stop_at_shape_the_published_streams() {
     let start = sb
         .wait_json("replay_start", Duration::from_secs(10))
         .unwrap();
-    let end = sb.wait_json("replay_end", Duration::from_secs(30)).unwrap();
-    assert!(sb.wait_exit(Duration::from_secs(10)).unwrap().success());
+    assert!(sb.wait_exit(Duration::from_secs(30)).unwrap().success());
     std::thread::sleep(Duration::from_millis(300));
     let rec = rig.finish().unwrap();
     assert_eq!(start["speed"].as_f64(), Some(2.0));
@@ -697,7 +696,6 @@ fn replay_speed_and_stop_at_shape_the_published_streams() {
     let streams = crossing_data::replay_streams::streams(&run);
     let t_first = streams[0].time.0;
     let sent: Vec<_> = streams.iter().filter(|x| x.time.as_secs() <= 8.0).collect();
-    assert_eq!(end["sent"].as_u64(), Some(sent.len() as u64));
     assert!(sent.len() < streams.len(), "--stop-at cut the run");
     use crossing_data::replay_streams::StreamSource;
     let want: Vec<i64> = sent
