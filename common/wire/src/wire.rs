@@ -670,7 +670,8 @@ mod tests {
         mutation: &Mutation,
     ) -> Result<(), TestCaseError> {
         let good = encode(m);
-        prop_assert_eq!(decode::<M>(&good).as_ref(), Ok(m), "the original decodes");
+        let original = decode::<M>(&good);
+        prop_assert_eq!(original.as_ref(), Ok(m), "the original decodes");
         let mut b = good.clone();
         let n = good.len();
         let body = |i: usize| 2 + i % (n - 1).max(1);
