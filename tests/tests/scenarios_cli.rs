@@ -351,9 +351,17 @@ fn published_scenario_reaches_the_wheelchair_sample_for_sample() {
             "truth sample #{i}"
         );
     }
-    // The drone camera's samples went to the drone, whose estimates reached
-    // the wheelchair; no refused payload on any key.
-    assert!(!rec.measurements(Source::DroneCamera).is_empty());
+    // The drone camera's samples (none in braking/3) went to the drone,
+    // whose estimates reached the wheelchair; no refused payload on any key.
+    let drone_samples = streams
+        .iter()
+        .filter(|s| s.source == StreamSource::Onboard(Source::DroneCamera))
+        .count();
+    assert_eq!(
+        rec.measurements(Source::DroneCamera).is_empty(),
+        drone_samples == 0,
+        "{drone_samples} drone camera samples published"
+    );
     assert!(
         !rec.inputs
             .iter()
