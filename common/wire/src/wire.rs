@@ -555,14 +555,18 @@ mod tests {
     }
 
     fn rsu() -> impl Strategy<Value = RsuReading> {
-        (any::<u64>(), any::<u64>(), any::<i64>(), prop::array::uniform4(0.0..100f64)).prop_map(
-            |(epoch, seq, time_ns, ranges)| RsuReading {
+        (
+            any::<u64>(),
+            any::<u64>(),
+            any::<i64>(),
+            prop::array::uniform4(0.0..100f64),
+        )
+            .prop_map(|(epoch, seq, time_ns, ranges)| RsuReading {
                 epoch,
                 seq,
                 time_ns,
                 ranges,
-            },
-        )
+            })
     }
 
     fn source_use() -> impl Strategy<Value = Option<SourceUse>> {
