@@ -15,6 +15,7 @@ mod ros2_inputs;
 mod safety;
 mod simulate;
 mod to_mcap;
+mod status;
 
 use clap::{Parser, Subcommand};
 
@@ -46,6 +47,8 @@ enum Command {
     Render(render::Args),
     /// Detection rate and distance error of the marker detector under each filter and level.
     Robustness(render::RobustnessArgs),
+    /// Ask an agent for its status counters (a Zenoh get on `<prefix>/<id>/status`).
+    Status(status::StatusArgs),
     /// Network-fault laboratory: agents in network namespaces, faults, report.
     Faultlab(faultlab::Args),
     /// ROS 2 bridge: the RoboMaster robots' topics in, the decisions out (rmw_zenoh or ros2dds layout).
@@ -87,6 +90,7 @@ fn main() -> anyhow::Result<()> {
         Command::Simulate(a) => rt.block_on(simulate::run(a)),
         Command::Render(a) => rt.block_on(render::run(a)),
         Command::Robustness(a) => render::robustness(a),
+        Command::Status(a) => rt.block_on(status::run(a)),
         Command::Faultlab(a) => rt.block_on(faultlab::run(a)),
         Command::Ros2(a) => rt.block_on(ros2_bridge::run(a)),
         Command::Preprocess(a) => ros2_bag::preprocess(a),
