@@ -77,6 +77,7 @@ fn write_seed_corpus() {
             mode: Mode::SingleSensor,
             used: [None; 3],
             revision: 1,
+            valid_until_ns: 1_765_000_000_145_000_000,
             published_ns: 1_765_000_000_121_000_000,
         }),
     );
@@ -175,6 +176,7 @@ distance_range,speed_range,acceleration_range,wheelchair_data,drone_data,tracker
         mode: Mode::Full,
         used: [None; 3],
         revision: 0,
+        valid_until_ns: 1_765_000_000_145_000_000,
         published_ns: 0,
     }
     .decision();

@@ -114,6 +114,8 @@ impl GapCount {
                 None
             }
         }
+    }
+}
 
 impl Store {
     fn stats_line(&self) -> serde_json::Value {

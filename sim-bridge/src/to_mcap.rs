@@ -8,7 +8,6 @@
 //! the wheelchair's recorder stays the one source of truth.
 
 use std::collections::BTreeMap;
-use std::io::BufRead;
 use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, Context, Result};
@@ -80,36 +79,24 @@ fn log_time(v: &Value, fallback: u64) -> u64 {
     fallback
 }
 
-fn read_lines(p: &Path) -> Result<Vec<Value>> {
-    let f = std::fs::File::open(p).with_context(|| format!("opening {}", p.display()))?;
-    let mut out = Vec::new();
-    for (i, line) in std::io::BufReader::new(f).lines().enumerate() {
-        let line = line.with_context(|| format!("reading {}", p.display()))?;
-        if line.trim().is_empty() {
-            continue;
-        }
-        out.push(
-            serde_json::from_str(&line)
-                .with_context(|| format!("{}:{}: not JSON", p.display(), i + 1))?,
-        );
-    }
-    Ok(out)
-}
-
 /// Writes the recording in `dir` to `out`; returns the messages per topic.
 pub fn convert(dir: &Path, out: &Path) -> Result<BTreeMap<String, usize>> {
     let mut topics: BTreeMap<String, Vec<Value>> = BTreeMap::new();
-    for (file, base) in [
-        ("decisions.jsonl", "/wheelchair/decisions"),
-        ("inputs.jsonl", "/wheelchair/inputs"),
+    for (stream, base) in [
+        ("decisions", "/wheelchair/decisions"),
+        ("inputs", "/wheelchair/inputs"),
     ] {
-        let p = dir.join(file);
-        if !p.exists() {
+        // A plain `X.jsonl`, or the agent's segment directory `X/`.
+        let p = dir.join(format!("{stream}.jsonl"));
+        if !p.exists() && !dir.join(stream).exists() {
             continue;
         }
-        for v in read_lines(&p)? {
-            let topic = match (file, v.get("event").and_then(Value::as_str)) {
-                ("inputs.jsonl", Some(e)) => format!("{base}/{e}"),
+        let events = crossing_data::segments::read_recording::<Value>(&p)
+            .with_context(|| format!("reading {}", p.display()))?
+            .events;
+        for v in events {
+            let topic = match (stream, v.get("event").and_then(Value::as_str)) {
+                ("inputs", Some(e)) => format!("{base}/{e}"),
                 _ => base.to_string(),
             };
             topics.entry(topic).or_default().push(v);
@@ -117,7 +104,7 @@ pub fn convert(dir: &Path, out: &Path) -> Result<BTreeMap<String, usize>> {
     }
     if topics.is_empty() {
         return Err(anyhow!(
-            "{}: no inputs.jsonl or decisions.jsonl",
+            "{}: no inputs or decisions recording",
             dir.display()
         ));
     }

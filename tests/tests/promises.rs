@@ -186,7 +186,10 @@ fn wheelchair_run_refuses_the_published_variant() {
         err.contains("published") && err.contains("guarded"),
         "a clear error: {err}"
     );
-    assert!(!dir.join("rec/decisions.jsonl").exists(), "never decided");
+    assert!(
+        !dir.join("rec/decisions").exists() && !dir.join("rec/decisions.jsonl").exists(),
+        "never decided"
+    );
     // Offline, the same file is accepted: reproducing the paper.
     let csv = scenario_csv(&dir, "passing", 1);
     let out = run_bounded(
@@ -888,7 +891,10 @@ fn drone_input_recording_replays_to_its_published_estimates() {
     std::thread::sleep(Duration::from_millis(300));
     drone.stop(Duration::from_secs(10)).unwrap();
     w.stop(Duration::from_secs(10)).unwrap();
-    let inputs: Vec<DroneInputEvent> = read_jsonl(&rec_dir.join("inputs.jsonl")).unwrap();
+    let inputs: Vec<DroneInputEvent> =
+        crossing_data::segments::read_recording(&rec_dir.join("inputs.jsonl"))
+            .unwrap()
+            .events;
     assert!(inputs.len() >= 30, "{} inputs", inputs.len());
     let live: Vec<DistanceEstimate> = read_jsonl(&dump).unwrap();
     assert!(live.len() >= 20, "{} estimates", live.len());

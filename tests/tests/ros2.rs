@@ -466,12 +466,9 @@ fn a_bag_replayed_live_decides_as_the_csv_replay_and_records_to_mcap() {
         .filter(|m| m["topic"] == "/wheelchair/decisions")
         .collect();
     let lines = |f: &str| -> Vec<Value> {
-        std::fs::read_to_string(rec_bag.dir.join(f))
+        crossing_data::segments::read_recording::<Value>(&rec_bag.dir.join(f))
             .unwrap()
-            .lines()
-            .filter(|l| !l.trim().is_empty())
-            .map(|l| serde_json::from_str(l).unwrap())
-            .collect()
+            .events
     };
     let want_dec = lines("decisions.jsonl");
     let want_inp = lines("inputs.jsonl");

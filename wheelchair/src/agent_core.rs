@@ -549,6 +549,8 @@ mod tests {
         assert!(b.take(ms(9000), limit) && b.take(ms(9000), limit));
         assert!(!b.take(ms(9000), limit), "never more than the burst");
         assert_eq!(b.dropped, 4);
+    }
+
     /// Issue 9: a backward step of the wheelchair's clock. On the real
     /// binary this needs the system clock changed, so it is tested here, on
     /// the core the binary runs, through its timer and payload entry points.
@@ -613,6 +615,8 @@ mod tests {
         // The recording replays to the same decisions (the step is recorded).
         let (replayed, _) = replay(&out.inputs, PolicyConfig::default(), |_| {});
         assert_eq!(replayed, last_per_tick(out.decisions.clone()));
+    }
+
     /// The clock-jump restart at the agent core (a real clock step needs
     /// root, so the steps are given as `now` readings, as the live timer
     /// would read them): a backward step and a forward jump each emit a
@@ -621,6 +625,7 @@ mod tests {
     /// replays to the same decisions (the jump's reading is recorded).
     #[test]
     fn clock_steps_emit_clock_fault_wait_at_once_and_replay() {
+        use crossing_core::policy::Mode;
         let mut core = AgentCore::new(PolicyConfig::default());
         let mut out = Collect::default();
         let mut seq = 0;

@@ -64,7 +64,7 @@ pub fn check_jpeg(bytes: &[u8]) -> Result<JpegSize, JpegHeaderError> {
         i += 1;
         match m {
             // Start of scan, end of image, or a second start of image.
-            0xDA | 0xD9 | 0xD8 => return Err(JpegHeaderError::NoFrameHeader),
+            0xD8..=0xDA => return Err(JpegHeaderError::NoFrameHeader),
             // Stand-alone markers (restart, TEM): no length.
             0xD0..=0xD7 | 0x01 => continue,
             _ => {}
