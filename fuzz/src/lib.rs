@@ -26,12 +26,13 @@ pub const TARGETS: [(&str, fn(&[u8])); 4] = [
     ("jpeg", jpeg),
 ];
 
-fn roundtrip<M: Message + std::fmt::Debug>(bytes: &[u8]) {
+fn roundtrip<M: Message + std::fmt::Debug + PartialEq>(bytes: &[u8]) {
     if let Ok(m) = decode::<M>(bytes) {
-        // postcard has one encoding per value, and a decoded message had no
-        // trailing bytes: what was accepted is exactly what it re-encodes to.
+        // postcard also accepts over-long varints, so the accepted bytes
+        // need not be the canonical ones; what must hold is that the value
+        // survives its own encoding unchanged.
         let again = encode(&m);
-        assert_eq!(again, bytes, "{m:?} re-encodes differently");
+        assert_eq!(decode::<M>(&again).as_ref(), Ok(&m), "{m:?} does not survive re-encoding");
     }
 }
 

@@ -287,10 +287,17 @@ pub const DATASET_ENV: &str = "CROSSING_DATASET";
 /// loudly on stderr and returns `None` — except in CI (`CI` set), where a
 /// missing recording is a failure and this panics.
 pub fn recorded_run_for_tests(workspace_root: &Path) -> Option<PathBuf> {
+    // `shared/` lies beside the checkout; a crate may sit one or two folders
+    // deep in it, so look beside each ancestor of the given root.
+    const REL: &str = "../shared/datasets/decsos2024-exp1/pre_fusion_data.csv";
     let p = std::env::var_os(DATASET_ENV)
         .map(PathBuf::from)
         .unwrap_or_else(|| {
-            workspace_root.join("../shared/datasets/decsos2024-exp1/pre_fusion_data.csv")
+            workspace_root
+                .ancestors()
+                .map(|a| a.join(REL))
+                .find(|p| p.exists())
+                .unwrap_or_else(|| workspace_root.join(REL))
         });
     if p.exists() {
         return Some(p);
