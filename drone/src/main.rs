@@ -24,7 +24,7 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Run the live agent.
-    Run(agent::RunArgs),
+    Run(Box<agent::RunArgs>),
     /// Replay an input recording (`DIR/inputs`, or one `.jsonl` file) and print the estimates.
     Replay {
         /// The drone's input recording (segment directory or file).
@@ -35,7 +35,7 @@ enum Command {
 fn main() -> anyhow::Result<()> {
     crossing_net::init_logging();
     match Cli::parse().command {
-        Command::Run(a) => agent::run(a),
+        Command::Run(a) => agent::run(*a),
         Command::Replay { inputs } => {
             let events: Vec<DroneInputEvent> = read_recording(&inputs)?.events;
             let (estimates, status) = drone::drone_core::replay(&events, 0);

@@ -18,8 +18,11 @@ use crossing_wire::wire::{
     decode, encode, DecisionMsg, DistanceEstimate, FrameMsg, Message, RsuReading, TruthSample,
 };
 
+/// A fuzz target: bytes in, a panic on any violated property.
+pub type Target = fn(&[u8]);
+
 /// The targets, by the name of their corpus directory.
-pub const TARGETS: [(&str, fn(&[u8])); 4] = [
+pub const TARGETS: [(&str, Target); 4] = [
     ("wire", wire),
     ("dataset_csv", dataset_csv),
     ("jsonl", jsonl),
@@ -32,7 +35,11 @@ fn roundtrip<M: Message + std::fmt::Debug + PartialEq>(bytes: &[u8]) {
         // need not be the canonical ones; what must hold is that the value
         // survives its own encoding unchanged.
         let again = encode(&m);
-        assert_eq!(decode::<M>(&again).as_ref(), Ok(&m), "{m:?} does not survive re-encoding");
+        assert_eq!(
+            decode::<M>(&again).as_ref(),
+            Ok(&m),
+            "{m:?} does not survive re-encoding"
+        );
     }
 }
 

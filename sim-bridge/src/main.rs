@@ -14,8 +14,8 @@ mod ros2_bridge;
 mod ros2_inputs;
 mod safety;
 mod simulate;
-mod to_mcap;
 mod status;
+mod to_mcap;
 
 use clap::{Parser, Subcommand};
 

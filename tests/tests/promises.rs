@@ -332,17 +332,19 @@ fn status_queryable_and_liveliness_loss_end_to_end() {
     });
     assert!(up, "the drone's liveliness token reached the wheelchair");
     let st = query_status(&ep.wheelchair, &ep.prefix, "wheelchair", &[]);
+    // The public status (issue 10): counters and modes, no refusal details.
     assert_eq!(st["id"], "wheelchair");
-    assert!(st["decider"]["decisions"].as_u64().unwrap() > 0, "{st}");
+    assert!(st["decisions"].as_u64().unwrap() > 0, "{st}");
     assert!(st["published"].as_u64().unwrap() > 0, "{st}");
-    assert!(st["refused"].is_object(), "{st}");
+    assert!(st["refused_total"].is_u64(), "{st}");
+    assert!(st.get("refused").is_none(), "no refusal details: {st}");
     let drone = query_status(&ep.drone, &ep.prefix, "drone", &[]);
     assert_eq!(drone["id"], "drone");
     assert_eq!(drone["received"], 0, "{drone}");
     // Counters are live: a later query sees more decisions.
-    let n0 = st["decider"]["decisions"].as_u64().unwrap();
+    let n0 = st["decisions"].as_u64().unwrap();
     std::thread::sleep(Duration::from_millis(300));
-    let n1 = query_status(&ep.wheelchair, &ep.prefix, "wheelchair", &[])["decider"]["decisions"]
+    let n1 = query_status(&ep.wheelchair, &ep.prefix, "wheelchair", &[])["decisions"]
         .as_u64()
         .unwrap();
     assert!(n1 > n0, "{n0} then {n1}");

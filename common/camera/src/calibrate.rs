@@ -34,8 +34,7 @@ pub struct CalibrateArgs {
     pub json: bool,
 }
 
-/// Runs `calibrate` with `settings` (the agent's `[vision]` table) and prints the fit.
-
+/// Runs `calibrate` with `settings` (the camera's `[vision]` table) and prints the fit.
 pub fn calibrate_command(a: &CalibrateArgs, settings: &CameraSettings) -> Result<()> {
     let input = match (&a.pairs, &a.frames, &a.truth) {
         (Some(p), None, _) => CalibrationInput::Pairs(p.clone()),

@@ -220,7 +220,6 @@ impl Proc {
         self.child.as_ref().map(Child::id)
     }
 
-
     /// Peak resident memory (`VmHWM` of /proc/PID/status) in KiB, while it runs.
     pub fn peak_rss_kib(&self) -> Option<u64> {
         let s = std::fs::read_to_string(format!("/proc/{}/status", self.pid()?)).ok()?;

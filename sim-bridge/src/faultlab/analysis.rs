@@ -515,7 +515,7 @@ mod tests {
                     acceleration: 0.0,
                 },
             });
-            if t < FAULT || t > HEAL {
+            if !(FAULT..=HEAL).contains(&t) {
                 inputs.push(InputEvent::Measurement {
                     now_ns: t + 2_000_000,
                     m: Measurement {
