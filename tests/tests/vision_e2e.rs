@@ -253,7 +253,7 @@ fn recorded_run_on_rendered_frames_end_to_end() {
     let mut cameras = Vec::new();
     for robot in ["wheelchair", "drone"] {
         let mut ca = s(&[
-            "run", "--robot", robot, "--camera", "zenoh", "--prefix", &ep.prefix,
+            "run", "--robot", robot, "--camera", "zenoh", // `connect` names the prefix
         ]);
         ca.extend(s(&connect));
         ca.push("--record".into());

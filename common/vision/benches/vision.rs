@@ -27,7 +27,7 @@ fn detectors(c: &mut Criterion) {
         b.iter(|| decode_jpeg(&jpeg).expect("decode"))
     });
 
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tools/onnx/make_yolo_onnx.py");
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tools/onnx/make_yolo_onnx.py");
     let dir = std::env::temp_dir().join(format!("vision-bench-onnx-{}", std::process::id()));
     let ok = Command::new("python3")
         .arg(&script)

@@ -222,7 +222,7 @@ fn letterbox_maps_boxes_back_to_the_frame() {
 /// Generate the ONNX fixtures, or `None` (after saying so) when this
 /// machine cannot; under CI that is a failure.
 fn fixtures() -> Option<PathBuf> {
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tools/onnx/make_yolo_onnx.py");
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tools/onnx/make_yolo_onnx.py");
     let out = std::env::temp_dir().join(format!("vision-yolo-onnx-{}", std::process::id()));
     let res = Command::new("python3")
         .arg(&script)
