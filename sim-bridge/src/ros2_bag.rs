@@ -409,7 +409,8 @@ mod tests {
 
     #[test]
     fn merge_smooth_and_rates() {
-        // Two samples 5 ms apart merge; speeds are clipped at 0 (a receding car).
+        // Two samples 5 ms apart merge; speeds are clipped to [0, 3.5] m/s
+        // (the robots' top speed; 0 for a receding car).
         let raw = [
             (0, 3.0),
             (5_000_000, 2.0),
@@ -419,7 +420,8 @@ mod tests {
         let s = kinematics_series(&raw, 1, true);
         assert_eq!(s.len(), 3);
         assert_eq!(s[0].1.distance.0, 2.5);
-        assert!((s[1].1.speed.0 - 5.0).abs() < 1e-9);
+        // 0.5 m in 100 ms is 5 m/s, above the top speed.
+        assert_eq!(s[1].1.speed.0, MAX_SPEED);
         assert_eq!(s[2].1.speed.0, 0.0);
         let smooth = kinematics_series(&raw, 2, false);
         assert!((smooth[1].1.distance.0 - 2.25).abs() < 1e-12);

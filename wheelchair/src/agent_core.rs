@@ -128,6 +128,13 @@ pub struct AgentCore {
     refused: BTreeMap<String, DecodeCounters>,
     drone_tokens: i64,
     last_clock_record: Option<TimeNs>,
+    /// The newest timer reading that was applied but not recorded: it is
+    /// recorded after all if the next event turns out to be a clock fault,
+    /// so that the replay closes the same ticks before the fault.
+    unrecorded_clock: Option<TimeNs>,
+    /// Decisions of the event being handled, published after it is
+    /// recorded; reused, so the decision path allocates nothing.
+    decided: Vec<Decision>,
     /// Reused for every event: the decision path allocates nothing.
     scratch: Vec<Decision>,
     limit: RateLimit,
@@ -152,6 +159,8 @@ impl AgentCore {
             refused: BTreeMap::new(),
             drone_tokens: 0,
             last_clock_record: None,
+            unrecorded_clock: None,
+            decided: Vec::with_capacity(64),
             scratch: Vec::with_capacity(64),
             limit,
             buckets: BTreeMap::new(),
@@ -201,8 +210,7 @@ impl AgentCore {
                 }
             }
         };
-        out.input(&event);
-        self.apply(&event, &mut |d| out.decision(&d));
+        self.step(&event, true, out);
     }
 
     /// A drone liveliness token appeared (`present`) or vanished. The drone
@@ -214,8 +222,7 @@ impl AgentCore {
             source: Source::DroneCamera,
             alive: self.drone_tokens > 0,
         };
-        out.input(&event);
-        self.apply(&event, &mut |d| out.decision(&d));
+        self.step(&event, true, out);
     }
 
     /// The tick timer fired at `now`. The reading is recorded when it
@@ -223,29 +230,47 @@ impl AgentCore {
     /// after a clock jump) and once a second, so the offline replay steps
     /// the same ticks.
     pub fn on_timer(&mut self, now: TimeNs, out: &mut impl Outputs) {
-        let before = *self.decider.counters();
-        let event = InputEvent::Clock { now_ns: now.0 };
-        let mut decisions = Vec::new();
-        self.apply(&event, &mut |d| decisions.push(d));
-        let after = self.decider.counters();
         let due = self
             .last_clock_record
             .is_none_or(|t| now.0.saturating_sub(t.0) >= CLOCK_RECORD_PERIOD_NS);
-        if before.decisions == 0 || after.clock_jumps != before.clock_jumps || due {
-            out.input(&event);
-            self.last_clock_record = Some(now);
-        }
-        for d in &decisions {
-            out.decision(d);
-        }
+        self.step(&InputEvent::Clock { now_ns: now.0 }, due, out);
     }
 
     /// The last clock reading before shutdown: recorded and applied alike,
     /// so the replay ends on the same tick as the live run.
     pub fn on_shutdown(&mut self, now: TimeNs, out: &mut impl Outputs) {
-        let event = InputEvent::Clock { now_ns: now.0 };
-        out.input(&event);
-        self.apply(&event, &mut |d| out.decision(&d));
+        self.step(&InputEvent::Clock { now_ns: now.0 }, true, out);
+    }
+
+    /// Applies `event`, records it when `record` says so or when it shaped
+    /// the tick grid (the first decision, a clock fault either way), and
+    /// publishes its decisions. Before a clock fault the newest unrecorded
+    /// timer reading is recorded too: the live run closed ticks up to it
+    /// before the fault restarted the grid, and the replay must as well.
+    fn step(&mut self, event: &InputEvent, record: bool, out: &mut impl Outputs) {
+        let before = *self.decider.counters();
+        let mut decided = std::mem::take(&mut self.decided);
+        self.apply(event, &mut |d| decided.push(d));
+        let after = self.decider.counters();
+        let fault = after.clock_jumps != before.clock_jumps
+            || after.clock_steps_back != before.clock_steps_back;
+        let now = TimeNs(event.now_ns());
+        if record || fault || before.decisions == 0 {
+            if let (true, Some(t)) = (fault, self.unrecorded_clock) {
+                out.input(&InputEvent::Clock { now_ns: t.0 });
+            }
+            out.input(event);
+            self.unrecorded_clock = None;
+            if matches!(event, InputEvent::Clock { .. }) {
+                self.last_clock_record = Some(now);
+            }
+        } else {
+            self.unrecorded_clock = Some(now);
+        }
+        for d in decided.drain(..) {
+            out.decision(&d);
+        }
+        self.decided = decided;
     }
 
     /// Applies one event to the decider: the only mapping of events onto
@@ -362,6 +387,23 @@ mod tests {
         }
     }
 
+    /// The replay equals the live run tick by tick; on a difference, names
+    /// the first one rather than printing thousands of decisions.
+    fn assert_same_ticks(replayed: &[Decision], live: &[Decision]) {
+        if let Some(i) =
+            (0..replayed.len().max(live.len())).find(|&i| replayed.get(i) != live.get(i))
+        {
+            panic!(
+                "replay differs from live at decision {i} of {}/{}:\n replayed {:?}\n live     {:?}\n live before {:?}",
+                replayed.len(),
+                live.len(),
+                replayed.get(i),
+                live.get(i),
+                i.checked_sub(1).and_then(|j| live.get(j)),
+            );
+        }
+    }
+
     fn ms(t: i64) -> TimeNs {
         TimeNs(t * 1_000_000)
     }
@@ -407,7 +449,7 @@ mod tests {
         let mut out = Collect::default();
         live_session(&mut core, &mut out);
         let (replayed, counters) = replay(&out.inputs, PolicyConfig::default(), |_| {});
-        assert_eq!(replayed, last_per_tick(out.decisions.clone()));
+        assert_same_ticks(&replayed, &last_per_tick(out.decisions.clone()));
         assert_eq!(counters, *core.decider().counters());
         assert!(replayed.iter().any(|d| d.verdict == Verdict::Cross));
     }
@@ -525,7 +567,7 @@ mod tests {
             .count() as u64;
         assert_eq!(recorded, passed);
         let (replayed, counters) = replay(&out.inputs, PolicyConfig::default(), |_| {});
-        assert_eq!(replayed, last_per_tick(out.decisions.clone()));
+        assert_same_ticks(&replayed, &last_per_tick(out.decisions.clone()));
         assert_eq!(counters, *core.decider().counters());
     }
 
@@ -555,7 +597,6 @@ mod tests {
     /// binary this needs the system clock changed, so it is tested here, on
     /// the core the binary runs, through its timer and payload entry points.
     #[test]
-    #[ignore = "open defect (issue 9 note): after a clock step the replay of the recording does not yet reproduce the live decisions"]
     fn backward_clock_step_on_the_timer_waits_at_once() {
         use crossing_core::policy::Mode;
         let mut core = AgentCore::new(PolicyConfig::default());
@@ -614,8 +655,9 @@ mod tests {
             "not before two fresh samples and the settling: {first_cross:?}"
         );
         // The recording replays to the same decisions (the step is recorded).
+        core.on_shutdown(ms(t0 + 999), &mut out);
         let (replayed, _) = replay(&out.inputs, PolicyConfig::default(), |_| {});
-        assert_eq!(replayed, last_per_tick(out.decisions.clone()));
+        assert_same_ticks(&replayed, &last_per_tick(out.decisions.clone()));
     }
 
     /// The clock-jump restart at the agent core (a real clock step needs
@@ -625,7 +667,6 @@ mod tests {
     /// before fresh samples and the settling period, and the recording
     /// replays to the same decisions (the jump's reading is recorded).
     #[test]
-    #[ignore = "open defect (issue 9 note): after a clock step the replay of the recording does not yet reproduce the live decisions"]
     fn clock_steps_emit_clock_fault_wait_at_once_and_replay() {
         use crossing_core::policy::Mode;
         let mut core = AgentCore::new(PolicyConfig::default());
@@ -651,13 +692,13 @@ mod tests {
         );
         for (from, to) in [(400, 1400), (11_400, 12_400)] {
             let n = out.decisions.len();
-            let jumps = core.decider().counters().clock_jumps;
+            let faults = |c: &AgentCore| {
+                let k = c.decider().counters();
+                k.clock_jumps + k.clock_steps_back
+            };
+            let before = faults(&core);
             core.on_timer(ms(from), &mut out);
-            assert_eq!(
-                core.decider().counters().clock_jumps,
-                jumps + 1,
-                "step to {from} ms"
-            );
+            assert_eq!(faults(&core), before + 1, "step to {from} ms");
             let first = out.decisions.get(n).expect("a decision at once");
             assert_eq!(
                 (first.verdict, first.mode),
@@ -682,7 +723,11 @@ mod tests {
         }
         core.on_shutdown(ms(12_400), &mut out);
         let (replayed, counters) = replay(&out.inputs, PolicyConfig::default(), |_| {});
-        assert_eq!(replayed, last_per_tick(out.decisions.clone()));
-        assert_eq!(counters.clock_jumps, 2);
+        assert_same_ticks(&replayed, &last_per_tick(out.decisions.clone()));
+        assert_eq!(
+            (counters.clock_steps_back, counters.clock_jumps),
+            (1, 1),
+            "one step back, one jump ahead"
+        );
     }
 }

@@ -63,6 +63,19 @@ pub enum InputEvent {
     },
 }
 
+impl InputEvent {
+    /// The local time at which the event happened (ns).
+    pub fn now_ns(&self) -> i64 {
+        match self {
+            InputEvent::Measurement { now_ns, .. }
+            | InputEvent::Liveliness { now_ns, .. }
+            | InputEvent::Truth { now_ns, .. }
+            | InputEvent::Refused { now_ns, .. }
+            | InputEvent::Clock { now_ns } => *now_ns,
+        }
+    }
+}
+
 /// Why a log could not be read.
 #[derive(Debug, thiserror::Error)]
 pub enum ReadError {

@@ -97,7 +97,7 @@ pub fn check_jpeg(bytes: &[u8]) -> Result<JpegSize, JpegHeaderError> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     /// A minimal header: SOI, an APP0 segment, SOF0 with `w` x `h`, SOS.

@@ -634,13 +634,21 @@ mod tests {
             source(),
             any::<u64>(),
             any::<i64>(),
-            proptest::collection::vec(any::<u8>(), 1..200),
+            1..=crate::jpeg::MAX_FRAME_WIDTH as u16,
+            1..=crate::jpeg::MAX_FRAME_HEIGHT as u16,
+            proptest::collection::vec(any::<u8>(), 0..200),
         )
-            .prop_map(|(source, seq, time_ns, jpeg)| FrameMsg {
-                source,
-                seq,
-                time_ns,
-                jpeg,
+            .prop_map(|(source, seq, time_ns, w, h, scan)| {
+                // A frame must pass the JPEG header check to be valid; the
+                // scan data after the header is not looked at.
+                let mut jpeg = crate::jpeg::tests::header(0xC0, w, h);
+                jpeg.extend(scan);
+                FrameMsg {
+                    source,
+                    seq,
+                    time_ns,
+                    jpeg,
+                }
             })
     }
 
