@@ -11,7 +11,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/setup.sh
-cargo build --release --workspace --all-features --bins
+# All targets, so that `cargo test` below reuses every artifact (building
+# only the binaries would resolve features differently and rebuild Zenoh).
+cargo build --release --workspace --all-features --all-targets
 log="$(mktemp)"
 skips="$(mktemp)"
 trap 'rm -f "$log" "$skips"' EXIT

@@ -807,14 +807,33 @@ fn record_follow_and_score_see_the_wheelchairs_decisions() {
         let text = String::from_utf8_lossy(&o.stdout).into_owned();
         serde_json::from_str(text.lines().last().unwrap()).unwrap()
     };
-    let a = score(&out.join("decisions.jsonl"), &out.join("truth.jsonl"));
-    let b = score(
-        &rec.dir.join("decisions.jsonl"),
-        &rec.dir.join("inputs.jsonl"),
+    // The recorder joins after the wheelchair and leaves before it, so
+    // the wheelchair's own decisions are cut to the ticks the recorder
+    // stored: the same decisions against the same truth give the same score.
+    let stored_ticks: std::collections::HashSet<i64> = stored.iter().map(|d| d.tick.0).collect();
+    let own_cut = out.join("own-decisions.jsonl");
+    {
+        let mut f = std::io::BufWriter::new(std::fs::File::create(&own_cut).unwrap());
+        for d in rec
+            .decisions
+            .iter()
+            .filter(|d| stored_ticks.contains(&d.tick.0))
+        {
+            crossing_data::record::write_line(&mut f, d).unwrap();
+        }
+    }
+    let own_truth = rec.dir.join("inputs.jsonl");
+    let recorded = score(&out.join("decisions.jsonl"), &out.join("truth.jsonl"));
+    let own = score(&own_cut, &own_truth);
+    assert!(recorded["ticks"].as_u64().unwrap() > 100, "{recorded}");
+    assert!(
+        recorded["dangerous_ticks"].as_u64().unwrap() > 0,
+        "{recorded}"
     );
-    assert!(a["ticks"].as_u64().unwrap() > 100, "{a}");
-    assert_eq!(a["ticks"], b["ticks"], "{a} vs {b}");
-    assert_eq!(a["accuracy"], b["accuracy"], "{a} vs {b}");
+    // The recorder's files give the score of the wheelchair's own.
+    for k in ["ticks", "unsafe_cross_ticks", "cross_in_danger_ticks"] {
+        assert_eq!(recorded[k], own[k], "{k}: {recorded} vs {own}");
+    }
 }
 
 #[test]
