@@ -24,7 +24,7 @@ for t in "${targets[@]}"; do
   mkdir -p "$out/$t"
   t0=$(date +%s)
   AFL_NO_UI=1 AFL_SKIP_CPUFREQ=1 AFL_I_DONT_CARE_ABOUT_MISSING_CRASHES=1 \
-    AFL_SKIP_BIN_CHECK=0 CROSSING_FUZZ_TARGET="$t" \
+    CROSSING_FUZZ_TARGET="$t" \
     cargo afl fuzz -t 2000+ -i "fuzz/corpus/$t" -o "$out/$t" -E "$execs" -- "$bin" \
     >"$out/$t/afl.log" 2>&1 || { echo "fuzz-afl: afl-fuzz failed on $t, see $out/$t/afl.log" >&2; status=1; continue; }
   stats="$out/$t/default/fuzzer_stats"

@@ -13,8 +13,8 @@
 //! policy = "single"            # or "local"
 //! source = "range"
 //! [record]                     # bounded recordings (crossing_data::segments)
-//! segment_bytes = 16777216     # rotate at 16 MiB ...
-//! segment_seconds = 3600       # ... or after an hour
+//! segment_bytes = 4194304      # rotate at 4 MiB ...
+//! segment_seconds = 60         # ... or after a minute
 //! retention_bytes = 1073741824 # per stream: oldest segments deleted beyond 1 GiB
 //! compress = true              # zstd for closed segments
 //! ```

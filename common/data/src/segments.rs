@@ -52,8 +52,12 @@ pub struct SegmentConfig {
 impl Default for SegmentConfig {
     fn default() -> Self {
         SegmentConfig {
-            segment_bytes: 16 << 20,
-            segment_seconds: 3600,
+            // Small and short segments: the open one is the only
+            // uncompressed data on disk (at full rates the decisions grow
+            // by about 22 KB/s raw, so at most 1.3 MB), and a closed one
+            // compresses about 30 to 1.
+            segment_bytes: 4 << 20,
+            segment_seconds: 60,
             // A small robot disk: 1 GiB per stream directory.
             retention_bytes: 1 << 30,
             compress: true,
