@@ -55,13 +55,17 @@ impl Default for SegmentConfig {
             // Small and short segments: the open one is the only
             // uncompressed data on disk (at full rates the decisions grow
             // by about 22 KB/s raw, so at most 1.3 MB), and a closed one
-            // compresses about 30 to 1.
+            // compresses about 45 to 1.
             segment_bytes: 4 << 20,
             segment_seconds: 60,
             // A small robot disk: 1 GiB per stream directory.
             retention_bytes: 1 << 30,
             compress: true,
-            compress_level: 9,
+            // Level 3 compresses the decisions as well as 9 (47:1 against
+            // 48:1, measured on a soak segment) in a seventh of the time
+            // and with less memory: the wheelchair's RSS stepped by 14 MB
+            // at its first level-9 compression.
+            compress_level: 3,
             flush_ms: 1000,
         }
     }
