@@ -10,11 +10,12 @@ use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Duration;
 
 use anyhow::{anyhow, Context, Result};
+use crossing_core::TimeNs;
 use crossing_data::record::{write_line, DroneInputEvent};
 use crossing_data::segments::{SegmentConfig, StreamRecorder};
 use crossing_net::agent::{declare_status, declare_token, write_json_atomic, Lifetime, Wake};
 use crossing_net::session::{process_epoch, wall_now, NetArgs};
-use crossing_wire::wire::{self, DistanceEstimate};
+use crossing_wire::wire::{self, ClockQuery, ClockReply, DistanceEstimate};
 use drone::drone_core::{DroneCore, DroneStatus, Outputs};
 use serde::Serialize;
 use zenoh::qos::{CongestionControl, Priority};
@@ -46,6 +47,100 @@ pub struct RunArgs {
     /// Append every published estimate to FILE as a JSON line.
     #[arg(long, value_name = "FILE")]
     dump: Option<PathBuf>,
+    /// TEST ONLY: this drone's clock reads the wall clock plus this offset
+    /// (ms), for its stamps and its clock replies.
+    #[arg(
+        long,
+        hide = true,
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
+    test_clock_offset_ms: f64,
+    /// TEST ONLY: ... plus this drift (ppm) times the time since start.
+    #[arg(
+        long,
+        hide = true,
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
+    test_clock_drift_ppm: f64,
+    /// TEST ONLY: the clock steps by `--test-clock-step-ms` this many
+    /// seconds after start.
+    #[arg(long, hide = true)]
+    test_clock_step_after_s: Option<f64>,
+    /// TEST ONLY: size of that step (ms).
+    #[arg(
+        long,
+        hide = true,
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
+    test_clock_step_ms: f64,
+}
+
+/// The drone's clock: the wall clock, or (test only) a skewed one that
+/// reads `wall + offset + drift x elapsed (+ step once due)`, as a drone
+/// whose clock is not synchronised would.
+#[derive(Debug, Clone, Copy, Serialize)]
+struct DroneClock {
+    offset_ns: i64,
+    drift_ppm: f64,
+    /// Wall time at start (ns): drift counts from here.
+    start_ns: i64,
+    step_after_ns: Option<i64>,
+    step_ns: i64,
+}
+
+impl DroneClock {
+    fn from_args(a: &RunArgs) -> Self {
+        DroneClock {
+            offset_ns: (a.test_clock_offset_ms * 1e6).round() as i64,
+            drift_ppm: a.test_clock_drift_ppm,
+            start_ns: wall_now().0,
+            step_after_ns: a.test_clock_step_after_s.map(|s| (s * 1e9).round() as i64),
+            step_ns: (a.test_clock_step_ms * 1e6).round() as i64,
+        }
+    }
+    fn skewed(&self) -> bool {
+        self.offset_ns != 0 || self.drift_ppm != 0.0 || self.step_after_ns.is_some()
+    }
+    /// What this clock read when the wall clock read `wall`.
+    fn at(&self, wall: TimeNs) -> TimeNs {
+        if !self.skewed() {
+            return wall;
+        }
+        let el = wall.0.saturating_sub(self.start_ns);
+        let drift = (el as f64 * self.drift_ppm * 1e-6).round() as i64;
+        let step = match self.step_after_ns {
+            Some(after) if el >= after => self.step_ns,
+            _ => 0,
+        };
+        TimeNs(
+            wall.0
+                .saturating_add(self.offset_ns)
+                .saturating_add(drift)
+                .saturating_add(step),
+        )
+    }
+    fn now(&self) -> TimeNs {
+        self.at(wall_now())
+    }
+    /// An input stamped on the true clock (sim-bridge), re-stamped as this
+    /// clock would have stamped it; undecodable bytes are passed on as they
+    /// are (the core counts them).
+    fn restamp(&self, bytes: Vec<u8>) -> Vec<u8> {
+        if !self.skewed() {
+            return bytes;
+        }
+        match wire::decode::<DistanceEstimate>(&bytes) {
+            Ok(e) => wire::encode(&DistanceEstimate {
+                time_ns: self.at(TimeNs(e.time_ns)).0,
+                published_ns: self.at(TimeNs(e.published_ns)).0,
+                ..e
+            }),
+            Err(_) => bytes,
+        }
+    }
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -61,6 +156,12 @@ struct Status {
     record_dropped: u64,
     /// Bytes of the input recording on disk.
     record_bytes: u64,
+    /// Clock queries answered.
+    clock_replies: u64,
+    /// Clock queries refused (no or undecodable payload).
+    clock_refused: u64,
+    /// TEST ONLY: the skewed clock in force, if any.
+    test_clock: Option<DroneClock>,
 }
 
 /// What the status queryable answers: counters only, no refusal reasons
@@ -73,6 +174,7 @@ struct PublicStatus {
     refused_total: u64,
     published: u64,
     publish_errors: u64,
+    clock_replies: u64,
 }
 
 impl Status {
@@ -86,6 +188,7 @@ impl Status {
                 + self.core.out_of_order,
             published: self.published,
             publish_errors: self.publish_errors,
+            clock_replies: self.clock_replies,
         }
     }
 }
@@ -97,6 +200,9 @@ struct Live {
     published: u64,
     publish_errors: u64,
     record_errors: u64,
+    clock: DroneClock,
+    clock_replies: u64,
+    clock_refused: u64,
 }
 
 impl Live {
@@ -114,7 +220,7 @@ impl Live {
 impl Outputs for Live {
     fn estimate(&mut self, e: &DistanceEstimate) {
         let out = DistanceEstimate {
-            published_ns: wall_now().0,
+            published_ns: self.clock.now().0,
             ..*e
         };
         match self.publisher.put(wire::encode(&out)).wait() {
@@ -154,6 +260,9 @@ impl Agent {
             record_errors: self.live.record_errors + rec.errors,
             record_dropped: rec.dropped,
             record_bytes: rec.disk_bytes,
+            clock_replies: self.live.clock_replies,
+            clock_refused: self.live.clock_refused,
+            test_clock: self.live.clock.skewed().then_some(self.live.clock),
         }
     }
 }
@@ -197,6 +306,10 @@ async fn run_async(args: RunArgs) -> Result<()> {
         Some(p) => Some(create(p)?),
         None => None,
     };
+    let clock = DroneClock::from_args(&args);
+    if clock.skewed() {
+        tracing::warn!(?clock, "TEST ONLY: the drone's clock is skewed on purpose");
+    }
     let keys = args.net.keys();
     let session = args.net.open().await?;
     let publisher = session
@@ -215,19 +328,52 @@ async fn run_async(args: RunArgs) -> Result<()> {
             published: 0,
             publish_errors: 0,
             record_errors: 0,
+            clock,
+            clock_replies: 0,
+            clock_refused: 0,
         },
     }));
     let a = agent.clone();
     let _sub = session
         .declare_subscriber(keys.drone_camera_input())
         .callback(move |sample| {
-            let now = wall_now();
-            let bytes = sample.payload().to_bytes();
+            let now = clock.now();
+            let bytes = clock.restamp(sample.payload().to_bytes().into_owned());
             let a = &mut *lock(&a);
             a.core.on_payload(&bytes, now, &mut a.live);
         })
         .await
         .map_err(|e| anyhow!("subscribing to {}: {e}", keys.drone_camera_input()))?;
+    // The clock exchange: t2 on arrival, t3 just before the reply leaves,
+    // both on this drone's clock; the wheelchair estimates the offset.
+    let ca = agent.clone();
+    let _clock = session
+        .declare_queryable(keys.drone_clock())
+        .callback(move |q| {
+            let t2 = clock.now();
+            let query = q
+                .payload()
+                .map(|p| p.to_bytes())
+                .ok_or(wire::DecodeError::Empty)
+                .and_then(|b| wire::decode::<ClockQuery>(&b));
+            let Ok(query) = query else {
+                lock(&ca).live.clock_refused += 1;
+                return;
+            };
+            let reply = |t3: TimeNs| {
+                wire::encode(&ClockReply {
+                    t1_ns: query.t1_ns,
+                    t2_ns: t2.0,
+                    t3_ns: t3.0,
+                })
+            };
+            match q.reply(q.key_expr().clone(), reply(clock.now())).wait() {
+                Ok(()) => lock(&ca).live.clock_replies += 1,
+                Err(e) => tracing::debug!("clock reply failed: {e}"),
+            }
+        })
+        .await
+        .map_err(|e| anyhow!("declaring the clock queryable: {e}"))?;
     let _token = declare_token(&session, format!("{}/{}", keys.drone_alive(), args.id)).await?;
     let sa = agent.clone();
     let id = args.id.clone();

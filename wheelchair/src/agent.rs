@@ -11,10 +11,12 @@
 //! the decider never waits for the disk, and recording resumes by itself.
 
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Duration;
 
 use anyhow::{anyhow, Context, Result};
+use crossing_core::clock_offset::{Exchange, WINDOW};
 use crossing_core::policy::Decision;
 use crossing_core::units::TICK_NS;
 use crossing_core::Source;
@@ -22,7 +24,7 @@ use crossing_data::record::InputEvent;
 use crossing_data::segments::{RecordStats, StreamRecorder};
 use crossing_net::agent::{declare_status, declare_token, write_json_atomic, Lifetime, Wake};
 use crossing_net::session::{wall_now, NetArgs};
-use crossing_wire::wire::{self, DecisionMsg};
+use crossing_wire::wire::{self, ClockQuery, ClockReply, DecisionMsg};
 use serde::Serialize;
 use wheelchair::agent_core::{AgentCore, CoreStatus, InputKey, Outputs};
 use wheelchair::config::AgentConfig;
@@ -89,6 +91,8 @@ struct PublicStatus {
     record_dropped: u64,
     refused_total: u64,
     rate_limited_total: u64,
+    /// Per remote source: clock offset, uncertainty, round trip, drift, sync state.
+    clock: std::collections::BTreeMap<&'static str, wheelchair::agent_core::ClockStatus>,
 }
 
 impl Status {
@@ -105,6 +109,7 @@ impl Status {
             record_dropped: self.record_dropped,
             refused_total: self.core.refused_total(),
             rate_limited_total: self.core.rate_limited_total(),
+            clock: self.core.clock.clone(),
         }
     }
 }
@@ -313,6 +318,12 @@ async fn run_async(args: RunArgs, cfg: AgentConfig) -> Result<()> {
     })
     .await?;
 
+    let clock_task = tokio::spawn(clock_exchange(
+        session.clone(),
+        keys.drone_clock(),
+        agent.clone(),
+    ));
+
     // The tick timer: wake just after each boundary plus the grace period.
     let grace = i64::from(cfg.policy.tick_grace_ms) * 1_000_000;
     let status_path = args.record.join("status.json");
@@ -344,7 +355,85 @@ async fn run_async(args: RunArgs, cfg: AgentConfig) -> Result<()> {
         write_json_atomic(&status_path, &status);
         tracing::info!(status = %serde_json::to_string(&status).unwrap_or_default(), "wheelchair agent stopping");
     }
+    clock_task.abort();
     drop(subscribers);
     let _ = session.close().await;
     Ok(())
+}
+
+/// Clock queries while the estimate converges (and after a step).
+const CLOCK_FAST_PERIOD: Duration = Duration::from_millis(100);
+/// Clock queries once converged.
+const CLOCK_PERIOD: Duration = Duration::from_secs(1);
+/// A clock reply later than this is not waited for (counted unanswered).
+const CLOCK_TIMEOUT: Duration = Duration::from_millis(500);
+
+/// Counts a query unanswered when Zenoh drops its reply callback (all
+/// replies in, or the timeout) without a usable reply.
+struct Pending {
+    answered: AtomicBool,
+    agent: Arc<Mutex<Agent>>,
+}
+
+impl Drop for Pending {
+    fn drop(&mut self) {
+        if !self.answered.load(Ordering::SeqCst) {
+            lock(&self.agent)
+                .core
+                .on_clock_unanswered(Source::DroneCamera);
+        }
+    }
+}
+
+/// The clock exchange with the drone: a Zenoh get on `<p>/drone/clock`
+/// carrying `t1` (our clock), answered with the drone's `t2`/`t3`; `t4` is
+/// read the moment the reply arrives. About once a second, ten times as
+/// often until the estimator's window is half full.
+async fn clock_exchange(session: zenoh::Session, key: String, agent: Arc<Mutex<Agent>>) {
+    loop {
+        let converged = lock(&agent).core.clock_samples(Source::DroneCamera) >= WINDOW / 2;
+        let pending = Arc::new(Pending {
+            answered: AtomicBool::new(false),
+            agent: agent.clone(),
+        });
+        let t1 = wall_now();
+        let payload = wire::encode(&ClockQuery { t1_ns: t1.0 });
+        let p = pending.clone();
+        let r = session
+            .get(key.as_str())
+            .payload(payload)
+            .timeout(CLOCK_TIMEOUT)
+            .callback(move |reply| {
+                let t4 = wall_now();
+                let Ok(sample) = reply.result() else { return };
+                let Ok(r) = wire::decode::<ClockReply>(&sample.payload().to_bytes()) else {
+                    return;
+                };
+                // Only the first reply to this very query (a stale or a
+                // second drone's reply is not ours).
+                if r.t1_ns != t1.0 || p.answered.swap(true, Ordering::SeqCst) {
+                    return;
+                }
+                let x = Exchange {
+                    t1,
+                    t2: crossing_core::TimeNs(r.t2_ns),
+                    t3: crossing_core::TimeNs(r.t3_ns),
+                    t4,
+                };
+                let a = &mut *lock(&p.agent);
+                a.core
+                    .on_clock_exchange(Source::DroneCamera, &x, t4, &mut a.live);
+            })
+            .await;
+        if let Err(e) = r {
+            tracing::debug!("clock query on {key} failed: {e}");
+        }
+        drop(pending);
+        tokio::time::sleep(if converged {
+            CLOCK_PERIOD
+        } else {
+            CLOCK_FAST_PERIOD
+        })
+        .await;
+    }
 }

@@ -20,9 +20,12 @@
 
 use std::collections::BTreeMap;
 
+use crossing_core::clock_offset::{
+    ClockCounters, ClockEstimate, ClockRefusal, ClockUpdate, Exchange, OffsetEstimator, SyncState,
+};
 use crossing_core::policy::{Decider, DeciderCounters, Decision, Measurement, Mode, PolicyConfig};
 use crossing_core::units::TimeNs;
-use crossing_core::Source;
+use crossing_core::{PerSource, Source, SourceSet};
 use crossing_data::record::{last_per_tick, InputEvent};
 use crossing_wire::wire::{
     self, DecodeCounters, DecodeError, DistanceEstimate, RsuReading, TruthSample,
@@ -62,6 +65,42 @@ pub struct CoreStatus {
     pub drone_tokens: i64,
     /// Payloads dropped by the per-key rate limit, per key.
     pub rate_limited: BTreeMap<String, u64>,
+    /// Per remote source (by name): its clock offset and sync state.
+    pub clock: BTreeMap<&'static str, ClockStatus>,
+}
+
+/// One remote source's clock, for the status (`clock.<source>`).
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct ClockStatus {
+    /// `synced` (its samples count in full), or why it is veto-only:
+    /// `unknown` (no estimate yet, or re-estimating after a step),
+    /// `too_uncertain`, `expired` (no exchange for too long).
+    pub state: Option<SyncState>,
+    /// Remote minus local clock at `at_ns` (ns), drift applied.
+    pub offset_ns: Option<i64>,
+    /// The bound on the offset's error at `at_ns` (ns).
+    pub uncertainty_ns: Option<i64>,
+    /// Round trip of the exchange the estimate rests on (ns).
+    pub rtt_ns: Option<i64>,
+    /// Remote clock rate minus local (ppm); 0 until tracked.
+    pub drift_ppm: Option<f64>,
+    /// Whether the drift was measured yet.
+    pub drift_tracked: bool,
+    /// Local time of the newest exchange in the estimate (ns).
+    pub at_ns: Option<i64>,
+    /// Exchanges in the estimator's window.
+    pub samples: u32,
+    /// Exchanges offered, accepted, and steps of the remote clock seen.
+    pub exchanges: u64,
+    /// Exchanges that entered the window.
+    pub accepted: u64,
+    /// Steps of the remote clock detected (each made it veto-only until
+    /// re-estimated).
+    pub steps: u64,
+    /// Exchanges refused, by reason.
+    pub refused: BTreeMap<&'static str, u64>,
+    /// Queries without a (decodable, matching) reply in time.
+    pub unanswered: u64,
 }
 
 impl CoreStatus {
@@ -139,6 +178,17 @@ pub struct AgentCore {
     scratch: Vec<Decision>,
     limit: RateLimit,
     buckets: BTreeMap<String, Bucket>,
+    /// Sources stamped on another robot's clock: mapped onto ours.
+    remote: SourceSet,
+    /// Per remote source: the estimate in force (from recorded events).
+    clock: PerSource<Option<ClockEstimate>>,
+    /// Per remote source: its sync state after the newest event.
+    clock_state: PerSource<SyncState>,
+    /// Per remote source: the live estimator (fed by exchanges; its results
+    /// enter as recorded `ClockOffset` events).
+    estimators: PerSource<OffsetEstimator>,
+    /// Per remote source: queries that got no usable reply.
+    unanswered: PerSource<u64>,
 }
 
 /// How often a plain clock reading is recorded even when nothing else
@@ -154,8 +204,10 @@ impl AgentCore {
 
     /// A core with no history and this per-key rate limit.
     pub fn with_rate_limit(cfg: PolicyConfig, limit: RateLimit) -> Self {
+        let remote = SourceSet::only(Source::DroneCamera);
         AgentCore {
-            decider: Decider::new(cfg),
+            // A remote source's offset is unknown until exchanged: veto only.
+            decider: Decider::new(cfg).with_veto_only(remote),
             refused: BTreeMap::new(),
             drone_tokens: 0,
             last_clock_record: None,
@@ -164,6 +216,83 @@ impl AgentCore {
             scratch: Vec::with_capacity(64),
             limit,
             buckets: BTreeMap::new(),
+            remote,
+            clock: PerSource([None; 3]),
+            clock_state: PerSource([SyncState::Unknown; 3]),
+            estimators: PerSource::default(),
+            unanswered: PerSource([0; 3]),
+        }
+    }
+
+    /// One clock exchange with the remote `source` completed at `now` (its
+    /// `t4`): the estimator takes it; a changed estimate or a step of the
+    /// remote clock is recorded and applied as an [`InputEvent::ClockOffset`].
+    /// A refused exchange is counted and changes nothing.
+    pub fn on_clock_exchange(
+        &mut self,
+        source: Source,
+        x: &Exchange,
+        now: TimeNs,
+        out: &mut impl Outputs,
+    ) -> ClockUpdate {
+        if !self.remote.contains(source) {
+            return ClockUpdate::Refused(ClockRefusal::OutOfOrder);
+        }
+        let u = self.estimators[source].push(x);
+        let event = match u {
+            ClockUpdate::Refused(_) => return u,
+            ClockUpdate::Accepted => InputEvent::ClockOffset {
+                now_ns: now.0,
+                source,
+                estimate: self.estimators[source].estimate(),
+                step: false,
+            },
+            ClockUpdate::Step { .. } => InputEvent::ClockOffset {
+                now_ns: now.0,
+                source,
+                estimate: None,
+                step: true,
+            },
+        };
+        self.step(&event, true, out);
+        u
+    }
+
+    /// Exchanges in `source`'s estimator window since its last reset.
+    pub fn clock_samples(&self, source: Source) -> usize {
+        self.estimators[source].len()
+    }
+
+    /// A clock query to `source` got no usable reply in time (counted only).
+    pub fn on_clock_unanswered(&mut self, source: Source) {
+        self.unanswered[source] += 1;
+    }
+
+    /// Re-derives every remote source's sync state at `now` and tells the
+    /// decider which are veto-only.
+    fn update_sync(&mut self, now: TimeNs, out: &mut Vec<Decision>) {
+        for s in self.remote.iter() {
+            let state = self
+                .decider
+                .config()
+                .clock
+                .state(self.clock[s].as_ref(), now);
+            self.clock_state[s] = state;
+            self.decider
+                .set_veto_only(s, state != SyncState::Synced, now, out);
+        }
+    }
+
+    /// A remote source's stamp mapped onto the local clock with the
+    /// estimate in force (unmapped while there is none: the source is then
+    /// veto-only, and a stamp far off is refused by admission anyway).
+    fn map(&self, m: &Measurement) -> Measurement {
+        match (self.remote.contains(m.source), &self.clock[m.source]) {
+            (true, Some(e)) => Measurement {
+                time: e.to_local(m.time),
+                ..*m
+            },
+            _ => *m,
         }
     }
 
@@ -249,11 +378,15 @@ impl AgentCore {
     /// before the fault restarted the grid, and the replay must as well.
     fn step(&mut self, event: &InputEvent, record: bool, out: &mut impl Outputs) {
         let before = *self.decider.counters();
+        let veto_before = self.decider.veto_only();
         let mut decided = std::mem::take(&mut self.decided);
         self.apply(event, &mut |d| decided.push(d));
         let after = self.decider.counters();
+        // A change of a source's veto-only flag shapes the decisions from
+        // this event on: recorded, so the replay flips it at the same point.
         let fault = after.clock_jumps != before.clock_jumps
-            || after.clock_steps_back != before.clock_steps_back;
+            || after.clock_steps_back != before.clock_steps_back
+            || self.decider.veto_only() != veto_before;
         let now = TimeNs(event.now_ns());
         if record || fault || before.decisions == 0 {
             if let (true, Some(t)) = (fault, self.unrecorded_clock) {
@@ -276,12 +409,31 @@ impl AgentCore {
     /// Applies one event to the decider: the only mapping of events onto
     /// decisions, live and offline.
     pub fn apply(&mut self, e: &InputEvent, sink: &mut impl FnMut(Decision)) {
-        let out = &mut self.scratch;
+        let mut out = std::mem::take(&mut self.scratch);
         out.clear();
+        let now = TimeNs(e.now_ns());
+        if let InputEvent::ClockOffset {
+            source,
+            estimate,
+            step,
+            ..
+        } = e
+        {
+            if self.remote.contains(*source) {
+                self.clock[*source] = *estimate;
+                if *step {
+                    // Its samples were mapped with the old offset.
+                    self.decider.forget_source(*source, now, &mut out);
+                }
+            }
+        }
+        self.update_sync(now, &mut out);
+        let out = &mut out;
         match e {
             InputEvent::Measurement { now_ns, m } => {
                 // A refusal is counted by the decider (and in the status).
-                let _ = self.decider.on_measurement(m, TimeNs(*now_ns), out);
+                let m = self.map(m);
+                let _ = self.decider.on_measurement(&m, TimeNs(*now_ns), out);
             }
             InputEvent::Liveliness {
                 now_ns,
@@ -293,11 +445,13 @@ impl AgentCore {
             InputEvent::Liveliness { now_ns, .. }
             | InputEvent::Truth { now_ns, .. }
             | InputEvent::Refused { now_ns, .. }
+            | InputEvent::ClockOffset { now_ns, .. }
             | InputEvent::Clock { now_ns } => self.decider.on_clock(TimeNs(*now_ns), out),
         }
         for d in out.drain(..) {
             sink(d);
         }
+        self.scratch = std::mem::take(out);
     }
 
     /// What has been counted so far.
@@ -324,6 +478,35 @@ impl AgentCore {
                 .filter(|(_, b)| b.dropped > 0)
                 .map(|(k, b)| (k.clone(), b.dropped))
                 .collect(),
+            clock: self
+                .remote
+                .iter()
+                .map(|s| (s.name(), self.clock_status(s)))
+                .collect(),
+        }
+    }
+
+    fn clock_status(&self, s: Source) -> ClockStatus {
+        let c: &ClockCounters = self.estimators[s].counters();
+        let e = self.clock[s];
+        ClockStatus {
+            state: Some(self.clock_state[s]),
+            offset_ns: e.map(|e| e.offset_at(e.updated).0),
+            uncertainty_ns: e.map(|e| e.uncertainty().0),
+            rtt_ns: e.map(|e| e.rtt.0),
+            drift_ppm: e.map(|e| e.drift_ppm),
+            drift_tracked: e.is_some_and(|e| e.drift_tracked),
+            at_ns: e.map(|e| e.updated.0),
+            samples: e.map_or(0, |e| e.samples),
+            exchanges: c.exchanges,
+            accepted: c.accepted,
+            steps: c.steps,
+            refused: ClockRefusal::ALL
+                .iter()
+                .filter(|r| c.refused[r.index()] > 0)
+                .map(|r| (r.name(), c.refused[r.index()]))
+                .collect(),
+            unanswered: self.unanswered[s],
         }
     }
 }

@@ -13,6 +13,8 @@
 //!   degradation, the verdict of every tick;
 //! * [`safety`] — the truth-based safety metric (unsafe CROSS, lateness,
 //!   needless WAIT) and the live policy run over a stream of events;
+//! * [`clock_offset`] — the offset of a remote robot's clock from the
+//!   wheelchair's, estimated from NTP-style timestamp exchanges;
 //! * [`metrics`] — RMSE and confusion counts;
 //! * [`triangle`] — distance from a box width by triangle similarity, and the
 //!   focal-length fit (pure arithmetic; the cameras' image work is
@@ -27,6 +29,7 @@
 #![warn(missing_docs)]
 
 pub mod admission;
+pub mod clock_offset;
 pub mod danger;
 pub mod fusion;
 pub mod kinematics;
@@ -39,4 +42,4 @@ pub mod units;
 
 pub use danger::{Danger, DangerParams, DangerVariant, Kinematics, Verdict};
 pub use source::{PerSource, Source, SourceSet};
-pub use units::{Meters, MetersPerSecond, MetersPerSecond2, Seconds, Tick, TimeNs};
+pub use units::{Meters, MetersPerSecond, MetersPerSecond2, Nanos, Seconds, Tick, TimeNs};

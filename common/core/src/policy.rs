@@ -44,6 +44,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::admission::{self, Plausibility, StreamOrder};
+use crate::clock_offset::ClockPolicy;
 use crate::danger::{Danger, DangerParams, DangerVariant, Kinematics, ParamsError, Verdict};
 use crate::fusion::{
     FusionConfig, FusionEngine, FusionMethod, FusionOptions, SourceInput, TickInput,
@@ -154,6 +155,8 @@ pub struct PolicyConfig {
     pub worst_case_speed: f64,
     /// What each sensor can physically report.
     pub plausibility: Plausibility,
+    /// When a remote source's clock counts as synchronised (`[policy.clock]`).
+    pub clock: ClockPolicy,
 }
 
 impl Default for PolicyConfig {
@@ -172,6 +175,7 @@ impl Default for PolicyConfig {
             settle_ms: 200,
             worst_case_speed: MAX_APPROACH_SPEED,
             plausibility: Plausibility::default(),
+            clock: ClockPolicy::default(),
         }
     }
 }
@@ -200,6 +204,9 @@ pub enum ConfigError {
     /// A plausibility bound is not a finite positive number.
     #[error("plausibility bounds must be finite positive numbers")]
     Plausibility,
+    /// A clock bound is not a finite positive number.
+    #[error("clock.max_uncertainty_ms and clock.max_estimate_age_ms must be positive")]
+    Clock,
     /// The degraded single source is the drone (the drone alone never crosses).
     #[error("the degraded single source must be a local source (range or wheelchair_camera)")]
     DroneAsDegraded,
@@ -228,6 +235,9 @@ impl PolicyConfig {
         }
         if !self.plausibility.is_valid() {
             return Err(ConfigError::Plausibility);
+        }
+        if !self.clock.is_valid() {
+            return Err(ConfigError::Clock);
         }
         if self.degraded
             == (Degraded::Single {
@@ -487,6 +497,9 @@ pub struct Decider {
     cfg: PolicyConfig,
     slots: PerSource<Slot>,
     drone_alive: bool,
+    /// Sources that may veto but never support CROSS nor feed a fusion
+    /// (a remote source whose clock offset is unknown or too uncertain).
+    veto_only: SourceSet,
     current: Option<Tick>,
     last_now: Option<TimeNs>,
     committed: TickState,
@@ -521,6 +534,7 @@ impl Decider {
             cfg,
             slots: PerSource(Source::ALL.map(Slot::new)),
             drone_alive: true,
+            veto_only: SourceSet::EMPTY,
             current: None,
             last_now: None,
             committed: state.clone(),
@@ -528,6 +542,13 @@ impl Decider {
             last: None,
             counters: DeciderCounters::default(),
         }
+    }
+
+    /// This decider with `sources` veto-only from the start (before any
+    /// decision): remote sources whose clock offset is not yet known.
+    pub fn with_veto_only(mut self, sources: SourceSet) -> Self {
+        self.veto_only = sources;
+        self
     }
 
     /// A decider with no history, after validating `cfg`.
@@ -609,6 +630,41 @@ impl Decider {
             self.drone_alive = alive;
             self.revise(out);
         }
+    }
+
+    /// Marks `source` veto-only (`true`: its fresh samples may still make
+    /// WAIT, but never support CROSS nor feed a fusion) or restores it, at
+    /// `now`; the ticks before `now` are closed first, the current one is
+    /// revised.
+    pub fn set_veto_only(
+        &mut self,
+        source: Source,
+        veto_only: bool,
+        now: TimeNs,
+        out: &mut impl Extend<Decision>,
+    ) {
+        self.on_clock(now, out);
+        if self.veto_only.contains(source) != veto_only {
+            self.veto_only = if veto_only {
+                self.veto_only.with(source)
+            } else {
+                self.veto_only.without(source)
+            };
+            self.revise(out);
+        }
+    }
+
+    /// The sources currently veto-only.
+    pub fn veto_only(&self) -> SourceSet {
+        self.veto_only
+    }
+
+    /// Forgets every sample of `source` at `now` (its stamps cannot be
+    /// trusted: the remote clock stepped), and revises the current tick.
+    pub fn forget_source(&mut self, source: Source, now: TimeNs, out: &mut impl Extend<Decision>) {
+        self.on_clock(now, out);
+        self.slots[source] = Slot::new(source);
+        self.revise(out);
     }
 
     /// Takes one measurement received at `now`. Writes the decisions it
@@ -825,7 +881,7 @@ impl Decider {
                 worst <= p.min_distance || g.level().is_none_or(|x| x.is_nan() || x >= p.threshold);
             if veto {
                 j.vetoes = j.vetoes.with(s);
-            } else if l.speed_known && s != Source::DroneCamera {
+            } else if l.speed_known && s != Source::DroneCamera && !self.veto_only.contains(s) {
                 j.supports = j.supports.with(s);
             }
         }
@@ -841,11 +897,16 @@ impl Decider {
             sources: PerSource::default(),
         };
         let j = self.judge(time, t, &mut input);
-        let drone_ok = self.drone_alive && j.fresh.contains(Source::DroneCamera);
+        let drone_ok = self.drone_alive
+            && j.fresh.contains(Source::DroneCamera)
+            && !self.veto_only.contains(Source::DroneCamera);
         if !drone_ok {
-            // A lost drone feeds neither engine, even if its last sample is
-            // young (it may still veto).
+            // A lost or unsynchronised drone feeds neither engine, even if
+            // its last sample is young (it may still veto).
             input.sources[Source::DroneCamera] = SourceInput::default();
+        }
+        for s in self.veto_only.iter() {
+            input.sources[s] = SourceInput::default();
         }
         // Computed in place: `pending` starts as a copy of the committed state.
         self.pending.clone_from(&self.committed);
@@ -1225,6 +1286,53 @@ mod tests {
         let out = run_with(&mut d, 0, 2000, &[Source::DroneCamera], |_, _| 8.0);
         assert!(out.iter().all(|x| x.verdict == Verdict::Wait));
         assert!(d.counters().unsupported > 0);
+    }
+
+    // ---- unsynchronised remote clock: veto only --------------------------------
+
+    #[test]
+    fn a_veto_only_drone_supports_nothing_but_its_veto_still_waits() {
+        // Far car everywhere: with the drone veto-only the wheelchair decides
+        // on its own (single-sensor mode), never resting on the drone.
+        let mut d = Decider::new(PolicyConfig::default());
+        let mut sink = Vec::new();
+        d.set_veto_only(Source::DroneCamera, true, ms(0), &mut sink);
+        assert_eq!(d.veto_only(), SourceSet::only(Source::DroneCamera));
+        let out = run_with(&mut d, 0, 2000, &Source::ALL, |_, _| 5.0);
+        let tail = &out[out.len() - 50..];
+        assert!(tail.iter().all(|x| x.verdict == Verdict::Cross
+            && x.mode == Mode::SingleSensor
+            && x.used[Source::DroneCamera].is_none()));
+        // The drone alone sees the car close: WAIT at once, the drone named.
+        let out = run_with(&mut d, 2001, 2300, &Source::ALL, |s, _| {
+            if s == Source::DroneCamera {
+                0.3
+            } else {
+                5.0
+            }
+        });
+        let after: Vec<_> = out.iter().filter(|x| x.time.0 >= ms(2040).0).collect();
+        assert!(after.iter().all(|x| x.verdict == Verdict::Wait));
+        assert!(d.counters().vetoes[Source::DroneCamera] > 0);
+        assert!(after.iter().any(|x| x.used[Source::DroneCamera].is_some()));
+        // Synchronised again: full mode returns (after the settling period).
+        d.set_veto_only(Source::DroneCamera, false, ms(2301), &mut sink);
+        let out = run_with(&mut d, 2302, 4000, &Source::ALL, |_, _| 5.0);
+        assert!(out[out.len() - 50..]
+            .iter()
+            .all(|x| x.verdict == Verdict::Cross && x.mode == Mode::Full));
+    }
+
+    #[test]
+    fn forgetting_a_source_drops_its_samples_at_once() {
+        let mut d = Decider::new(PolicyConfig::default());
+        let out = run_with(&mut d, 0, 1000, &Source::ALL, |_, _| 5.0);
+        assert_eq!(out.last().unwrap().mode, Mode::Full);
+        let mut sink = Vec::new();
+        d.forget_source(Source::DroneCamera, ms(1001), &mut sink);
+        let last = sink.last().unwrap();
+        assert!(last.used[Source::DroneCamera].is_none(), "{last:?}");
+        assert_ne!(last.mode, Mode::Full);
     }
 
     // ---- hazard 4: camera ignored ---------------------------------------------
@@ -1638,87 +1746,134 @@ mod tests {
             #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
             #[test]
             fn live_policy_invariants(evs in proptest::collection::vec(ev(), 1..300)) {
-                let cfg = PolicyConfig::default();
-                let mut d = Decider::new(cfg);
-                let mut out: Vec<Decision> = Vec::new();
-                let mut model = [Model::default(); 3];
-                let mut now = 1_000_000_000i64;
-                let mut seen_fault = false;
-                for e in evs {
-                    out.clear();
-                    let mut accepted = None;
-                    match e {
-                        Ev::Sample { dt_ms, source, distance, speed, rates, stamp_offset_ms, seq } => {
-                            now += dt_ms * 1_000_000;
-                            let src = Source::ALL[source];
-                            let stamp = TimeNs(now + stamp_offset_ms * 1_000_000);
-                            let m = Measurement {
-                                source: src,
-                                epoch: 1,
-                                seq,
-                                time: stamp,
-                                distance: Meters(distance),
-                                kinematics: rates.then_some(kin(distance, speed)),
-                            };
-                            if d.on_measurement(&m, TimeNs(now), &mut out).is_ok() {
-                                accepted = Some((source, stamp.min(TimeNs(now)), distance));
-                            }
+                invariants(evs, false)?;
+            }
+
+            /// An unsynchronised (veto-only) drone never makes a CROSS: no
+            /// CROSS uses it or runs in full mode, and every invariant of
+            /// the policy holds, among them that no fresh sample of any
+            /// source at or below `min_distance` stands under a CROSS (its
+            /// veto still gives WAIT).
+            #[test]
+            fn a_veto_only_drone_never_makes_cross_and_still_vetoes(
+                evs in proptest::collection::vec(ev(), 1..300)
+            ) {
+                invariants(evs, true)?;
+            }
+        }
+
+        fn invariants(evs: Vec<Ev>, veto_only_drone: bool) -> Result<(), TestCaseError> {
+            let cfg = PolicyConfig::default();
+            let mut d = Decider::new(cfg);
+            let mut out: Vec<Decision> = Vec::new();
+            if veto_only_drone {
+                d.set_veto_only(Source::DroneCamera, true, TimeNs(1_000_000_000), &mut out);
+            }
+            let mut model = [Model::default(); 3];
+            let mut now = 1_000_000_000i64;
+            let mut seen_fault = false;
+            for e in evs {
+                out.clear();
+                let mut accepted = None;
+                match e {
+                    Ev::Sample {
+                        dt_ms,
+                        source,
+                        distance,
+                        speed,
+                        rates,
+                        stamp_offset_ms,
+                        seq,
+                    } => {
+                        now += dt_ms * 1_000_000;
+                        let src = Source::ALL[source];
+                        let stamp = TimeNs(now + stamp_offset_ms * 1_000_000);
+                        let m = Measurement {
+                            source: src,
+                            epoch: 1,
+                            seq,
+                            time: stamp,
+                            distance: Meters(distance),
+                            kinematics: rates.then_some(kin(distance, speed)),
+                        };
+                        if d.on_measurement(&m, TimeNs(now), &mut out).is_ok() {
+                            accepted = Some((source, stamp.min(TimeNs(now)), distance));
                         }
-                        Ev::Clock { dt_ms } => {
-                            now += dt_ms * 1_000_000;
-                            d.on_clock(TimeNs(now), &mut out);
-                        }
-                        Ev::StepBack { ms } => {
-                            now -= ms * 1_000_000;
-                            d.on_clock(TimeNs(now), &mut out);
-                        }
-                        Ev::Liveliness { alive } => d.on_drone_liveliness(alive, TimeNs(now), &mut out),
                     }
-                    // Decisions of one event: ticks in order, none skipped
-                    // except at a clock fault.
-                    for w in out.windows(2) {
-                        prop_assert!(
-                            w[1].mode == Mode::ClockFault
-                                || w[1].tick == w[0].tick
-                                || w[1].tick.0 == w[0].tick.0 + 1,
-                            "{:?} then {:?}", w[0], w[1]
-                        );
+                    Ev::Clock { dt_ms } => {
+                        now += dt_ms * 1_000_000;
+                        d.on_clock(TimeNs(now), &mut out);
                     }
-                    let fault_at = out.iter().rposition(|x| x.mode == Mode::ClockFault);
-                    for (i, x) in out.iter().enumerate() {
-                        if accepted.is_some() && i + 1 == out.len() {
-                            // Rests on the new sample: checked below.
-                            continue;
-                        }
-                        if fault_at.is_some_and(|f| i >= f) {
-                            // The model forgets at the fault (below).
-                            prop_assert!(i != fault_at.unwrap() || x.verdict == Verdict::Wait);
-                            continue;
-                        }
+                    Ev::StepBack { ms } => {
+                        now -= ms * 1_000_000;
+                        d.on_clock(TimeNs(now), &mut out);
+                    }
+                    Ev::Liveliness { alive } => d.on_drone_liveliness(alive, TimeNs(now), &mut out),
+                }
+                // Decisions of one event: ticks in order, none skipped
+                // except at a clock fault.
+                for w in out.windows(2) {
+                    prop_assert!(
+                        w[1].mode == Mode::ClockFault
+                            || w[1].tick == w[0].tick
+                            || w[1].tick.0 == w[0].tick.0 + 1,
+                        "{:?} then {:?}",
+                        w[0],
+                        w[1]
+                    );
+                }
+                let fault_at = out.iter().rposition(|x| x.mode == Mode::ClockFault);
+                for (i, x) in out.iter().enumerate() {
+                    if accepted.is_some() && i + 1 == out.len() {
+                        // Rests on the new sample: checked below.
+                        continue;
+                    }
+                    if fault_at.is_some_and(|f| i >= f) {
+                        // The model forgets at the fault (below).
+                        prop_assert!(i != fault_at.unwrap() || x.verdict == Verdict::Wait);
+                        continue;
+                    }
+                    check(&cfg, &model, x, seen_fault)?;
+                    check_veto_only(veto_only_drone, x)?;
+                }
+                if fault_at.is_some() {
+                    model = [Model::default(); 3];
+                    seen_fault = true;
+                }
+                if let Some((s, t, dist)) = accepted {
+                    model[s].latest = Some((t, dist));
+                    model[s].since_fault += 1;
+                    // The revision just issued saw this sample.
+                    if let Some(x) = out.last() {
                         check(&cfg, &model, x, seen_fault)?;
-                    }
-                    if fault_at.is_some() {
-                        model = [Model::default(); 3];
-                        seen_fault = true;
-                    }
-                    if let Some((s, t, dist)) = accepted {
-                        model[s].latest = Some((t, dist));
-                        model[s].since_fault += 1;
-                        // The revision just issued saw this sample.
-                        if let Some(x) = out.last() {
-                            check(&cfg, &model, x, seen_fault)?;
-                        }
-                    }
-                    // A decision on every tick: the newest one is at most a
-                    // tick (plus grace) behind the clock.
-                    if let Some(last) = d.last_decision() {
-                        prop_assert!(
-                            now - last.time.0 <= TICK_NS + 5_000_000 || now < last.time.0,
-                            "clock {now} but last decision at {:?}", last.time
-                        );
+                        check_veto_only(veto_only_drone, x)?;
                     }
                 }
+                // A decision on every tick: the newest one is at most a
+                // tick (plus grace) behind the clock.
+                if let Some(last) = d.last_decision() {
+                    prop_assert!(
+                        now - last.time.0 <= TICK_NS + 5_000_000 || now < last.time.0,
+                        "clock {now} but last decision at {:?}",
+                        last.time
+                    );
+                }
             }
+            Ok(())
+        }
+
+        fn check_veto_only(veto_only_drone: bool, x: &Decision) -> Result<(), TestCaseError> {
+            if veto_only_drone && x.verdict == Verdict::Cross {
+                prop_assert!(
+                    x.used[Source::DroneCamera].is_none(),
+                    "CROSS using a veto-only drone: {x:?}"
+                );
+                prop_assert!(
+                    x.mode != Mode::Full,
+                    "full mode on a veto-only drone: {x:?}"
+                );
+            }
+            Ok(())
         }
 
         fn check(

@@ -83,6 +83,25 @@ impl TimeNs {
     }
 }
 
+/// A signed duration or clock offset in nanoseconds (offsets between two
+/// robots' clocks may be negative).
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default, Serialize, Deserialize,
+)]
+#[serde(transparent)]
+pub struct Nanos(pub i64);
+
+impl Nanos {
+    /// The magnitude (saturating at `i64::MAX`).
+    pub fn abs(self) -> Nanos {
+        Nanos(self.0.saturating_abs())
+    }
+    /// In milliseconds.
+    pub fn as_ms(self) -> f64 {
+        self.0 as f64 * 1e-6
+    }
+}
+
 /// Length of one decision tick: the published pipeline resamples to 100 Hz.
 pub const TICK_NS: i64 = 10_000_000;
 

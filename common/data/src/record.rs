@@ -13,6 +13,7 @@ use std::path::Path;
 
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
 
+use crossing_core::clock_offset::ClockEstimate;
 use crossing_core::policy::{Decision, Measurement};
 use crossing_core::source::Source;
 use crossing_wire::wire::TruthSample;
@@ -55,6 +56,21 @@ pub enum InputEvent {
         /// Size of the payload.
         bytes: usize,
     },
+    /// The clock-offset estimate of a remote source changed (a clock
+    /// exchange, or a step of the remote clock): mapping its stamps and
+    /// whether it may support CROSS follow from it in `AgentCore::apply`.
+    ClockOffset {
+        /// Local time (ns).
+        now_ns: i64,
+        /// The remote source.
+        source: Source,
+        /// The estimate; `None` while unknown (no exchange yet, or
+        /// re-estimating after a step).
+        estimate: Option<ClockEstimate>,
+        /// The remote clock stepped: samples mapped with the old estimate
+        /// are forgotten.
+        step: bool,
+    },
     /// A clock reading with no other event (written at shutdown so that the
     /// trailing ticks replay too).
     Clock {
@@ -71,6 +87,7 @@ impl InputEvent {
             | InputEvent::Liveliness { now_ns, .. }
             | InputEvent::Truth { now_ns, .. }
             | InputEvent::Refused { now_ns, .. }
+            | InputEvent::ClockOffset { now_ns, .. }
             | InputEvent::Clock { now_ns } => *now_ns,
         }
     }

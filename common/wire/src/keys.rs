@@ -49,6 +49,11 @@ impl Keys {
     pub fn drone_estimate(&self) -> String {
         self.k("drone/estimate")
     }
+    /// Wheelchair -> drone (a queryable on the drone): clock-offset
+    /// exchanges, [`crate::wire::ClockQuery`] in, [`crate::wire::ClockReply`] out.
+    pub fn drone_clock(&self) -> String {
+        self.k("drone/clock")
+    }
     /// The drone's liveliness token.
     pub fn drone_alive(&self) -> String {
         self.k("drone/alive")
@@ -80,5 +85,6 @@ mod tests {
         let k = Keys::new("site7/");
         assert_eq!(k.drone_estimate(), "site7/drone/estimate");
         assert_eq!(k.decision(), "site7/wheelchair/decision");
+        assert_eq!(k.drone_clock(), "site7/drone/clock");
     }
 }

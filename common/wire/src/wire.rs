@@ -40,6 +40,10 @@ pub enum Kind {
     Truth = 4,
     /// [`FrameMsg`].
     Frame = 5,
+    /// [`ClockQuery`] (wheelchair -> remote robot, a query's payload).
+    ClockQuery = 6,
+    /// [`ClockReply`] (remote robot -> wheelchair, the query's reply).
+    ClockReply = 7,
 }
 
 /// A message type with its kind tag and validation.
@@ -369,6 +373,43 @@ impl Message for FrameMsg {
     }
 }
 
+/// A clock-offset query (the payload of a Zenoh get on `<p>/drone/clock`):
+/// when the wheelchair sent it, on its own clock.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ClockQuery {
+    /// Wheelchair clock at sending (ns): `t1` of the exchange.
+    pub t1_ns: i64,
+}
+
+impl Message for ClockQuery {
+    const KIND: Kind = Kind::ClockQuery;
+    /// Any stamp decodes: nonsense is refused, and counted, by the
+    /// estimator (`crossing_core::clock_offset`), which sees all four.
+    fn validate(&self) -> Result<(), DecodeError> {
+        Ok(())
+    }
+}
+
+/// The reply to a [`ClockQuery`]: the query's `t1` echoed, and the remote
+/// robot's clock when it received the query and when it replied.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ClockReply {
+    /// The query's `t1_ns`, echoed: pairs the reply with its query.
+    pub t1_ns: i64,
+    /// Remote clock on receiving the query (ns): `t2`.
+    pub t2_ns: i64,
+    /// Remote clock on sending the reply (ns): `t3`.
+    pub t3_ns: i64,
+}
+
+impl Message for ClockReply {
+    const KIND: Kind = Kind::ClockReply;
+    /// As for [`ClockQuery`]: the estimator judges the stamps.
+    fn validate(&self) -> Result<(), DecodeError> {
+        Ok(())
+    }
+}
+
 /// Counts of refused payloads by reason.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub struct DecodeCounters(pub [u64; 7]);
@@ -404,6 +445,27 @@ mod tests {
             rates: Some((0.4, -0.1)),
             detection: Some((220.0, 0.9)),
         }
+    }
+
+    #[test]
+    fn clock_messages_round_trip_and_have_the_documented_layout() {
+        let q = ClockQuery { t1_ns: -3 };
+        // [version, kind 6, zigzag varint of -3 = 5]
+        assert_eq!(encode(&q), vec![WIRE_VERSION, 6, 5]);
+        assert_eq!(decode::<ClockQuery>(&encode(&q)), Ok(q));
+        let r = ClockReply {
+            t1_ns: 1,
+            t2_ns: 64,
+            t3_ns: i64::MIN,
+        };
+        let b = encode(&r);
+        assert_eq!(&b[..5], &[WIRE_VERSION, 7, 2, 0x80, 0x01]);
+        assert_eq!(decode::<ClockReply>(&b), Ok(r));
+        assert_eq!(decode::<ClockQuery>(&b), Err(DecodeError::WrongKind));
+        assert_eq!(
+            decode::<ClockReply>(&b[..b.len() - 1]),
+            Err(DecodeError::Malformed)
+        );
     }
 
     #[test]
@@ -805,6 +867,10 @@ mod tests {
             check_body_outcome(&b, decode::<TruthSample>(&b))?;
             let b = with(Kind::Frame);
             check_body_outcome(&b, decode::<FrameMsg>(&b))?;
+            let b = with(Kind::ClockQuery);
+            check_body_outcome(&b, decode::<ClockQuery>(&b))?;
+            let b = with(Kind::ClockReply);
+            check_body_outcome(&b, decode::<ClockReply>(&b))?;
         }
 
         #[test]
