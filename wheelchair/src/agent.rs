@@ -109,7 +109,17 @@ impl Status {
             record_dropped: self.record_dropped,
             refused_total: self.core.refused_total(),
             rate_limited_total: self.core.rate_limited_total(),
-            clock: self.core.clock.clone(),
+            // Exchange refusal reasons stay in the local status.json.
+            clock: self
+                .core
+                .clock
+                .iter()
+                .map(|(k, c)| {
+                    let mut c = c.clone();
+                    c.refused.clear();
+                    (*k, c)
+                })
+                .collect(),
         }
     }
 }

@@ -97,7 +97,8 @@ pub struct ClockStatus {
     /// Steps of the remote clock detected (each made it veto-only until
     /// re-estimated).
     pub steps: u64,
-    /// Exchanges refused, by reason.
+    /// Exchanges refused, by reason (only in the local status.json).
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
     pub refused: BTreeMap<&'static str, u64>,
     /// Queries without a (decodable, matching) reply in time.
     pub unanswered: u64,

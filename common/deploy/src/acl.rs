@@ -184,6 +184,14 @@ pub fn access_control(prefix: &str, ids: &[Identity]) -> Value {
                 "permission": "allow", "key_exprs": [k.status(n)]}));
             own.push(format!("{n}-status"));
         }
+        if id.role == Role::Drone {
+            // The clock exchange (issue 12): the drone answers the
+            // wheelchair's clock queries (querying is reading: allowed).
+            rules.push(json!({"id": format!("{n}-clock"),
+                "messages": ["declare_queryable", "reply"], "flows": ["ingress"],
+                "permission": "allow", "key_exprs": [k.drone_clock()]}));
+            own.push(format!("{n}-clock"));
+        }
         subjects.push(json!({"id": n, "cert_common_names": [n]}));
         policies.push(json!({"id": n, "rules": own, "subjects": [n]}));
     }
