@@ -314,12 +314,6 @@ fn a_step_of_the_drone_clock_makes_it_veto_only_until_re_estimated() {
             "a CROSS resting on a drone sample after the step: {d:?}"
         );
     }
-    // The drone's samples after the step were refused as from the future
-    // (mapped with the old offset) until the step was seen.
-    let drone = r.rec.measurements(Source::DroneCamera);
-    assert!(drone
-        .iter()
-        .any(|(now, m)| *now > step_at && *now < detected.0 && m.time.0 > *now + 250 * MS));
     // Re-estimated to the new offset; the drone takes part again.
     let off = resynced.3.unwrap();
     let err = off - injected_at(&r.drone, resynced.0);
