@@ -12,7 +12,9 @@ use std::time::Duration;
 use anyhow::{anyhow, Context, Result};
 use crossing_data::record::{write_line, DroneInputEvent};
 use crossing_data::segments::{SegmentConfig, StreamRecorder};
-use crossing_net::agent::{declare_status, declare_token, write_json_atomic, Lifetime, Wake};
+use crossing_net::agent::{
+    declare_status, declare_token, write_json_atomic, Lifetime, Notifier, Wake,
+};
 use crossing_net::session::{process_epoch, wall_now, NetArgs};
 use crossing_wire::wire::{self, DistanceEstimate};
 use drone::drone_core::{DroneCore, DroneStatus, Outputs};
@@ -238,11 +240,22 @@ async fn run_async(args: RunArgs) -> Result<()> {
     tracing::info!(prefix = %args.net.prefix, id = %args.id, "drone agent up");
 
     let mut lifetime = Lifetime::new(args.duration)?;
-    while lifetime.wait(Duration::from_secs(1)).await == Wake::Timer {
-        if let Some(dir) = &args.record {
-            write_json_atomic(&dir.join("status.json"), &lock(&agent).status(&args.id));
+    // systemd (Type=notify): ready once every key is declared. The drone's
+    // work runs in the estimate callback under the agent lock, so the
+    // watchdog is fed by this loop only after it took that lock: a wedged
+    // callback stops the pings.
+    let mut notifier = Notifier::from_env();
+    notifier.ready();
+    let mut passes = 0u64;
+    while lifetime.wait(Duration::from_millis(250)).await == Wake::Timer {
+        let status = lock(&agent).status(&args.id);
+        notifier.loop_alive();
+        passes += 1;
+        if let Some(dir) = args.record.as_ref().filter(|_| passes % 4 == 0) {
+            write_json_atomic(&dir.join("status.json"), &status);
         }
     }
+    notifier.stopping();
     let status = {
         let a = &mut *lock(&agent);
         if let Some(w) = &mut a.live.dump {

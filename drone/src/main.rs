@@ -3,6 +3,7 @@
 //! the wheelchair with a liveliness token that says it is there.
 //!
 //! * `drone run` — the live agent;
+//! * `drone status` — ask the running agents for their status;
 //! * `drone replay inputs.jsonl` — the estimates a recorded run published,
 //!   recomputed through the same core, as JSON lines.
 
@@ -25,6 +26,8 @@ struct Cli {
 enum Command {
     /// Run the live agent.
     Run(Box<agent::RunArgs>),
+    /// Ask the running agents for their status (exit non-zero without the drone's answer).
+    Status(crossing_net::status::StatusArgs),
     /// Replay an input recording (`DIR/inputs`, or one `.jsonl` file) and print the estimates.
     Replay {
         /// The drone's input recording (segment directory or file).
@@ -36,6 +39,10 @@ fn main() -> anyhow::Result<()> {
     crossing_net::init_logging();
     match Cli::parse().command {
         Command::Run(a) => agent::run(*a),
+        Command::Status(a) => crossing_net::agent::runtime()?.block_on(crossing_net::status::run(
+            a,
+            crossing_net::status::Subject::Drone,
+        )),
         Command::Replay { inputs } => {
             let events: Vec<DroneInputEvent> = read_recording(&inputs)?.events;
             let (estimates, status) = drone::drone_core::replay(&events, 0);

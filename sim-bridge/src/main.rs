@@ -12,6 +12,7 @@ mod replay;
 mod ros2_bag;
 mod ros2_bridge;
 mod ros2_inputs;
+mod router;
 mod safety;
 mod simulate;
 mod status;
@@ -49,6 +50,8 @@ enum Command {
     Robustness(render::RobustnessArgs),
     /// Ask an agent for its status counters (a Zenoh get on `<prefix>/<id>/status`).
     Status(status::StatusArgs),
+    /// A Zenoh router for the operator station: observers join it as clients; it connects to the wheelchair as a peer.
+    Router(router::RouterArgs),
     /// Network-fault laboratory: agents in network namespaces, faults, report.
     Faultlab(faultlab::Args),
     /// ROS 2 bridge: the RoboMaster robots' topics in, the decisions out (rmw_zenoh or ros2dds layout).
@@ -91,6 +94,7 @@ fn main() -> anyhow::Result<()> {
         Command::Render(a) => rt.block_on(render::run(a)),
         Command::Robustness(a) => render::robustness(a),
         Command::Status(a) => rt.block_on(status::run(a)),
+        Command::Router(a) => rt.block_on(router::run(a)),
         Command::Faultlab(a) => rt.block_on(faultlab::run(a)),
         Command::Ros2(a) => rt.block_on(ros2_bridge::run(a)),
         Command::Preprocess(a) => ros2_bag::preprocess(a),

@@ -1,14 +1,16 @@
 //! `sim-bridge status --id ID`: asks an agent for its status (a Zenoh get
 //! on `<prefix>/<id>/status`) and prints the JSON counters it replies.
 //!
-//! The agent's queryable answers from its live counters; this is the
-//! operator's "wheelchair status". Retried until `--timeout-ms`, because a
+//! The agent's queryable answers from its live counters; `wheelchair
+//! status` prints the same answers for a person (crossing_net::status).
+//! Retried until `--timeout-ms`, because a
 //! session that has just opened may not yet see the agent's queryable.
 
 use std::time::Duration;
 
-use anyhow::{anyhow, bail, Context, Result};
+use anyhow::{bail, Result};
 use crossing_net::session::NetArgs;
+use crossing_net::status::query;
 
 /// `sim-bridge status` options.
 #[derive(Debug, clap::Args)]
@@ -27,33 +29,13 @@ pub struct StatusArgs {
 pub async fn run(a: StatusArgs) -> Result<()> {
     let key = a.net.keys().status(&a.id);
     let session = a.net.open().await?;
-    let t0 = std::time::Instant::now();
-    let budget = Duration::from_millis(a.timeout_ms);
-    loop {
-        let left = budget.saturating_sub(t0.elapsed());
-        let replies = session
-            .get(key.clone())
-            .timeout(
-                left.min(Duration::from_millis(500))
-                    .max(Duration::from_millis(50)),
-            )
-            .await
-            .map_err(|e| anyhow!("querying {key}: {e}"))?;
-        if let Ok(reply) = replies.recv_async().await {
-            let sample = reply
-                .result()
-                .map_err(|e| anyhow!("{key} replied with an error: {e:?}"))?;
-            let bytes = sample.payload().to_bytes();
-            let v: serde_json::Value = serde_json::from_slice(&bytes)
-                .with_context(|| format!("{key}: the reply is not JSON"))?;
+    let got = query(&session, &key, &key, Duration::from_millis(a.timeout_ms)).await;
+    let _ = session.close().await;
+    match got?.remove(&key) {
+        Some(v) => {
             println!("{v}");
-            let _ = session.close().await;
-            return Ok(());
+            Ok(())
         }
-        if t0.elapsed() >= budget {
-            let _ = session.close().await;
-            bail!("no reply on {key} within {} ms", a.timeout_ms);
-        }
-        tokio::time::sleep(Duration::from_millis(100)).await;
+        None => bail!("no reply on {key} within {} ms", a.timeout_ms),
     }
 }

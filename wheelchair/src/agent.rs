@@ -20,7 +20,9 @@ use crossing_core::units::TICK_NS;
 use crossing_core::Source;
 use crossing_data::record::InputEvent;
 use crossing_data::segments::{RecordStats, StreamRecorder};
-use crossing_net::agent::{declare_status, declare_token, write_json_atomic, Lifetime, Wake};
+use crossing_net::agent::{
+    declare_status, declare_token, write_json_atomic, Lifetime, Notifier, Wake,
+};
 use crossing_net::session::{wall_now, NetArgs};
 use crossing_wire::wire::{self, DecisionMsg};
 use serde::Serialize;
@@ -318,6 +320,11 @@ async fn run_async(args: RunArgs, cfg: AgentConfig) -> Result<()> {
     let status_path = args.record.join("status.json");
     let mut lifetime = Lifetime::new(args.duration)?;
     let mut last_status = wall_now();
+    // systemd (Type=notify): ready once every key is declared; the watchdog
+    // is fed only by a timer pass that made the core decide.
+    let mut notifier = Notifier::from_env();
+    notifier.ready();
+    let mut decided = 0u64;
     loop {
         let now = wall_now();
         let next = (now.0 - grace).div_euclid(TICK_NS) * TICK_NS + TICK_NS + grace;
@@ -328,12 +335,18 @@ async fn run_async(args: RunArgs, cfg: AgentConfig) -> Result<()> {
         let now = wall_now();
         let a = &mut *lock(&agent);
         a.core.on_timer(now, &mut a.live);
+        let decisions = a.core.decider().counters().decisions;
+        if decisions > decided {
+            decided = decisions;
+            notifier.loop_alive();
+        }
         if now.0.saturating_sub(last_status.0) >= 1_000_000_000 {
             last_status = now;
             write_json_atomic(&status_path, &a.status(&args.id));
         }
     }
 
+    notifier.stopping();
     {
         let a = &mut *lock(&agent);
         a.core.on_shutdown(wall_now(), &mut a.live);

@@ -2,6 +2,7 @@
 //!
 //! * `wheelchair run` — subscribe to the RSU, the camera and the drone,
 //!   decide every 10 ms, publish and record every decision.
+//! * `wheelchair status` — ask the running agents for their status.
 //! * `wheelchair evaluate FILE` — the paper's table from a recorded CSV
 //!   table, or the live policy applied to an input recording.
 
@@ -25,6 +26,8 @@ struct Cli {
 enum Command {
     /// Run the live agent.
     Run(agent::RunArgs),
+    /// Ask the running agents for their status (link, mode, counters).
+    Status(crossing_net::status::StatusArgs),
     /// Evaluate a recorded run (dataset CSV) or an input recording (JSONL).
     Evaluate(evaluate::EvaluateArgs),
 }
@@ -34,5 +37,9 @@ fn main() -> anyhow::Result<()> {
     match Cli::parse().command {
         Command::Run(a) => agent::run(a),
         Command::Evaluate(a) => evaluate::run(a),
+        Command::Status(a) => crossing_net::agent::runtime()?.block_on(crossing_net::status::run(
+            a,
+            crossing_net::status::Subject::Wheelchair,
+        )),
     }
 }

@@ -36,11 +36,18 @@ pub enum Role {
     SimBridge,
     /// An operator station: may subscribe and query, never put.
     Operator,
+    /// The operator station's Zenoh router (`sim-bridge router`): it relays
+    /// to observers what the wheelchair writes (decisions, its liveliness,
+    /// every agent's status replies), so observers' sessions must accept
+    /// those from it. It may write no sensor key and no drone key, so the
+    /// robots refuse anything else coming through it: a compromised router
+    /// can mislead observers, never the decider.
+    Router,
 }
 
 impl Role {
     /// Every role, for help texts.
-    pub const ALL: [(&'static str, Role); 8] = [
+    pub const ALL: [(&'static str, Role); 9] = [
         ("wheelchair", Role::Wheelchair),
         ("drone", Role::Drone),
         ("rsu-driver", Role::RsuDriver),
@@ -49,6 +56,7 @@ impl Role {
         ("tracker", Role::Tracker),
         ("sim-bridge", Role::SimBridge),
         ("operator", Role::Operator),
+        ("router", Role::Router),
     ];
 
     /// The role called `s`.
@@ -79,7 +87,7 @@ impl Role {
         let wcam = [k.wheelchair_camera_estimate(), k.wheelchair_camera_frame()];
         let dcam = [k.drone_camera_input(), k.drone_camera_frame()];
         match self {
-            Role::Wheelchair => vec![k.decision()],
+            Role::Wheelchair | Role::Router => vec![k.decision()],
             Role::Drone => vec![k.drone_estimate()],
             Role::RsuDriver => rsu.to_vec(),
             Role::WheelchairCamera => wcam.to_vec(),
@@ -98,7 +106,7 @@ impl Role {
     /// Liveliness tokens this role may declare.
     pub fn tokens(self, k: &Keys) -> Vec<String> {
         match self {
-            Role::Wheelchair => vec![format!("{}/**", k.wheelchair_alive())],
+            Role::Wheelchair | Role::Router => vec![format!("{}/**", k.wheelchair_alive())],
             Role::Drone => vec![format!("{}/**", k.drone_alive())],
             _ => vec![],
         }
@@ -179,9 +187,14 @@ pub fn access_control(prefix: &str, ids: &[Identity]) -> Value {
             own.push(format!("{n}-alive"));
         }
         if id.role != Role::Operator {
+            // A router relays every agent's status queryable and replies.
+            let status = match id.role {
+                Role::Router => k.status("*"),
+                _ => k.status(n),
+            };
             rules.push(json!({"id": format!("{n}-status"),
                 "messages": ["declare_queryable", "reply"], "flows": ["ingress"],
-                "permission": "allow", "key_exprs": [k.status(n)]}));
+                "permission": "allow", "key_exprs": [status]}));
             own.push(format!("{n}-status"));
         }
         subjects.push(json!({"id": n, "cert_common_names": [n]}));
@@ -223,5 +236,8 @@ mod tests {
         assert!(!Role::Drone.puts(&k).contains(&k.rsu_estimate()));
         assert!(!Role::SimBridge.puts(&k).contains(&k.drone_estimate()));
         assert!(!Role::SimBridge.puts(&k).contains(&k.decision()));
+        // The router relays the wheelchair's outputs, never a sensor's or the drone's.
+        assert_eq!(Role::Router.puts(&k), vec![k.decision()]);
+        assert_eq!(Identity::parse("router").unwrap().role, Role::Router);
     }
 }

@@ -77,17 +77,20 @@ pub async fn declare_token(
 }
 
 /// Declares the status queryable on `key`: every query is answered with
-/// `status()` as JSON.
+/// `status()` as JSON, on `key` itself.
 pub async fn declare_status<S: serde::Serialize>(
     session: &zenoh::Session,
     key: String,
     status: impl Fn() -> S + Send + Sync + 'static,
 ) -> Result<zenoh::query::Queryable<()>> {
+    let own = key.clone();
     session
         .declare_queryable(key.clone())
         .callback(move |q| {
             let body = serde_json::to_vec(&status()).unwrap_or_default();
-            if let Err(e) = q.reply(q.key_expr().clone(), body).wait() {
+            // Replied on the agent's own key, not the query's: a query on
+            // `<prefix>/*/status` must tell the answers apart.
+            if let Err(e) = q.reply(own.clone(), body).wait() {
                 tracing::debug!("status reply failed: {e}");
             }
         })
@@ -109,5 +112,163 @@ pub fn write_json_atomic<T: Serialize>(path: &Path, v: &T) {
         .and_then(|_| std::fs::rename(&tmp, path).ok());
     if ok.is_none() {
         tracing::warn!("cannot write {}", path.display());
+    }
+}
+
+/// systemd's service notifications (`sd_notify(3)`), spoken directly over
+/// the `NOTIFY_SOCKET` unix datagram socket: `READY=1` once the agent's
+/// session is up, `WATCHDOG=1` from the decision loop only, `STOPPING=1` on
+/// the way out. Without `NOTIFY_SOCKET` (not started by systemd, tests)
+/// every call does nothing.
+///
+/// The watchdog ping is sent by the loop that does the agent's work, never
+/// by a helper thread, so a wedged decision loop stops the pings and systemd
+/// (`WatchdogSec=`) restarts the agent.
+pub struct Notifier {
+    socket: Option<(
+        std::os::unix::net::UnixDatagram,
+        std::os::unix::net::SocketAddr,
+    )>,
+    /// Time between watchdog pings: a third of `WATCHDOG_USEC`, or
+    /// [`Notifier::DEFAULT_PING`] without it.
+    ping_every: Duration,
+    last_ping: Option<std::time::Instant>,
+    /// Datagrams that could not be sent (counted, never fatal).
+    pub errors: u64,
+}
+
+impl Notifier {
+    /// Ping interval when systemd gave no `WATCHDOG_USEC`.
+    pub const DEFAULT_PING: Duration = Duration::from_secs(1);
+
+    /// From the environment systemd gives a `Type=notify` service:
+    /// `NOTIFY_SOCKET` (a path, or `@name` for an abstract socket),
+    /// `WATCHDOG_USEC` and `WATCHDOG_PID` (pings are for that pid only).
+    /// A malformed value is logged and notifications are off.
+    pub fn from_env() -> Notifier {
+        let socket = std::env::var_os("NOTIFY_SOCKET").and_then(|p| match open_notify_socket(&p) {
+            Ok(s) => Some(s),
+            Err(e) => {
+                tracing::warn!(
+                    "NOTIFY_SOCKET {}: {e}; no systemd notifications",
+                    p.to_string_lossy()
+                );
+                None
+            }
+        });
+        let for_us = std::env::var("WATCHDOG_PID")
+            .ok()
+            .and_then(|p| p.parse::<u32>().ok())
+            .map_or(true, |pid| pid == std::process::id());
+        let usec = std::env::var("WATCHDOG_USEC")
+            .ok()
+            .and_then(|u| u.parse::<u64>().ok())
+            .filter(|u| *u > 0 && for_us);
+        Notifier {
+            socket,
+            ping_every: usec.map_or(Self::DEFAULT_PING, |u| Duration::from_micros(u / 3)),
+            last_ping: None,
+            errors: 0,
+        }
+    }
+
+    /// Whether a notification socket is in use.
+    pub fn enabled(&self) -> bool {
+        self.socket.is_some()
+    }
+
+    /// Sends one notification (`KEY=VALUE` lines); a failure is counted.
+    pub fn notify(&mut self, msg: &str) {
+        if let Some((s, addr)) = &self.socket {
+            if let Err(e) = s.send_to_addr(msg.as_bytes(), addr) {
+                self.errors += 1;
+                tracing::debug!("sd_notify {msg:?}: {e}");
+            }
+        }
+    }
+
+    /// `READY=1`: the session is open and the agent is deciding.
+    pub fn ready(&mut self) {
+        self.notify("READY=1");
+    }
+
+    /// `STOPPING=1`: shutting down; no watchdog pings follow.
+    pub fn stopping(&mut self) {
+        self.notify("STOPPING=1");
+        self.socket = None;
+    }
+
+    /// Called on every pass of the decision loop that did its work: sends
+    /// `WATCHDOG=1` when the last ping is older than the ping interval.
+    pub fn loop_alive(&mut self) {
+        if self.socket.is_none() {
+            return;
+        }
+        let now = std::time::Instant::now();
+        if self
+            .last_ping
+            .is_some_and(|t| now.duration_since(t) < self.ping_every)
+        {
+            return;
+        }
+        self.last_ping = Some(now);
+        self.notify("WATCHDOG=1");
+    }
+}
+
+fn open_notify_socket(
+    p: &std::ffi::OsStr,
+) -> std::io::Result<(
+    std::os::unix::net::UnixDatagram,
+    std::os::unix::net::SocketAddr,
+)> {
+    use std::os::unix::ffi::OsStrExt;
+    let bytes = p.as_bytes();
+    let addr = match bytes.strip_prefix(b"@") {
+        Some(name) => {
+            use std::os::linux::net::SocketAddrExt;
+            std::os::unix::net::SocketAddr::from_abstract_name(name)?
+        }
+        None => std::os::unix::net::SocketAddr::from_pathname(p)?,
+    };
+    let s = std::os::unix::net::UnixDatagram::unbound()?;
+    // The decision loop must never block on systemd.
+    s.set_nonblocking(true)?;
+    Ok((s, addr))
+}
+
+#[cfg(test)]
+mod notify_tests {
+    use super::*;
+
+    #[test]
+    fn notifications_arrive_on_the_socket_and_pings_are_rate_limited() {
+        let dir = std::env::temp_dir().join(format!("crossing-notify-{}", std::process::id()));
+        let _ = std::fs::create_dir_all(&dir);
+        let path = dir.join("notify.sock");
+        let _ = std::fs::remove_file(&path);
+        let rx = std::os::unix::net::UnixDatagram::bind(&path).unwrap();
+        rx.set_read_timeout(Some(Duration::from_secs(2))).unwrap();
+        let (s, addr) = open_notify_socket(path.as_os_str()).unwrap();
+        let mut n = Notifier {
+            socket: Some((s, addr)),
+            ping_every: Duration::from_secs(3600),
+            last_ping: None,
+            errors: 0,
+        };
+        n.ready();
+        n.loop_alive();
+        n.loop_alive(); // within the interval: not sent
+        n.stopping();
+        n.loop_alive(); // after STOPPING: never sent
+        let mut got = Vec::new();
+        let mut buf = [0u8; 64];
+        rx.set_nonblocking(true).unwrap();
+        while let Ok(k) = rx.recv(&mut buf) {
+            got.push(String::from_utf8_lossy(&buf[..k]).into_owned());
+        }
+        assert_eq!(got, ["READY=1", "WATCHDOG=1", "STOPPING=1"]);
+        assert_eq!(n.errors, 0);
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }

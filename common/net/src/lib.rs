@@ -4,7 +4,10 @@
 //!   configuration they describe, opening a session, the wall clock and
 //!   logging set-up;
 //! * [`agent`] — the runtime, run lifetime (signals, `--duration`),
-//!   liveliness token and status queryable every agent declares.
+//!   liveliness token and status queryable every agent declares, and
+//!   systemd notifications (`READY=1`, the decision loop's watchdog);
+//! * [`status`] — asking a deployment's agents for their status
+//!   (`wheelchair status`, `drone status`, `sim-bridge status`).
 //!
 //! Transport only: what the agents decide lives in their own crates'
 //! Zenoh-free cores; this crate never looks inside a payload.
@@ -13,5 +16,6 @@
 
 pub mod agent;
 pub mod session;
+pub mod status;
 
 pub use session::{init_logging, process_epoch, wall_now, NetArgs};

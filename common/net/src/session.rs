@@ -119,6 +119,19 @@ impl NetArgs {
         Ok(c)
     }
 
+    /// The configuration of a Zenoh router with these options (the operator
+    /// station's `sim-bridge router`): [`NetArgs::zenoh_config`] with mode
+    /// `router`. `--mode client` is refused: a router is never a client.
+    pub fn router_config(&self) -> Result<zenoh::Config> {
+        if self.mode != "peer" {
+            anyhow::bail!("a router takes no --mode (it is always `router`)");
+        }
+        let mut c = self.zenoh_config()?;
+        c.insert_json5("mode", "\"router\"")
+            .map_err(|e| anyhow!("zenoh config mode = router: {e}"))?;
+        Ok(c)
+    }
+
     /// Opens the session.
     pub async fn open(&self) -> Result<zenoh::Session> {
         let c = self.zenoh_config()?;
