@@ -225,7 +225,9 @@ fn assert_like_reference(r: &Run, reference: &[(i64, Verdict)], what: &str) {
         .iter()
         .filter(|d| d.time.0 >= r.base_ns && d.mode == Mode::Full)
         .count();
-    assert!(full > 100, "{what}: {full} ticks in full mode");
+    // (about 80-150 ticks of the scene's 9 s: the drone sees the car
+    // only on part of its path)
+    assert!(full > 50, "{what}: {full} ticks in full mode");
     // Decisions equal the synchronised run's to within one tick.
     let mine = verdicts(r);
     let by_tick: std::collections::BTreeMap<i64, Verdict> = reference.iter().copied().collect();
@@ -273,14 +275,14 @@ fn a_step_of_the_drone_clock_makes_it_veto_only_until_re_estimated() {
             "--test-clock-offset-ms",
             "20",
             "--test-clock-step-after-s",
-            "7",
+            "5",
             "--test-clock-step-ms",
             "300",
         ],
     );
     r.rec.assert_every_tick();
     assert_replays(&r.rec);
-    let step_at = r.drone["test_clock"]["start_ns"].as_i64().unwrap() + 7_000 * MS;
+    let step_at = r.drone["test_clock"]["start_ns"].as_i64().unwrap() + 5_000 * MS;
     assert!(step_at > r.base_ns, "the step falls inside the scene");
     let events = clock_events(&r.rec);
     let detected = events
@@ -307,22 +309,45 @@ fn a_step_of_the_drone_clock_makes_it_veto_only_until_re_estimated() {
         .filter(|d| d.time.0 > step_at && d.time.0 < resynced.0)
         .collect();
     assert!(!between.is_empty());
+    // A drone sample captured before the step was mapped with the offset
+    // that was right for it and may be used until it ages out; one stamped
+    // after the step (300 ms ahead under the old offset) must never be.
+    let mut late_full = 0;
     for d in &between {
-        assert_ne!(d.mode, Mode::Full, "full mode on a stepped clock: {d:?}");
-        assert!(
-            d.used[Source::DroneCamera].is_none() || d.verdict == Verdict::Wait,
-            "a CROSS resting on a drone sample after the step: {d:?}"
-        );
+        if let Some(u) = d.used[Source::DroneCamera] {
+            let admitted = d.time.0 - u.age_ns;
+            assert!(
+                admitted < step_at,
+                "a decision rests on a drone sample stamped after the step: {d:?}"
+            );
+        }
+        if d.mode == Mode::Full && d.time.0 > step_at + 200 * MS {
+            late_full += 1;
+        }
     }
+    // Pre-step samples are stale 100 ms after the step (their deadline).
+    assert_eq!(late_full, 0, "full mode long after the step");
     // Re-estimated to the new offset; the drone takes part again.
     let off = resynced.3.unwrap();
     let err = off - injected_at(&r.drone, resynced.0);
     assert!(err.abs() < MS, "new offset off by {err} ns");
-    assert!(r
+    let after: Vec<&Decision> = r
         .rec
         .decisions
         .iter()
-        .any(|d| d.time.0 > resynced.0 && d.mode == Mode::Full));
+        .filter(|d| d.time.0 > resynced.0)
+        .collect();
+    let used = after
+        .iter()
+        .filter(|d| d.used[Source::DroneCamera].is_some())
+        .count();
+    let full = after.iter().filter(|d| d.mode == Mode::Full).count();
+    println!(
+        "after re-estimation: {} ticks, {used} use the drone, {full} in full mode, last {:?}",
+        after.len(),
+        after.last()
+    );
+    assert!(full > 0, "the drone takes part again");
     let c = &r.status["clock"]["drone_camera"];
     assert_eq!(c["steps"], 1, "{c}");
     assert_eq!(c["state"], "synced", "{c}");

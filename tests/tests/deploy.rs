@@ -11,7 +11,7 @@ use std::process::{Command, Output};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
-use crossing_core::policy::Decision;
+use crossing_core::policy::{Decision, Mode};
 use crossing_core::Source;
 use crossing_data::segments::read_recording;
 use crossing_proc::Spec;
@@ -94,7 +94,7 @@ fn read_decisions(p: &Path) -> Vec<Decision> {
 /// mode change, the drone's samples still arriving, and the decisions equal
 /// the offline replay of the same inputs tick by tick.
 #[test]
-#[ignore = "open: the mode check around the kill fails (single_sensor -> full within 0.5 s of the kill at 3 s into `passing`); the every-tick and offline-equality checks before it pass"]
+#[ignore = "open: within 0.3 s of the router's kill the direct drone stream paused 129 ms once (over its 100 ms deadline), so full mode dropped to single-sensor for 30 ms; not yet known whether the router's loss or the scene's irregular drone rate causes it"]
 fn an_operator_through_the_router_sees_every_decision_and_its_loss_changes_none() {
     let _g = serial();
     let mut rig = Rig::start("router", &[]).unwrap();
@@ -164,7 +164,9 @@ fn an_operator_through_the_router_sees_every_decision_and_its_loss_changes_none(
         "live and offline differ: {}",
         report["comparison"]["first_mismatch"]
     );
-    // No mode change around the kill, and the mode is the full one.
+    // Around the kill the drone's link never drops: no step out of full
+    // mode (the scene may bring the drone into view then, so a step into
+    // full mode is allowed), and full mode after the kill.
     let around: Vec<&Decision> = rec
         .decisions
         .iter()
@@ -175,17 +177,37 @@ fn an_operator_through_the_router_sees_every_decision_and_its_loss_changes_none(
         "{} decisions around the kill",
         around.len()
     );
-    for d in &around {
-        assert_eq!(
-            d.mode, around[0].mode,
-            "mode changed at tick {:?} near the router's kill",
-            d.tick
+    let drone_times: Vec<i64> = rec
+        .measurements(Source::DroneCamera)
+        .iter()
+        .map(|(now, _)| *now)
+        .filter(|t| *t >= kill_ns - 500_000_000 && *t <= kill_ns + 1_500_000_000)
+        .collect();
+    eprintln!(
+        "kill at {kill_ns}; drone arrivals (ms from kill): {:?}; modes: {:?}",
+        drone_times
+            .iter()
+            .map(|t| (t - kill_ns) / 1_000_000)
+            .collect::<Vec<_>>(),
+        around
+            .windows(2)
+            .filter(|w| w[0].mode != w[1].mode)
+            .map(|w| ((w[1].time.0 - kill_ns) / 1_000_000, w[1].mode))
+            .collect::<Vec<_>>()
+    );
+    for w in around.windows(2) {
+        assert!(
+            !(w[0].mode == Mode::Full && w[1].mode != Mode::Full),
+            "full mode lost at tick {:?} near the router's kill: {:?}",
+            w[1].tick,
+            w[1].mode
         );
     }
-    assert_eq!(
-        format!("{:?}", around[0].mode),
-        "Full",
-        "all sources fresh around the kill"
+    assert!(
+        around
+            .iter()
+            .any(|d| d.time.0 > kill_ns && d.mode == Mode::Full),
+        "the drone takes part after the router's kill"
     );
     // The drone's estimates kept arriving directly (no gap over its deadline).
     let drone: Vec<i64> = rec

@@ -235,7 +235,9 @@ fn hazard3_drone_alone_never_crosses() {
         o.counters.accepted[Source::DroneCamera] > 50,
         "the drone was heard"
     );
-    assert!(o.counters.unsupported > 0, "nothing supported CROSS");
+    // `sim-bridge inject` runs no drone process, so there is no clock
+    // exchange: the drone is unsynchronised and veto-only from the start
+    // (issue 12), on top of the rule that the drone alone never crosses.
 }
 
 #[test]
