@@ -397,7 +397,7 @@ async fn run_async(args: RunArgs) -> Result<()> {
         let status = lock(&agent).status(&args.id);
         notifier.loop_alive();
         passes += 1;
-        if let Some(dir) = args.record.as_ref().filter(|_| passes % 4 == 0) {
+        if let Some(dir) = args.record.as_ref().filter(|_| passes.is_multiple_of(4)) {
             write_json_atomic(&dir.join("status.json"), &status);
         }
     }
