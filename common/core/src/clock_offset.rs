@@ -382,7 +382,12 @@ impl Default for ClockPolicy {
     fn default() -> Self {
         ClockPolicy {
             max_uncertainty_ms: 5.0,
-            max_estimate_age_ms: 5000,
+            // Long enough that a partition healed within Zenoh's lease and
+            // reconnection costs the drone its sync no longer than the link
+            // itself (the fault lab's recovery bound is 1 s); the
+            // uncertainty bound, which grows with the estimate's age, still
+            // retires a stale estimate (20 ppm x 30 s = 0.6 ms).
+            max_estimate_age_ms: 30_000,
         }
     }
 }
@@ -585,7 +590,9 @@ mod tests {
             ..est
         };
         assert_eq!(p.state(Some(&wide), TimeNs(MS)), SyncState::TooUncertain);
-        assert_eq!(p.state(Some(&est), TimeNs(5_001 * MS)), SyncState::Expired);
+        let expiry = i64::from(p.max_estimate_age_ms) * MS;
+        assert_eq!(p.state(Some(&est), TimeNs(expiry)), SyncState::Synced);
+        assert_eq!(p.state(Some(&est), TimeNs(expiry + MS)), SyncState::Expired);
         // Untracked drift: 500 ppm of growth, past 5 ms after 8 s.
         let untracked = ClockEstimate {
             drift_tracked: false,

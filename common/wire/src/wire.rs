@@ -468,6 +468,34 @@ mod tests {
         );
     }
 
+    /// The README's worked example, byte for byte (computed by hand from
+    /// postcard's rules, not from this encoder).
+    #[test]
+    fn an_estimate_has_the_readme_bytes() {
+        let e = DistanceEstimate {
+            source: Source::DroneCamera,
+            epoch: 1,
+            seq: 5,
+            time_ns: 1000,
+            published_ns: 1001,
+            distance: 2.0,
+            rates: Some((0.5, 0.0)),
+            detection: None,
+        };
+        let want: Vec<u8> = [
+            &[0x02, 0x01][..],                     // version 2, kind 1
+            &[0x02, 0x01, 0x05],                   // DroneCamera, epoch 1, seq 5
+            &[0xD0, 0x0F, 0xD2, 0x0F],             // 1000, 1001 zigzag
+            &[0, 0, 0, 0, 0, 0, 0, 0x40],          // 2.0
+            &[0x01, 0, 0, 0, 0, 0, 0, 0xE0, 0x3F], // Some(0.5,
+            &[0, 0, 0, 0, 0, 0, 0, 0],             //   0.0)
+            &[0x00],                               // no detection
+        ]
+        .concat();
+        assert_eq!(encode(&e), want);
+        assert_eq!(decode::<DistanceEstimate>(&want), Ok(e));
+    }
+
     #[test]
     fn round_trip() {
         let e = est();
