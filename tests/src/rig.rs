@@ -125,6 +125,35 @@ impl Rig {
         Self::spawn_drone_with(ep, dir, name, None)
     }
 
+    /// `sim-bridge simulate --publish` of one simulator scene straight into
+    /// the wheelchair and the drone (the robots' sensor keys), the first
+    /// sample `lead_ms` after start.
+    pub fn publish_scene(
+        ep: &Endpoints,
+        dir: &Path,
+        scene: &str,
+        seed: u64,
+        lead_ms: u64,
+    ) -> Result<Proc> {
+        let args = s(&[
+            "simulate",
+            "--scenario",
+            scene,
+            "--seed",
+            &seed.to_string(),
+            "--publish",
+            "--lead-ms",
+            &lead_ms.to_string(),
+            "--connect",
+            &ep.wheelchair,
+            "--connect",
+            &ep.drone,
+            "--prefix",
+            &ep.prefix,
+        ]);
+        Proc::start("simulate", &bin("sim-bridge"), &args, dir)
+    }
+
     /// Starts a drone process with an optional Zenoh configuration file.
     pub fn spawn_drone_with(
         ep: &Endpoints,

@@ -25,7 +25,7 @@ use crossing_core::clock_offset::{ClockPolicy, SyncState};
 use crossing_core::policy::{Decision, Mode};
 use crossing_core::{Source, TimeNs, Verdict};
 use crossing_data::record::InputEvent;
-use crossing_tests::rig::{Endpoints, Recording};
+use crossing_tests::rig::{Endpoints, Recording, Rig};
 use crossing_tests::{bin, temp_dir, Proc};
 
 static SERIAL: Mutex<()> = Mutex::new(());
@@ -88,23 +88,7 @@ fn run(label: &str, drone_extra: &[&str]) -> Run {
     da.extend(s(drone_extra));
     let drone_started_ns = wall();
     let mut drone = Proc::start("drone", &bin("drone"), &da, &dir).unwrap();
-    let args = s(&[
-        "simulate",
-        "--scenario",
-        "passing",
-        "--seed",
-        "3",
-        "--publish",
-        "--lead-ms",
-        "3000",
-        "--connect",
-        &ep.wheelchair,
-        "--connect",
-        &ep.drone,
-        "--prefix",
-        &ep.prefix,
-    ]);
-    let mut sb = Proc::start("simulate", &bin("sim-bridge"), &args, &dir).unwrap();
+    let mut sb = Rig::publish_scene(&ep, &dir, "passing", 3, 3000).unwrap();
     let start = sb
         .wait_json("replay_start", Duration::from_secs(20))
         .unwrap();

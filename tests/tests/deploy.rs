@@ -61,23 +61,7 @@ fn status(binary: &str, args: &[String]) -> Output {
 /// `sim-bridge simulate --publish` of the `passing` scene into the robots
 /// (never through the router), started now.
 fn feed(ep: &Endpoints, dir: &Path) -> Proc {
-    let args = s(&[
-        "simulate",
-        "--scenario",
-        "passing",
-        "--seed",
-        "3",
-        "--publish",
-        "--lead-ms",
-        "1500",
-        "--connect",
-        &ep.wheelchair,
-        "--connect",
-        &ep.drone,
-        "--prefix",
-        &ep.prefix,
-    ]);
-    Proc::start("simulate", &bin("sim-bridge"), &args, dir).unwrap()
+    Rig::publish_scene(ep, dir, "passing", 3, 1500).unwrap()
 }
 
 fn read_decisions(p: &Path) -> Vec<Decision> {
