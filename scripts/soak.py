@@ -14,6 +14,14 @@ recording). The last line, `soak_result`, says whether the targets held:
 RSS flat within 10 % after the first minute, 0 decision gaps, 0 unsafe CROSS,
 recordings within the retention limit.
 
+A gap in the tick numbers is excused only when this script itself saw the
+host's wall clock step (wall minus monotonic time changing by more than
+100 ms, as when NTP steps a freshly booted machine): the agent's ticks live
+on the wall clock, so a forward step skips tick numbers (the decider answers
+it with a `clock_fault` WAIT) without any decision being missed in real
+time. The gap must match the measured step's size within 20 ticks; such
+gaps are reported as `clock_step_gaps`, the steps as `host_clock_steps`.
+
 Usage: scripts/soak.py DURATION_S [--out DIR] [--bin target/release]
 Exit status 0 when every target held, 1 otherwise.
 """
@@ -74,8 +82,9 @@ def write_syscalls(pid):
 
 
 def recorded_gaps(d):
-    """Ticks missing between consecutive decisions of the wheelchair's own
-    recording (plain and .zst segments, in order)."""
+    """The gaps between consecutive decisions of the wheelchair's own
+    recording (plain and .zst segments, in order): ([missing ticks of each
+    gap], decisions)."""
     ticks = []
     for f in sorted(Path(d).glob("*.jsonl*")):
         if f.name.endswith(".zst"):
@@ -85,9 +94,24 @@ def recorded_gaps(d):
         for line in text.splitlines():
             try:
                 ticks.append(json.loads(line)["tick"])
-            except (ValueError, KeyError):
+            except (ValueError, KeyError, TypeError):
                 pass
-    return sum(b - a - 1 for a, b in zip(ticks, ticks[1:]) if b > a + 1), len(ticks)
+    return [b - a - 1 for a, b in zip(ticks, ticks[1:]) if b > a + 1], len(ticks)
+
+
+def split_clock_step_gaps(gaps, host_steps):
+    """(gaps not explained by a host clock step, gaps explained by one): a
+    forward step of S ms explains one gap of S/10 ticks, give or take 20."""
+    steps = [ms for _, ms in host_steps if ms > 0]
+    plain, stepped = [], []
+    for g in gaps:
+        match = next((ms for ms in steps if abs(ms / 10 - g) <= 20), None)
+        if match is None:
+            plain.append(g)
+        else:
+            steps.remove(match)
+            stepped.append(g)
+    return plain, stepped
 
 
 def dir_bytes(d):
@@ -169,6 +193,16 @@ def main():
         return [s, r]
 
     t0 = time.monotonic()
+    # The host's wall clock against its monotonic clock: a change is a step.
+    wall_minus_mono = time.time_ns() - time.monotonic_ns()
+    host_steps = []  # [elapsed s, step ms]
+
+    def watch_host_clock():
+        nonlocal wall_minus_mono
+        now = time.time_ns() - time.monotonic_ns()
+        if abs(now - wall_minus_mono) > 100_000_000:
+            host_steps.append([round(time.monotonic() - t0, 1), round((now - wall_minus_mono) / 1e6, 1)])
+        wall_minus_mono = now
     baseline = {}  # RSS after the first minute
     worst_growth = {}
     cpu_prev = {}
@@ -227,6 +261,7 @@ def main():
                 if p.poll() is not None:
                     raise SystemExit(f"{name} exited with {p.returncode}; see {out}/{name}.log")
             read_listener()
+            watch_host_clock()
             if time.monotonic() >= next_report:
                 report()
                 next_report += a.every
@@ -267,13 +302,18 @@ def main():
         except (OSError, ValueError):
             status[n] = {}
     unsafe = final["safety"].get("unsafe_cross_ticks")
+    watch_host_clock()
+    gaps, n_decisions = recorded_gaps(out / "wheelchair" / "decisions")
+    plain_gaps, step_gaps = split_clock_step_gaps(gaps, host_steps)
     result = {
         "event": "soak_result",
         "duration_s": final["elapsed_s"],
         "rss_growth_after_minute1": {k: round(v, 3) for k, v in worst_growth.items()},
         "rss_flat": bool(worst_growth) and all(v <= 0.10 for v in worst_growth.values()),
-        "decision_gaps": recorded_gaps(out / "wheelchair" / "decisions")[0],
-        "recorded_decisions": recorded_gaps(out / "wheelchair" / "decisions")[1],
+        "decision_gaps": sum(plain_gaps),
+        "clock_step_gaps": sum(step_gaps),
+        "host_clock_steps": host_steps,
+        "recorded_decisions": n_decisions,
         "listener_missing_ticks": final["listener_missing_ticks"],
         "worst_tick_lateness_ms": final["worst_tick_lateness_ms"],
         "unsafe_cross_ticks": unsafe,

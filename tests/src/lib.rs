@@ -97,3 +97,37 @@ pub fn sleep_until_wall(t_ns: i64) {
         std::thread::sleep(Duration::from_nanos((t_ns - now) as u64));
     }
 }
+
+/// The host's wall clock against its monotonic clock, to tell a test that
+/// the wall clock was stepped (NTP on a freshly booted machine) while it ran.
+///
+/// Every agent lives on the wall clock (sample stamps, the tick grid), so a
+/// step in the middle of a live run makes that run's decisions differ from
+/// another run's for a reason outside the system under test; a slew changes
+/// both clocks alike and is not seen here.
+#[derive(Debug, Clone, Copy)]
+pub struct HostClock {
+    wall_minus_mono_ns: i128,
+}
+
+impl HostClock {
+    /// Reads both clocks now.
+    pub fn now() -> HostClock {
+        static BASE: std::sync::OnceLock<Instant> = std::sync::OnceLock::new();
+        let mono = BASE.get_or_init(Instant::now).elapsed().as_nanos() as i128;
+        let wall = i128::from(crossing_net::session::wall_now().0);
+        HostClock {
+            wall_minus_mono_ns: wall - mono,
+        }
+    }
+
+    /// How far the wall clock was stepped since `self` (ms; positive: forward).
+    pub fn step_ms(&self) -> i64 {
+        ((HostClock::now().wall_minus_mono_ns - self.wall_minus_mono_ns) / 1_000_000) as i64
+    }
+
+    /// Whether the wall clock was stepped by more than 100 ms since `self`.
+    pub fn stepped(&self) -> bool {
+        self.step_ms().abs() > 100
+    }
+}

@@ -83,6 +83,8 @@ pub struct Rig {
     pub drone: Proc,
     /// Transport settings of its processes.
     pub net: RigNet,
+    /// The host's clocks when the rig started.
+    pub started: crate::HostClock,
 }
 
 impl Rig {
@@ -97,6 +99,7 @@ impl Rig {
         if let Some(p) = &net.prefix {
             ep.prefix = p.clone();
         }
+        let started = crate::HostClock::now();
         let dir = temp_dir(label);
         let mut wa = s(&[
             "run",
@@ -117,6 +120,7 @@ impl Rig {
             wheelchair,
             drone,
             net,
+            started,
         })
     }
 
@@ -260,7 +264,9 @@ impl Rig {
     pub fn finish(&mut self) -> Result<Recording> {
         self.drone.stop(Duration::from_secs(10)).ok();
         self.wheelchair.stop(Duration::from_secs(10))?;
-        Recording::read(&self.record_dir())
+        let mut rec = Recording::read(&self.record_dir())?;
+        rec.host_clock_step_ms = self.started.step_ms();
+        Ok(rec)
     }
 }
 
@@ -285,6 +291,9 @@ pub struct Recording {
     pub inputs: Vec<InputEvent>,
     /// status.json.
     pub status: serde_json::Value,
+    /// How far the host's wall clock was stepped during the run (ms; 0 when
+    /// read from a directory).
+    pub host_clock_step_ms: i64,
 }
 
 impl Recording {
@@ -295,6 +304,7 @@ impl Recording {
             decisions: read_recording(&dir.join("decisions"))?.events,
             inputs: read_recording(&dir.join("inputs"))?.events,
             status: serde_json::from_slice(&std::fs::read(dir.join("status.json"))?)?,
+            host_clock_step_ms: 0,
         })
     }
 

@@ -353,6 +353,36 @@ fn preprocess_gives_back_the_recorded_distances_fast() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// One live replay of `input` through a fresh rig: its recording and its
+/// `replay_start` line, with the rig (its directory lives as long as it
+/// does). A run during which the host's wall clock was
+/// stepped (the agents' ticks and stamps live on it) is run once more, and
+/// says so: its decisions reflect the step, not the input.
+fn live_replay(
+    label: &str,
+    input: &std::path::Path,
+    args: &[&str],
+) -> (Rig, crossing_tests::rig::Recording, Value) {
+    for attempt in 1..=2 {
+        let mut rig = Rig::start(label, &[]).unwrap();
+        let mut sb = rig.replay(input, args).unwrap();
+        let start = sb
+            .wait_json("replay_start", Duration::from_secs(10))
+            .unwrap();
+        assert!(sb.wait_exit(Duration::from_secs(30)).unwrap().success());
+        std::thread::sleep(Duration::from_millis(300));
+        let rec = rig.finish().unwrap();
+        if rec.host_clock_step_ms.abs() <= 100 || attempt == 2 {
+            return (rig, rec, start);
+        }
+        eprintln!(
+            "WARNING: {label}: the host's wall clock was stepped by {} ms during the run; running it again",
+            rec.host_clock_step_ms
+        );
+    }
+    unreachable!("the loop returns on its last attempt")
+}
+
 /// The decisions of a rig's run, keyed by the run's tick (10 ms from the recording's zero).
 fn decisions_by_run_tick(
     rec: &crossing_tests::rig::Recording,
@@ -380,29 +410,11 @@ fn a_bag_replayed_live_decides_as_the_csv_replay_and_records_to_mcap() {
     let dir = temp_dir("ros2-replay");
     let bag = make_bag(&csv, &dir, "mcap", "jazzy", 0);
     // The CSV run, with the same streams the bag has (RSU and tracker).
-    let mut rig = Rig::start("ros2-csv", &[]).unwrap();
-    let mut sb = rig
-        .replay(
-            &csv,
-            &["--skip", "wheelchair_camera", "--skip", "drone_camera"],
-        )
-        .unwrap();
-    let start_csv = sb
-        .wait_json("replay_start", Duration::from_secs(10))
-        .unwrap();
-    assert!(sb.wait_exit(Duration::from_secs(30)).unwrap().success());
-    std::thread::sleep(Duration::from_millis(300));
-    let rec_csv = rig.finish().unwrap();
-    drop(rig);
+    let csv_skips = ["--skip", "wheelchair_camera", "--skip", "drone_camera"];
+    let (rig_csv, rec_csv, start_csv) = live_replay("ros2-csv", &csv, &csv_skips);
+    drop(rig_csv);
     // The bag run.
-    let mut rig = Rig::start("ros2-bag", &[]).unwrap();
-    let mut sb = rig.replay(&bag, &[]).unwrap();
-    let start_bag = sb
-        .wait_json("replay_start", Duration::from_secs(10))
-        .unwrap();
-    assert!(sb.wait_exit(Duration::from_secs(30)).unwrap().success());
-    std::thread::sleep(Duration::from_millis(300));
-    let rec_bag = rig.finish().unwrap();
+    let (_rig_bag, rec_bag, start_bag) = live_replay("ros2-bag", &bag, &[]);
     rec_bag.assert_every_tick();
 
     // Same RSU distances arrived (the bag's minimum of four = the table's RSU value).
