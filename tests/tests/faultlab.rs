@@ -197,6 +197,36 @@ fn braking_scene_partition_and_restart_are_safe() {
     assert_every_bound(&report);
 }
 
+/// The drone's clock 500 ms ahead (its test-only offset) under 30 % loss
+/// both ways: the wheelchair's offset estimate stays within 2 ms of the
+/// injected one, keeps counting as synchronised through the loss, and
+/// converged within 3 s; every other bound holds as well.
+#[test]
+fn the_drone_clock_offset_is_estimated_within_2_ms_under_30_percent_loss() {
+    let _g = SERIAL.lock().unwrap_or_else(|p| p.into_inner());
+    if !require_namespaces() {
+        return;
+    }
+    let (report, _) = run(
+        "faultlab-clock",
+        &["--fault", "loss30", "--drone-clock-offset-ms", "500"],
+        Duration::from_secs(90),
+    );
+    assert_eq!(names(&report), ["loss30@tcp"]);
+    assert_every_bound(&report);
+    let f = &report["faults"][0];
+    let c = &f["clock"];
+    println!("clock under loss30: {c}");
+    assert_eq!(f["checks"]["clock_within_2ms"], true, "{c}");
+    assert_eq!(c["injected_ms"], 500.0);
+    assert!(c["max_error_ms"].as_f64().unwrap() <= 2.0, "{c}");
+    assert!(
+        c["synced_during_fault"].as_u64().unwrap() > 0,
+        "the estimate stays usable through the loss: {c}"
+    );
+    assert!(c["convergence_ms"].as_f64().unwrap() <= 3000.0, "{c}");
+}
+
 #[test]
 fn a_parameterised_fault_repeated_gives_the_summary() {
     let _g = SERIAL.lock().unwrap_or_else(|p| p.into_inner());

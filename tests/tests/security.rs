@@ -350,7 +350,6 @@ fn strangers_and_wrong_identities_never_reach_the_decider() {
 }
 
 #[test]
-#[ignore = "open defect (issue 10): once in the last full run the wheelchair aborted under this flood, in zenoh-link-tls sending a batch (rustls::Error::clone asked for 139 TB: a corrupted error value); passed in the runs before; not yet reproduced or reported upstream"]
 fn a_flood_from_a_refused_identity_changes_no_decision_and_memory_stays_bounded() {
     let Some(csv) = dataset_path() else { return };
     let _g = serial();

@@ -17,10 +17,15 @@
 //! * `recovered_within_1s` / `recovered`: sustained (500 ms) full fusion
 //!   within 1 s of the heal (of the restarted drone's first estimate) / at all;
 //! * `restart_waits_until_fresh`: a restarted wheelchair starts with WAIT
-//!   and never says CROSS before its first measurement or without a source.
+//!   and never says CROSS before its first measurement or without a source;
+//! * `clock_within_2ms` (only with an injected drone clock offset): every
+//!   offset estimate the wheelchair counted as synchronised is within 2 ms
+//!   of the injected offset, and one was reached within 3 s of the drone
+//!   being first seen (its liveliness token or its first sample).
 
 use std::collections::BTreeMap;
 
+use crossing_core::clock_offset::{ClockPolicy, SyncState};
 use crossing_core::danger::DangerParams;
 use crossing_core::policy::{Deadlines, Decision, Measurement, Mode};
 use crossing_core::safety::{assess, last_per_tick, SafetyConfig, SafetyReport};
@@ -55,6 +60,8 @@ pub struct RunData {
     /// then the timing bounds must be checked; otherwise only if it
     /// delivered just before the fault.
     pub drone_always_delivers: bool,
+    /// The drone's injected clock offset (remote minus local, ns), if any.
+    pub drone_clock_offset_ns: Option<i64>,
 }
 
 // ---------------------------------------------------------------- analysis
@@ -108,6 +115,9 @@ pub struct FaultReport {
     pub max_tick_step: Vec<i64>,
     /// The restarted wheelchair's first decisions (`mode/verdict`).
     pub first_after_restart: Vec<String>,
+    /// The wheelchair's estimates of the drone's clock offset against the
+    /// injected one (only with `--drone-clock-offset-ms`).
+    pub clock: Option<ClockFigures>,
     /// Bounds checked on this fault: name -> held.
     pub checks: BTreeMap<String, bool>,
     /// Failed bounds, explained.
@@ -180,6 +190,81 @@ fn merged_decisions(r: &RunData) -> Vec<Decision> {
 }
 
 /// Decides every bound of `fault` on one run's recordings.
+/// The wheelchair's drone-clock estimates against an injected offset.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct ClockFigures {
+    /// The injected offset (ms).
+    pub injected_ms: f64,
+    /// Estimate updates recorded (any state).
+    pub estimates: u64,
+    /// Of those, counted as synchronised by the default clock policy.
+    pub synced: u64,
+    /// Largest |estimate - injected| over the synchronised ones (ms).
+    pub max_error_ms: Option<f64>,
+    /// The same, only over estimates made while the fault was applied (ms).
+    pub max_error_during_fault_ms: Option<f64>,
+    /// Synchronised estimates made while the fault was applied.
+    pub synced_during_fault: u64,
+    /// The drone first seen (its liveliness token or first sample) -> first
+    /// synchronised offset (ms).
+    pub convergence_ms: Option<f64>,
+}
+
+/// [`ClockFigures`] of one wheelchair's inputs, the drone's clock running
+/// `injected_ns` ahead.
+pub fn clock_figures(inputs: &[InputEvent], injected_ns: i64, at: &Instants) -> ClockFigures {
+    let policy = ClockPolicy::default();
+    let mut f = ClockFigures {
+        injected_ms: injected_ns as f64 * 1e-6,
+        ..ClockFigures::default()
+    };
+    // The drone is first seen by its liveliness token or its first sample.
+    let first_drone = inputs.iter().find_map(|e| match e {
+        InputEvent::Measurement { now_ns, m } if m.source == Source::DroneCamera => Some(*now_ns),
+        InputEvent::Liveliness {
+            now_ns,
+            source: Source::DroneCamera,
+            alive: true,
+        } => Some(*now_ns),
+        _ => None,
+    });
+    let mut first_synced = None;
+    for e in inputs {
+        let InputEvent::ClockOffset {
+            now_ns,
+            source: Source::DroneCamera,
+            estimate: Some(est),
+            ..
+        } = e
+        else {
+            continue;
+        };
+        f.estimates += 1;
+        let now = TimeNs(*now_ns);
+        if policy.state(Some(est), now) != SyncState::Synced {
+            continue;
+        }
+        f.synced += 1;
+        first_synced = first_synced.or(Some(*now_ns));
+        let err = (est.offset_at(now).0 - injected_ns).abs() as f64 * 1e-6;
+        f.max_error_ms = Some(f.max_error_ms.map_or(err, |m: f64| m.max(err)));
+        if *now_ns >= at.fault_ns && *now_ns < at.heal_ns {
+            f.synced_during_fault += 1;
+            f.max_error_during_fault_ms =
+                Some(f.max_error_during_fault_ms.map_or(err, |m: f64| m.max(err)));
+        }
+    }
+    if let (Some(a), Some(b)) = (first_drone, first_synced) {
+        f.convergence_ms = Some((b - a).max(0) as f64 * 1e-6);
+    }
+    f
+}
+
+/// Offset error allowed by `clock_within_2ms` (ms).
+pub const CLOCK_ERROR_BOUND_MS: f64 = 2.0;
+/// Convergence allowed by `clock_within_2ms` (ms).
+pub const CLOCK_CONVERGENCE_BOUND_MS: f64 = 3000.0;
+
 pub fn analyse(
     fault: &Fault,
     transport: &str,
@@ -417,6 +502,23 @@ pub fn analyse(
             .entry(format!("{}/{}", mode_name(d.mode), verdict_name(d.verdict)))
             .or_insert(0) += 1;
     }
+    let clock = r
+        .drone_clock_offset_ns
+        .map(|inj| clock_figures(in1, inj, &at));
+    if let Some(c) = &clock {
+        let within = c.max_error_ms.is_some_and(|e| e <= CLOCK_ERROR_BOUND_MS);
+        let converged = c
+            .convergence_ms
+            .is_some_and(|ms| ms <= CLOCK_CONVERGENCE_BOUND_MS);
+        if !within || !converged {
+            failures.push(format!(
+                "drone clock offset: max error {:?} ms (bound {CLOCK_ERROR_BOUND_MS}), \
+                 converged after {:?} ms (bound {CLOCK_CONVERGENCE_BOUND_MS})",
+                c.max_error_ms, c.convergence_ms
+            ));
+        }
+        checks.insert("clock_within_2ms".into(), within && converged);
+    }
     let drone_published: u64 = r.drone_published.iter().sum();
     let drone_received = arrivals.len() as u64;
     FaultReport {
@@ -441,6 +543,7 @@ pub fn analyse(
         safety,
         max_tick_step: steps,
         first_after_restart,
+        clock,
         checks,
         failures,
     }
@@ -540,7 +643,39 @@ mod tests {
             wheelchairs: vec![(decisions, inputs)],
             drone_published: vec![seq],
             drone_always_delivers: true,
+            drone_clock_offset_ns: None,
         }
+    }
+
+    /// `d` with the drone's clock `inj` ms ahead and the wheelchair's
+    /// estimate recorded every 100 ms from 200 ms after the first drone
+    /// sample, `err(t)` ms off the injected offset.
+    fn with_clock(mut d: RunData, inj: i64, err: impl Fn(i64) -> f64) -> RunData {
+        use crossing_core::clock_offset::ClockEstimate;
+        use crossing_core::units::Nanos;
+        d.drone_clock_offset_ns = Some(inj * 1_000_000);
+        let inputs = &mut d.wheelchairs[0].1;
+        let mut t = BASE + 200_000_000;
+        while t <= END {
+            let offset = inj * 1_000_000 + (err(t) * 1e6) as i64;
+            inputs.push(InputEvent::ClockOffset {
+                now_ns: t,
+                source: Source::DroneCamera,
+                estimate: Some(ClockEstimate {
+                    at: TimeNs(t),
+                    offset: Nanos(offset),
+                    rtt: Nanos(1_000_000),
+                    drift_ppm: 0.0,
+                    drift_tracked: false,
+                    updated: TimeNs(t),
+                    samples: 8,
+                }),
+                step: false,
+            });
+            t += 100_000_000;
+        }
+        inputs.sort_by_key(|e| e.now_ns());
+        d
     }
 
     fn partition_modes(t: i64) -> Mode {
@@ -588,6 +723,32 @@ mod tests {
         assert_eq!(r.decisions_lost, 0);
         assert!((r.time_to_recover_ms.unwrap() - 300.0).abs() < 11.0);
         assert!(r.last_drone_to_degraded_ms.unwrap() <= 110.0);
+    }
+
+    #[test]
+    fn the_clock_bound_holds_within_2_ms_and_breaks_beyond() {
+        let f = partition();
+        let good = with_clock(good_run(partition_modes, standing), 500, |_| 0.4);
+        let r = run(&f, &good);
+        assert_eq!(check(&r, "clock_within_2ms"), Some(true), "{:?}", r.clock);
+        let c = r.clock.unwrap();
+        assert!((c.max_error_ms.unwrap() - 0.4).abs() < 1e-6);
+        assert!(c.synced_during_fault > 0 && c.convergence_ms.unwrap() <= 300.0);
+        // One estimate 2.5 ms off, while the fault is applied.
+        let bad = with_clock(good_run(partition_modes, standing), -500, |t| {
+            if (FAULT..FAULT + 100_000_000).contains(&t) {
+                2.5
+            } else {
+                0.0
+            }
+        });
+        let r = run(&f, &bad);
+        assert_eq!(check(&r, "clock_within_2ms"), Some(false));
+        assert!((r.clock.unwrap().max_error_during_fault_ms.unwrap() - 2.5).abs() < 1e-6);
+        // Without an injected offset the bound does not apply.
+        let r = run(&f, &good_run(partition_modes, standing));
+        assert_eq!(check(&r, "clock_within_2ms"), None);
+        assert!(r.clock.is_none());
     }
 
     #[test]

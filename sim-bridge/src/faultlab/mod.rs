@@ -77,6 +77,12 @@ pub struct Args {
     /// Seed of a scene feed.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Run the drone with its clock this far ahead (ms, -10000..=10000;
+    /// the drone's test-only `--test-clock-offset-ms`): the report then
+    /// holds the wheelchair's offset estimates against it, and the bound
+    /// `clock_within_2ms` applies.
+    #[arg(long, value_name = "MS", allow_negative_numbers = true)]
+    pub drone_clock_offset_ms: Option<i64>,
     /// Run every fault this many times (1-50); the summary gives the
     /// distribution over the repeats.
     #[arg(long, default_value_t = 1)]
@@ -137,6 +143,7 @@ pub struct Plan {
     cases: Vec<(Fault, String)>,
     feed: Feed,
     repeat: u32,
+    drone_clock_offset_ms: Option<i64>,
 }
 
 fn transport(t: &str) -> Result<String> {
@@ -162,6 +169,11 @@ pub fn plan(a: &Args) -> Result<Plan> {
         .map(|s| faults::check_for("--fault-for", s))
         .transpose()?;
     let feed = Feed::parse(&a.feed, a.seed)?;
+    if let Some(ms) = a.drone_clock_offset_ms {
+        if !(-10_000..=10_000).contains(&ms) {
+            bail!("--drone-clock-offset-ms must be within -10000..=10000, not {ms}");
+        }
+    }
     let timed = |kind: FaultKind| {
         let mut f = Fault::standard(kind);
         if let Some(at) = at {
@@ -218,6 +230,7 @@ pub fn plan(a: &Args) -> Result<Plan> {
         cases,
         feed,
         repeat,
+        drone_clock_offset_ms: a.drone_clock_offset_ms,
     })
 }
 
@@ -244,7 +257,7 @@ fn run_plan(a: &Args, plan: &Plan) -> Result<()> {
             let dir = a.out.join(&label);
             let _ = std::fs::remove_dir_all(&dir);
             eprintln!("faultlab: {label} ({feed_label}) ...");
-            let data = one_run::run_one(n, fault, tr, &plan.feed, &dir)
+            let data = one_run::run_one(n, fault, tr, &plan.feed, plan.drone_clock_offset_ms, &dir)
                 .with_context(|| format!("fault {label}"))?;
             n += 1;
             let rep = analysis::analyse(fault, tr, rep, &feed_label, &data);

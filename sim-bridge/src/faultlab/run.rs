@@ -100,12 +100,14 @@ fn wait_exit(p: &mut Proc, timeout: Duration) -> Result<()> {
     bail!("{} still running after {timeout:?}", p.name)
 }
 
-/// Runs `fault` once (run number `n` of this process), recordings in `dir`.
+/// Runs `fault` once (run number `n` of this process), recordings in `dir`;
+/// every drone process with its clock `drone_clock_offset_ms` ahead.
 pub fn run_one(
     n: usize,
     fault: &Fault,
     transport: &str,
     feed: &Feed,
+    drone_clock_offset_ms: Option<i64>,
     dir: &Path,
 ) -> Result<RunData> {
     let (wbin, dbin, me) = bins()?;
@@ -139,6 +141,9 @@ pub fn run_one(
             "--record",
         ]);
         a.push(dir.join(rec).display().to_string());
+        if let Some(ms) = drone_clock_offset_ms {
+            a.push(format!("--test-clock-offset-ms={ms}"));
+        }
         a
     };
     let mut wc = Proc::start_in_netns(&lab.w, "wheelchair", &wbin, &wc_args("wheelchair"), dir)?;
@@ -266,5 +271,6 @@ pub fn run_one(
         wheelchairs,
         drone_published,
         drone_always_delivers: feed.drone_always_delivers(),
+        drone_clock_offset_ns: drone_clock_offset_ms.map(|ms| ms * 1_000_000),
     })
 }
