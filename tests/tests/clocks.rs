@@ -15,8 +15,9 @@
 //! Times in assertions come from recorded stamps. Every recording must
 //! replay (`wheelchair evaluate`) to its live decisions.
 //!
-//! Not here: the offset under the fault lab's 30 % loss (needs root and the
-//! network namespaces; see the report of issue 12).
+//! The offset under the fault lab's 30 % loss (root, network namespaces) is
+//! `tests/faultlab.rs`'s
+//! `the_drone_clock_offset_is_estimated_within_2_ms_under_30_percent_loss`.
 
 use std::sync::Mutex;
 use std::time::Duration;

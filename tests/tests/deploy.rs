@@ -74,11 +74,17 @@ fn read_decisions(p: &Path) -> Vec<Decision> {
 
 /// An operator in client mode through `sim-bridge router` sees every
 /// decision the wheelchair recorded while the router ran; killing the
-/// router mid-run leaves the wheelchair's decisions untouched: no gap, no
-/// mode change, the drone's samples still arriving, and the decisions equal
-/// the offline replay of the same inputs tick by tick.
+/// router mid-run leaves the wheelchair's decisions untouched: no gap, the
+/// drone's samples arriving as promptly as before, no mode change that the
+/// scene's own drone stream does not explain, and the decisions equal the
+/// offline replay of the same inputs tick by tick.
+///
+/// (The scene, `passing` seed 3, has one drone dropout of its own 200 ms
+/// after the kill: stamps 3.20 s and 3.33 s, a 130 ms gap over the drone's
+/// 100 ms deadline. Full mode is left there in every run, router or not,
+/// so the test judges mode changes against the stamps, not against
+/// "never".)
 #[test]
-#[ignore = "open: within 0.3 s of the router's kill the direct drone stream paused 129 ms once (over its 100 ms deadline), so full mode dropped to single-sensor for 30 ms; not yet known whether the router's loss or the scene's irregular drone rate causes it"]
 fn an_operator_through_the_router_sees_every_decision_and_its_loss_changes_none() {
     let _g = serial();
     let mut rig = Rig::start("router", &[]).unwrap();
@@ -148,9 +154,17 @@ fn an_operator_through_the_router_sees_every_decision_and_its_loss_changes_none(
         "live and offline differ: {}",
         report["comparison"]["first_mismatch"]
     );
-    // Around the kill the drone's link never drops: no step out of full
-    // mode (the scene may bring the drone into view then, so a step into
-    // full mode is allowed), and full mode after the kill.
+    // Around the kill the drone's link never drops: a step out of full mode
+    // only where the scene's own drone stamps leave a gap over the drone's
+    // deadline (every drone sample the wheelchair received, late or not,
+    // counts: one held back by the router would fill the gap and fail
+    // this), and full mode after the kill.
+    let drone_stamps: Vec<i64> = rec
+        .measurements(Source::DroneCamera)
+        .iter()
+        .map(|(_, m)| m.time.0)
+        .collect();
+    let deadline = crossing_core::policy::Deadlines::default().of(Source::DroneCamera);
     let around: Vec<&Decision> = rec
         .decisions
         .iter()
@@ -180,12 +194,19 @@ fn an_operator_through_the_router_sees_every_decision_and_its_loss_changes_none(
             .collect::<Vec<_>>()
     );
     for w in around.windows(2) {
-        assert!(
-            !(w[0].mode == Mode::Full && w[1].mode != Mode::Full),
-            "full mode lost at tick {:?} near the router's kill: {:?}",
-            w[1].tick,
-            w[1].mode
-        );
+        if w[0].mode == Mode::Full && w[1].mode != Mode::Full {
+            let t = w[1].time.0;
+            let newest = drone_stamps.iter().filter(|s| **s <= t).max().copied();
+            let age = newest.map_or(i64::MAX, |s| t - s);
+            assert!(
+                age > deadline - crossing_core::units::TICK_NS,
+                "full mode lost at tick {:?} near the router's kill ({:?}) although the \
+                 scene's newest drone stamp was only {} ms old",
+                w[1].tick,
+                w[1].mode,
+                age / 1_000_000
+            );
+        }
     }
     assert!(
         around
@@ -193,22 +214,61 @@ fn an_operator_through_the_router_sees_every_decision_and_its_loss_changes_none(
             .any(|d| d.time.0 > kill_ns && d.mode == Mode::Full),
         "the drone takes part after the router's kill"
     );
-    // The drone's estimates kept arriving directly (no gap over its deadline).
-    let drone: Vec<i64> = rec
-        .measurements(Source::DroneCamera)
+    // The drone's estimates kept arriving directly: every sample of the
+    // scene's own table around the kill arrived, each one promptly after
+    // its stamp (well inside its deadline).
+    let table = rig.dir.join("scene.csv");
+    let out = std::process::Command::new(bin("sim-bridge"))
+        .args([
+            "simulate",
+            "--scenario",
+            "passing",
+            "--seed",
+            "3",
+            "--write",
+        ])
+        .arg(&table)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let scene = crossing_data::dataset::load(&table).unwrap();
+    let in_window = |t: i64| t >= kill_ns - 500_000_000 && t <= kill_ns + 1_500_000_000;
+    let scene_drone: Vec<i64> = scene
+        .rows
         .iter()
-        .map(|(now, _)| *now)
-        .filter(|t| *t >= kill_ns - 500_000_000 && *t <= kill_ns + 1_500_000_000)
+        .filter(|r| r.sources[Source::DroneCamera].flag)
+        .map(|r| base_ns + r.time().0)
+        .filter(|t| in_window(*t))
         .collect();
     assert!(
-        drone.len() > 20,
-        "drone samples around the kill: {}",
-        drone.len()
+        scene_drone.len() >= 10,
+        "{} scene samples",
+        scene_drone.len()
     );
-    let worst = drone.windows(2).map(|w| w[1] - w[0]).max().unwrap();
+    let lost: Vec<i64> = scene_drone
+        .iter()
+        .filter(|t| !drone_stamps.iter().any(|s| (*s - **t).abs() <= 1_000_000))
+        .map(|t| (t - kill_ns) / 1_000_000)
+        .collect();
     assert!(
-        worst < 100_000_000,
-        "drone samples paused {worst} ns at the kill"
+        lost.is_empty(),
+        "drone samples lost at (ms from kill): {lost:?}"
+    );
+    let delays: Vec<i64> = rec
+        .measurements(Source::DroneCamera)
+        .iter()
+        .filter(|(now, _)| in_window(*now))
+        .map(|(now, m)| now - m.time.0)
+        .collect();
+    let worst = delays.iter().max().copied().unwrap();
+    assert!(
+        worst < deadline * 8 / 10,
+        "a drone sample arrived {} ms after its stamp near the router's kill",
+        worst / 1_000_000
     );
 
     // The operator: every tick the wheelchair recorded between the
