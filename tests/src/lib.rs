@@ -131,3 +131,24 @@ impl HostClock {
         self.step_ms().abs() > 100
     }
 }
+
+/// Runs the workspace binary `name` with `args` to completion and returns
+/// its stdout; a failure to start or a failure status panics with the
+/// command line and the binary's stderr.
+pub fn run_ok<S: AsRef<std::ffi::OsStr>>(name: &str, args: &[S]) -> Vec<u8> {
+    let out = std::process::Command::new(bin(name))
+        .args(args)
+        .output()
+        .unwrap_or_else(|e| panic!("{name} does not start: {e}"));
+    let shown: Vec<String> = args
+        .iter()
+        .map(|a| a.as_ref().to_string_lossy().into_owned())
+        .collect();
+    assert!(
+        out.status.success(),
+        "{name} {shown:?} failed ({}): {}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out.stdout
+}

@@ -218,22 +218,18 @@ fn an_operator_through_the_router_sees_every_decision_and_its_loss_changes_none(
     // scene's own table around the kill arrived, each one promptly after
     // its stamp (well inside its deadline).
     let table = rig.dir.join("scene.csv");
-    let out = std::process::Command::new(bin("sim-bridge"))
-        .args([
+    let table_arg = table.display().to_string();
+    crossing_tests::run_ok(
+        "sim-bridge",
+        &[
             "simulate",
             "--scenario",
             "passing",
             "--seed",
             "3",
             "--write",
-        ])
-        .arg(&table)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+            &table_arg,
+        ],
     );
     let scene = crossing_data::dataset::load(&table).unwrap();
     let in_window = |t: i64| t >= kill_ns - 500_000_000 && t <= kill_ns + 1_500_000_000;

@@ -6,7 +6,7 @@ use crossing_core::fusion::{FusionConfig, FusionEngine, SourceInput, TickInput};
 use crossing_core::{DangerParams, DangerVariant, PerSource, Source, SourceSet};
 use crossing_data::dataset;
 use crossing_data::evaluate::evaluate;
-use crossing_tests::{bin, dataset_path};
+use crossing_tests::dataset_path;
 
 const PAPER_RMSE: [(&str, f64); 5] = [
     ("range", 0.582),
@@ -39,17 +39,16 @@ fn rmse_column_matches_the_paper() {
 #[test]
 fn evaluate_binary_prints_the_table_as_json() {
     let Some(p) = dataset_path() else { return };
-    let out = std::process::Command::new(bin("wheelchair"))
-        .args(["evaluate", "--format", "json"])
-        .arg(&p)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = crossing_tests::run_ok(
+        "wheelchair",
+        &[
+            "evaluate".as_ref(),
+            "--format".as_ref(),
+            "json".as_ref(),
+            p.as_os_str(),
+        ],
     );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&out).unwrap();
     let rows = v["rows"].as_array().unwrap();
     let names: Vec<&str> = rows.iter().map(|r| r["name"].as_str().unwrap()).collect();
     assert_eq!(
@@ -82,17 +81,14 @@ fn evaluate_binary_prints_the_table_as_json() {
 fn evaluate_binary_writes_the_figures() {
     let Some(p) = dataset_path() else { return };
     let dir = crossing_tests::temp_dir("plots");
-    let out = std::process::Command::new(bin("wheelchair"))
-        .arg("evaluate")
-        .arg(&p)
-        .arg("--plot")
-        .arg(&dir)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    crossing_tests::run_ok(
+        "wheelchair",
+        &[
+            "evaluate".as_ref(),
+            p.as_os_str(),
+            "--plot".as_ref(),
+            dir.as_os_str(),
+        ],
     );
     for f in ["distance.png", "danger_sources.png", "danger_fusions.png"] {
         let bytes = std::fs::read(dir.join(f)).unwrap();

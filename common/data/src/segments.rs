@@ -574,19 +574,47 @@ pub fn read_recording<T: DeserializeOwned>(path: &Path) -> Result<Recording<T>, 
         segments: files.len(),
         truncated: Vec::new(),
     };
-    for (p, compressed) in &files {
-        let f = File::open(p).map_err(io(p))?;
-        let reader: Box<dyn Read> = if *compressed {
-            Box::new(zstd::stream::read::Decoder::new(f).map_err(io(p))?)
+    for (listed, compressed) in &files {
+        let Some((p, f, compressed)) = open_segment(listed, *compressed)? else {
+            rec.truncated
+                .push(format!("{}: deleted while reading", listed.display()));
+            continue;
+        };
+        let reader: Box<dyn Read> = if compressed {
+            Box::new(zstd::stream::read::Decoder::new(f).map_err(io(&p))?)
         } else {
             Box::new(f)
         };
-        read_segment(p, BufReader::new(reader), &mut rec)?;
+        read_segment(&p, BufReader::new(reader), &mut rec)?;
     }
     for t in &rec.truncated {
         tracing::warn!("recording truncated: {t}");
     }
     Ok(rec)
+}
+
+/// Opens a listed segment. A live writer may compress it (plain -> `.zst`)
+/// or retire it (retention) between the listing and the open: then the
+/// `.zst` is read instead, or `None` says the segment is gone.
+fn open_segment(p: &Path, compressed: bool) -> Result<Option<(PathBuf, File, bool)>, ReadError> {
+    let err = |p: &Path, source| ReadError::Io {
+        path: p.display().to_string(),
+        source,
+    };
+    let gone = |e: &std::io::Error| e.kind() == std::io::ErrorKind::NotFound;
+    match File::open(p) {
+        Ok(f) => Ok(Some((p.to_owned(), f, compressed))),
+        Err(e) if gone(&e) && !compressed => {
+            let zst = PathBuf::from(format!("{}.zst", p.display()));
+            match File::open(&zst) {
+                Ok(f) => Ok(Some((zst, f, true))),
+                Err(e) if gone(&e) => Ok(None),
+                Err(e) => Err(err(&zst, e)),
+            }
+        }
+        Err(e) if gone(&e) => Ok(None),
+        Err(e) => Err(err(p, e)),
+    }
 }
 
 fn read_segment<T: DeserializeOwned>(
@@ -848,6 +876,30 @@ mod tests {
         }
         let st = r.finish();
         assert_eq!((st.written, st.dropped), (1, 0));
+    }
+
+    /// The races of a reader beside a live writer: a listed plain segment
+    /// compressed before it is opened is read from its `.zst`; one retired
+    /// meanwhile is reported, not an error.
+    #[test]
+    fn segments_compressed_or_retired_while_reading() {
+        let d = tmpdir("race");
+        let plain = d.join("000000.jsonl");
+        fs::write(&plain, b"{\"n\":1,\"pad\":\"\"}\n").unwrap();
+        fs::write(
+            d.join("000000.jsonl.zst"),
+            zstd::encode_all(&b"{\"n\":1,\"pad\":\"\"}\n"[..], 3).unwrap(),
+        )
+        .unwrap();
+        fs::remove_file(&plain).unwrap();
+        let (p, _, compressed) = open_segment(&plain, false).unwrap().unwrap();
+        assert!(compressed && p.ends_with("000000.jsonl.zst"));
+        assert!(open_segment(&d.join("000001.jsonl"), false)
+            .unwrap()
+            .is_none());
+        assert!(open_segment(&d.join("000001.jsonl.zst"), true)
+            .unwrap()
+            .is_none());
     }
 
     #[test]
