@@ -16,7 +16,11 @@ cd "$(dirname "$0")/.."
 cargo build --release --workspace --all-features --all-targets
 log="$(mktemp)"
 skips="$(mktemp)"
-trap 'rm -f "$log" "$skips"' EXIT
+steps="$(mktemp)"
+failed="$(mktemp)"
+python3 scripts/host-clock-watch.py "$steps" &
+watch_pid=$!
+trap 'kill "$watch_pid" 2>/dev/null || true; rm -f "$log" "$skips" "$steps" "$failed"' EXIT
 export CROSSING_SKIP_LOG="$skips"
 status=0
 cargo test --release --workspace --all-features --no-fail-fast 2>&1 | tee "$log" || status=$?
@@ -27,7 +31,7 @@ if [ -s "$skips" ]; then
 fi
 # One closing line over every test binary (cargo ends on its doc tests).
 runtime_skips="$(grep -c '^SKIPPED: ' "$skips" || true)"
-awk -v rs="$runtime_skips" '
+read -r passed failures skipped < <(awk -v rs="$runtime_skips" '
     /^test result:/ {
         for (i = 1; i <= NF; i++) {
             if ($i ~ /^passed;?$/) p += $(i-1)
@@ -35,5 +39,32 @@ awk -v rs="$runtime_skips" '
             if ($i ~ /^ignored;?$/) ig += $(i-1)
         }
     }
-    END { printf "%d passed, %d failed, %d skipped\n", p - rs, f, ig + rs }' "$log"
+    END { printf "%d %d %d\n", p - rs, f, ig + rs }' "$log")
+# Every agent lives on the wall clock. When the host's wall clock was
+# stepped during the run (scripts/host-clock-watch.py; NTP on a fresh
+# machine, a resumed VM), each failed integration test runs once more, on
+# its own, and the step is printed. A failure of the system under test fails
+# again; a failed unit test (no clock involved) is never re-run.
+if [ "$failures" -gt 0 ] && [ -s "$steps" ]; then
+    echo
+    echo "the host's wall clock was stepped during the run (unix time s, step ms):"
+    cat "$steps"
+    awk '/^ +Running tests\/.*\.rs/ { t = $2; sub(/^tests\//, "", t); sub(/\.rs$/, "", t); next }
+         /^ +(Running|Doc-tests) / { t = ""; next }
+         /^test .* \.\.\. FAILED$/ { if (t != "") print t, $2 }' "$log" > "$failed"
+    rerun_ok=0
+    while read -r target name; do
+        echo "re-running $target::$name once (a host clock step voided its run)"
+        if cargo test --release --workspace --all-features --test "$target" -- --exact "$name"; then
+            rerun_ok=$((rerun_ok + 1))
+        fi
+    done < "$failed"
+    echo "$rerun_ok of $(wc -l < "$failed") re-run test(s) passed; $failures had failed"
+    passed=$((passed + rerun_ok))
+    failures=$((failures - rerun_ok))
+    if [ "$failures" -eq 0 ]; then
+        status=0
+    fi
+fi
+echo "$passed passed, $failures failed, $skipped skipped"
 exit "$status"
