@@ -18,7 +18,6 @@ use crossing_data::dataset;
 use crossing_data::replay_streams::{streams, StreamSample, StreamSource};
 use crossing_net::session::{process_epoch, wall_now, NetArgs};
 use crossing_wire::wire::{self, DistanceEstimate, TruthSample};
-use zenoh::qos::{CongestionControl, Priority};
 
 /// `sim-bridge replay` options.
 #[derive(Debug, clap::Args)]
@@ -57,23 +56,16 @@ pub async fn publish_streams(
     }
     let keys = net.keys();
     let session = net.open().await?;
-    let mut pubs = Vec::new();
-    for key in [
-        keys.rsu_estimate(),
-        keys.wheelchair_camera_estimate(),
-        keys.drone_camera_input(),
-        keys.truth(),
-    ] {
-        pubs.push(
-            session
-                .declare_publisher(key.clone())
-                .congestion_control(CongestionControl::Block)
-                .priority(Priority::RealTime)
-                .express(true)
-                .await
-                .map_err(|e| anyhow!("declaring publisher {key}: {e}"))?,
-        );
-    }
+    let pubs = crossing_net::session::declare_feed_publishers(
+        &session,
+        &[
+            keys.rsu_estimate(),
+            keys.wheelchair_camera_estimate(),
+            keys.drone_camera_input(),
+            keys.truth(),
+        ],
+    )
+    .await?;
     let Some(first) = samples.first() else {
         bail!("nothing to replay: the run has no samples");
     };

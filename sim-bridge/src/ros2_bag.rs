@@ -27,7 +27,6 @@ use crossing_core::Source;
 use crossing_data::dataset::{Cell, Row, Run};
 use crossing_net::session::{process_epoch, wall_now};
 use crossing_wire::wire;
-use zenoh::qos::{CongestionControl, Priority};
 
 use crate::replay::ReplayArgs;
 use crate::ros2_inputs::{Converter, Output, Ros2Config};
@@ -110,23 +109,16 @@ pub async fn replay(a: ReplayArgs) -> Result<()> {
     let origin = t_first.div_euclid(TICK_NS) * TICK_NS;
     let keys = a.net.keys();
     let session = a.net.open().await?;
-    let mut pubs = Vec::new();
-    for key in [
-        keys.rsu_ranges(),
-        keys.wheelchair_camera_frame(),
-        keys.drone_camera_frame(),
-        keys.truth(),
-    ] {
-        pubs.push(
-            session
-                .declare_publisher(key.clone())
-                .congestion_control(CongestionControl::Block)
-                .priority(Priority::RealTime)
-                .express(true)
-                .await
-                .map_err(|e| anyhow!("declaring publisher {key}: {e}"))?,
-        );
-    }
+    let pubs = crossing_net::session::declare_feed_publishers(
+        &session,
+        &[
+            keys.rsu_ranges(),
+            keys.wheelchair_camera_frame(),
+            keys.drone_camera_frame(),
+            keys.truth(),
+        ],
+    )
+    .await?;
     let start = wall_now().0 + a.lead_ms as i64 * 1_000_000;
     let base = start.div_euclid(TICK_NS) * TICK_NS + TICK_NS;
     let speed = a.speed;

@@ -201,23 +201,16 @@ pub async fn run(a: Ros2Args) -> Result<()> {
     }
     drop(tx);
 
-    let mut outs = Vec::new();
-    for key in [
-        keys.rsu_ranges(),
-        keys.wheelchair_camera_frame(),
-        keys.drone_camera_frame(),
-        keys.truth(),
-    ] {
-        outs.push(
-            project
-                .declare_publisher(key.clone())
-                .congestion_control(CongestionControl::Block)
-                .priority(Priority::RealTime)
-                .express(true)
-                .await
-                .map_err(|e| anyhow!("declaring publisher {key}: {e}"))?,
-        );
-    }
+    let outs = crossing_net::session::declare_feed_publishers(
+        &project,
+        &[
+            keys.rsu_ranges(),
+            keys.wheelchair_camera_frame(),
+            keys.drone_camera_frame(),
+            keys.truth(),
+        ],
+    )
+    .await?;
 
     // Out: decisions to ROS 2.
     let (dtx, mut drx) = tokio::sync::mpsc::channel::<DecisionMsg>(256);

@@ -196,3 +196,26 @@ mod tests {
         assert_eq!(got, MAX_ZENOH_MESSAGE_BYTES.to_string());
     }
 }
+
+/// Declares one publisher per key for a feed that stands in for sensors
+/// (replay, bag playback, the ROS 2 bridge): blocking congestion control,
+/// because a feed must deliver every sample a sensor would have, and
+/// real-time express delivery, because the agents judge each sample's age.
+pub async fn declare_feed_publishers(
+    session: &zenoh::Session,
+    keys: &[String],
+) -> Result<Vec<zenoh::pubsub::Publisher<'static>>> {
+    let mut pubs = Vec::with_capacity(keys.len());
+    for key in keys {
+        pubs.push(
+            session
+                .declare_publisher(key.clone())
+                .congestion_control(zenoh::qos::CongestionControl::Block)
+                .priority(zenoh::qos::Priority::RealTime)
+                .express(true)
+                .await
+                .map_err(|e| anyhow!("declaring publisher {key}: {e}"))?,
+        );
+    }
+    Ok(pubs)
+}
