@@ -172,6 +172,29 @@ pub fn init_logging() {
         .try_init();
 }
 
+/// Declares one publisher per key for a feed that stands in for sensors
+/// (replay, bag playback, the ROS 2 bridge): blocking congestion control,
+/// because a feed must deliver every sample a sensor would have, and
+/// real-time express delivery, because the agents judge each sample's age.
+pub async fn declare_feed_publishers(
+    session: &zenoh::Session,
+    keys: &[String],
+) -> Result<Vec<zenoh::pubsub::Publisher<'static>>> {
+    let mut pubs = Vec::with_capacity(keys.len());
+    for key in keys {
+        pubs.push(
+            session
+                .declare_publisher(key.clone())
+                .congestion_control(zenoh::qos::CongestionControl::Block)
+                .priority(zenoh::qos::Priority::RealTime)
+                .express(true)
+                .await
+                .map_err(|e| anyhow!("declaring publisher {key}: {e}"))?,
+        );
+    }
+    Ok(pubs)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -195,27 +218,4 @@ mod tests {
         let got = c.get_json("transport/link/rx/max_message_size").unwrap();
         assert_eq!(got, MAX_ZENOH_MESSAGE_BYTES.to_string());
     }
-}
-
-/// Declares one publisher per key for a feed that stands in for sensors
-/// (replay, bag playback, the ROS 2 bridge): blocking congestion control,
-/// because a feed must deliver every sample a sensor would have, and
-/// real-time express delivery, because the agents judge each sample's age.
-pub async fn declare_feed_publishers(
-    session: &zenoh::Session,
-    keys: &[String],
-) -> Result<Vec<zenoh::pubsub::Publisher<'static>>> {
-    let mut pubs = Vec::with_capacity(keys.len());
-    for key in keys {
-        pubs.push(
-            session
-                .declare_publisher(key.clone())
-                .congestion_control(zenoh::qos::CongestionControl::Block)
-                .priority(zenoh::qos::Priority::RealTime)
-                .express(true)
-                .await
-                .map_err(|e| anyhow!("declaring publisher {key}: {e}"))?,
-        );
-    }
-    Ok(pubs)
 }
