@@ -15,13 +15,17 @@
 //!   needless WAIT) and the live policy run over a stream of events;
 //! * [`clock_offset`] — the offset of a remote robot's clock from the
 //!   wheelchair's, estimated from NTP-style timestamp exchanges;
+//! * [`tracking`] — the tracking fusion's filter: a constant-acceleration
+//!   Kalman filter fed by every source's raw distances, with gating,
+//!   out-of-sequence re-filtering and per-source trust;
 //! * [`metrics`] — RMSE and confusion counts;
 //! * [`triangle`] — distance from a box width by triangle similarity, and the
 //!   focal-length fit (pure arithmetic; the cameras' image work is
 //!   `crossing-vision`'s).
 //!
 //! It is pure: no I/O, no clock reads, no logging, no Zenoh, no OpenCV; its
-//! only dependencies are `serde` and `thiserror`, and Cargo keeps it so. The
+//! only dependencies are `serde`, `thiserror` and `nalgebra` (fixed-size
+//! matrices, no default features), and Cargo keeps it so. The
 //! same events give the same decisions offline on a recording and live on a
 //! robot. Not here: wire formats (`crossing-wire`), files and simulation
 //! (`crossing-data`), transport (`crossing-net`).
@@ -37,6 +41,7 @@ pub mod metrics;
 pub mod policy;
 pub mod safety;
 pub mod source;
+pub mod tracking;
 pub mod triangle;
 pub mod units;
 

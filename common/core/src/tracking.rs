@@ -1,0 +1,939 @@
+//! The tracking fusion's filter: one constant-acceleration Kalman filter over
+//! the car's distance, approach speed and approach acceleration, fed
+//! asynchronously by every source's raw distances, each with its own
+//! measurement noise.
+//!
+//! * **State** `x = [d, v, a]`: distance (m), approach speed `v = -ḋ` (m/s,
+//!   positive when closing), approach acceleration `a = v̇` (m/s², positive
+//!   when the closing speed grows: the physical sign). White-jerk process
+//!   noise of spectral density [`TrackingConfig::jerk_psd`].
+//! * **Measurements** `z = d + w`, `w ~ N(0, σ²)` with σ from the sensor's
+//!   noise model ([`SensorNoise`]) evaluated at the *predicted* distance (a
+//!   camera's σ grows with d², so judging a 336 m reading at its own
+//!   distance would call it merely noisy).
+//! * **Out-of-sequence samples** (a stamp older than the newest one used):
+//!   the last [`HISTORY`] accepted measurements are kept with the filter
+//!   state just before each; the state before the first newer one is
+//!   restored, the late sample applied, and the newer ones re-applied
+//!   (counted `refiltered`). A sample older than the whole history is a
+//!   counted drop (`too_late`).
+//! * **Gating**: a sample whose normalized innovation squared (NIS,
+//!   `y²/S`, a Mahalanobis distance) exceeds [`TrackingConfig::gate_nis`]
+//!   is not used (counted `gated` per source). After
+//!   [`TrackingConfig::reinit_after_gated`] gated samples in a row (from any
+//!   source, nothing accepted in between) the track is wrong, not the
+//!   sensors: it restarts on the newest sample (counted `reinitialised`).
+//! * **Trust**: per source, an exponential moving average of its NIS under
+//!   its nominal noise; `health = min(1, (health_nis / avg)²)`, floored at
+//!   `min_health`. A source that disagrees persistently (fog, a wrong focal
+//!   length) gets its measurement variance divided by its health (its
+//!   weight falls), and is reported. The square inflates deliberately more
+//!   than the consistent `avg / health_nis`: a source that disagrees for
+//!   long is more likely wrong than merely noisy. The gate itself stays on
+//!   the nominal noise, so low trust never lets a source's outliers in. Trust never removes a source's veto:
+//!   the policy judges every source on its own ([`crate::policy`]).
+//! * **Danger on the estimate and its uncertainty**: the tracking fusion's
+//!   danger is `g` of the distance `k σ_d` closer and the speed `k σ_v`
+//!   higher, at the estimated acceleration ([`TrackEstimate::worst_case`]).
+//!
+//! Fixed-size `nalgebra` matrices and arrays only: no heap, `Clone` is a
+//! copy of about a kilobyte.
+
+use nalgebra::{Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
+
+use crate::danger::Kinematics;
+use crate::fusion::MAX_APPROACH_SPEED;
+use crate::source::{PerSource, Source, SourceSet};
+use crate::units::{Meters, MetersPerSecond, MetersPerSecond2, Seconds, TimeNs};
+
+/// Accepted measurements kept for re-filtering out-of-sequence samples.
+/// At the sources' rates (10 + 30 + 30 Hz) eight cover about 110 ms, more
+/// than any deadline but the RSU's, whose samples are rarely late by more
+/// than one camera frame.
+pub const HISTORY: usize = 8;
+
+/// Upper bound of a NIS entering a source's moving average, so one wild
+/// sample cannot ruin a source's trust for long.
+pub const NIS_CAP: f64 = 100.0;
+
+/// The measurement noise of one sensor, as a function of the distance:
+/// `σ(d)² = (fraction·d)² + (d²·jitter_px / (W·f))² + floor²`.
+///
+/// The first term is a relative error (the RSU's accuracy; a camera's
+/// per-run scale error of its assumed width or focal length), the second a
+/// camera's bounding-box jitter through triangle similarity
+/// (`∂d/∂w = d² / (W·f)`), the third a floor so that σ never reaches 0.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SensorNoise {
+    /// Relative σ (fraction of the distance).
+    pub sigma_fraction: f64,
+    /// σ of the bounding-box width (pixels); 0 for a range sensor.
+    pub box_jitter_px: f64,
+    /// `W·f` of the triangle similarity (m·px); unused without jitter.
+    pub width_focal_m_px: f64,
+    /// Smallest σ (m).
+    pub floor_m: f64,
+}
+
+impl Default for SensorNoise {
+    fn default() -> Self {
+        SensorNoise::RANGE
+    }
+}
+
+impl SensorNoise {
+    /// The RSU: σ = 5 % of the distance, the paper's hardware table's
+    /// accuracy of each infrared sensor (`RangeSensorModel::sigma_fraction`
+    /// of the simulator, `crossing_data::scenario`). The minimum of four
+    /// readings is less spread than one (about 0.7 σ) and biased short;
+    /// keeping the single-reading σ and no bias correction is the cautious
+    /// side (a short reading is a safe error).
+    pub const RANGE: SensorNoise = SensorNoise {
+        sigma_fraction: 0.05,
+        box_jitter_px: 0.0,
+        width_focal_m_px: 336.0,
+        floor_m: 0.01,
+    };
+    /// The wheelchair camera: the simulator's `CameraModel::wheelchair`
+    /// (3 % per-run scale error, 1.5 px box jitter) with the published
+    /// triangle similarity `W = 0.24 m`, `f = 1400 px` (`W·f = 336 m·px`).
+    /// A per-run scale error is a bias, not white noise: it is counted as
+    /// noise here so the filter does not over-trust a camera, and the
+    /// trust score catches a camera whose error is larger.
+    pub const WHEELCHAIR_CAMERA: SensorNoise = SensorNoise {
+        sigma_fraction: 0.03,
+        box_jitter_px: 1.5,
+        width_focal_m_px: 336.0,
+        floor_m: 0.01,
+    };
+    /// The drone camera: the simulator's `CameraModel::drone` (5 % scale
+    /// error, 2.5 px jitter), same triangle similarity.
+    pub const DRONE_CAMERA: SensorNoise = SensorNoise {
+        sigma_fraction: 0.05,
+        box_jitter_px: 2.5,
+        width_focal_m_px: 336.0,
+        floor_m: 0.01,
+    };
+
+    /// σ at distance `d` (m).
+    pub fn sigma(&self, d: Meters) -> f64 {
+        let d = d.0.max(0.0);
+        let rel = self.sigma_fraction * d;
+        let box_term = if self.width_focal_m_px > 0.0 {
+            d * d * self.box_jitter_px / self.width_focal_m_px
+        } else {
+            0.0
+        };
+        (rel * rel + box_term * box_term + self.floor_m * self.floor_m).sqrt()
+    }
+
+    fn is_valid(&self) -> bool {
+        [
+            self.sigma_fraction,
+            self.box_jitter_px,
+            self.width_focal_m_px,
+        ]
+        .iter()
+        .all(|x| x.is_finite() && *x >= 0.0)
+            && self.floor_m.is_finite()
+            && self.floor_m > 0.0
+    }
+}
+
+/// Settings of the tracking filter (`[policy.tracking]`). Every default
+/// says where its number comes from; none was fitted to the recorded run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrackingConfig {
+    /// The RSU's noise.
+    pub range: SensorNoise,
+    /// The wheelchair camera's noise.
+    pub wheelchair_camera: SensorNoise,
+    /// The drone camera's noise.
+    pub drone_camera: SensorNoise,
+    /// Spectral density of the white jerk (m²/s⁵). Default 4.5: the
+    /// simulator's cars change their acceleration by up to 1.5 m/s² at once
+    /// (`deceleration_mps2`); `q = 1.5² / 0.5 s` lets the acceleration's
+    /// 1σ random walk cover that step within half a second.
+    pub jerk_psd: f64,
+    /// σ of the speed of a new track (m/s). Default 3.5, the robots' top
+    /// speed (`MAX_APPROACH_SPEED`): a new track knows nothing of the speed,
+    /// so its worst case is fast and it says WAIT until it has learnt it.
+    pub initial_speed_sigma_mps: f64,
+    /// σ of the acceleration of a new track (m/s²). Default 1.5, the
+    /// simulator's largest (de)celeration.
+    pub initial_accel_sigma_mps2: f64,
+    /// A sample whose NIS exceeds this is gated out. Default 10.83, the
+    /// 99.9 % point of χ² with one degree of freedom.
+    pub gate_nis: f64,
+    /// After this many gated samples in a row the track restarts. Default
+    /// 5 (a sixth of a second of camera frames: longer than any single
+    /// glitch, shorter than the RSU's deadline).
+    pub reinit_after_gated: u32,
+    /// A source joining a track that other sources already support is on
+    /// probation for this many samples: they teach its trust (their plain
+    /// mean NIS) but do not move the track. Default 3: a tenth of a second
+    /// of camera frames; three RSU samples (0.3 s) fit in its 350 ms
+    /// deadline. Without it a camera with a small claimed σ and a wrong
+    /// focal length would drag an RSU-confirmed track to itself before its
+    /// trust had learnt anything.
+    pub probation_samples: u32,
+    /// The danger is judged `k_sigma` standard deviations on the dangerous
+    /// side (distance closer, speed higher). Default 2: one-sided 97.7 %.
+    pub k_sigma: f64,
+    /// A track with no accepted sample for this long is dropped (ms); the
+    /// next sample starts a new one. Default 1000: the policy's `max_age_ms`.
+    pub max_coast_ms: u32,
+    /// Weight of a new NIS in a source's moving average. Default 0.1
+    /// (about the last ten samples).
+    pub health_alpha: f64,
+    /// A source's average NIS up to this counts as healthy (health 1).
+    /// Default 3: a consistent sensor's NIS averages 1 (χ², one degree of
+    /// freedom); with `health_alpha = 0.1` the average's σ is about 0.32,
+    /// so 3 is six of them above, never reached by an honest sensor.
+    pub health_nis: f64,
+    /// Lowest health (its variance is inflated at most `1/min_health`
+    /// times). Default 0.01.
+    pub min_health: f64,
+}
+
+impl Default for TrackingConfig {
+    fn default() -> Self {
+        TrackingConfig {
+            range: SensorNoise::RANGE,
+            wheelchair_camera: SensorNoise::WHEELCHAIR_CAMERA,
+            drone_camera: SensorNoise::DRONE_CAMERA,
+            jerk_psd: 4.5,
+            initial_speed_sigma_mps: MAX_APPROACH_SPEED,
+            initial_accel_sigma_mps2: 1.5,
+            gate_nis: 10.83,
+            reinit_after_gated: 5,
+            probation_samples: 3,
+            k_sigma: 2.0,
+            max_coast_ms: 1000,
+            health_alpha: 0.1,
+            health_nis: 3.0,
+            min_health: 0.01,
+        }
+    }
+}
+
+impl TrackingConfig {
+    /// The noise model of `s`.
+    pub fn noise(&self, s: Source) -> &SensorNoise {
+        match s {
+            Source::Range => &self.range,
+            Source::WheelchairCamera => &self.wheelchair_camera,
+            Source::DroneCamera => &self.drone_camera,
+        }
+    }
+
+    /// Whether every number is usable (finite, positive where it must be).
+    pub fn is_valid(&self) -> bool {
+        Source::ALL.iter().all(|s| self.noise(*s).is_valid())
+            && [
+                self.jerk_psd,
+                self.initial_speed_sigma_mps,
+                self.initial_accel_sigma_mps2,
+                self.gate_nis,
+                self.health_nis,
+            ]
+            .iter()
+            .all(|x| x.is_finite() && *x > 0.0)
+            && self.k_sigma.is_finite()
+            && self.k_sigma >= 0.0
+            && self.reinit_after_gated >= 1
+            && self.probation_samples <= 1000
+            && self.max_coast_ms >= 1
+            && self.health_alpha > 0.0
+            && self.health_alpha <= 1.0
+            && self.min_health > 0.0
+            && self.min_health <= 1.0
+    }
+}
+
+/// What became of one measurement.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Outcome {
+    /// Started a new track.
+    Started,
+    /// Used, in order.
+    Accepted,
+    /// Used out of sequence: the newer samples were re-applied after it.
+    Refiltered,
+    /// Not used: outside the gate.
+    Gated,
+    /// Not used: the source is on probation (it only taught its trust).
+    Probation,
+}
+
+/// Why a measurement was refused outright (each counted).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum TrackError {
+    /// NaN, infinite or negative distance.
+    #[error("distance is not a finite non-negative number")]
+    BadValue,
+    /// Older than every state kept for re-filtering.
+    #[error("sample older than the re-filtering history")]
+    TooLate,
+}
+
+/// One source's trust.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SourceTrust {
+    /// Moving average of its NIS under its nominal noise (1 when consistent).
+    pub nis_avg: f64,
+    /// `min(1, (health_nis / nis_avg)²)`, floored at `min_health`: 1 trusted
+    /// in full; its measurement variance is divided by this.
+    pub health: f64,
+}
+
+impl Default for SourceTrust {
+    fn default() -> Self {
+        SourceTrust {
+            nis_avg: 1.0,
+            health: 1.0,
+        }
+    }
+}
+
+/// Counters of the filter, per source where it matters.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct TrackCounters {
+    /// Samples used (in order, out of sequence, or starting a track).
+    pub accepted: PerSource<u64>,
+    /// Samples outside the gate.
+    pub gated: PerSource<u64>,
+    /// NaN, infinite or negative distances refused.
+    pub bad_value: PerSource<u64>,
+    /// Samples of a source on probation (judged, not used).
+    pub probation: PerSource<u64>,
+    /// Out-of-sequence samples applied by re-filtering.
+    pub refiltered: PerSource<u64>,
+    /// Out-of-sequence samples older than the history (dropped).
+    pub too_late: PerSource<u64>,
+    /// Tracks started (the first, after a coast longer than
+    /// `max_coast_ms`, and after gating).
+    pub tracks_started: u64,
+    /// Of those, restarts after `reinit_after_gated` gated samples in a row.
+    pub reinitialised: u64,
+}
+
+/// The tracked estimate at an instant, with its standard deviations.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TrackEstimate {
+    /// The instant.
+    pub time: TimeNs,
+    /// Estimated distance.
+    pub distance: Meters,
+    /// Estimated approach speed (positive when closing).
+    pub speed: MetersPerSecond,
+    /// Estimated approach acceleration (physical sign).
+    pub acceleration: MetersPerSecond2,
+    /// σ of the distance (m).
+    pub sigma_distance: Meters,
+    /// σ of the speed (m/s).
+    pub sigma_speed: MetersPerSecond,
+    /// σ of the acceleration (m/s²).
+    pub sigma_acceleration: MetersPerSecond2,
+}
+
+impl TrackEstimate {
+    /// The kinematics the danger is judged on: the distance `k σ` closer
+    /// (not below 0), the speed `k σ` higher, the estimated acceleration.
+    pub fn worst_case(&self, k: f64) -> Kinematics {
+        Kinematics {
+            distance: Meters((self.distance.0 - k * self.sigma_distance.0).max(0.0)),
+            speed: MetersPerSecond(self.speed.0 + k * self.sigma_speed.0),
+            acceleration: self.acceleration,
+        }
+    }
+
+    /// The estimate as kinematics (no margin).
+    pub fn kinematics(&self) -> Kinematics {
+        self.worst_case(0.0)
+    }
+}
+
+/// Filter state at an instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Filter {
+    x: Vector3<f64>,
+    p: Matrix3<f64>,
+    t: TimeNs,
+}
+
+impl Filter {
+    const ZERO: Filter = Filter {
+        x: Vector3::new(0.0, 0.0, 0.0),
+        p: Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+        t: TimeNs(0),
+    };
+
+    /// The state predicted to `t` (never backwards: an earlier `t` keeps it).
+    fn predicted(&self, t: TimeNs, q: f64) -> Filter {
+        let dt = t.since(self.t).0;
+        if dt <= 0.0 {
+            return *self;
+        }
+        let (dt2, dt3) = (dt * dt, dt * dt * dt);
+        // d' = -v, v' = a, a' = jerk.
+        let f = Matrix3::new(1.0, -dt, -dt2 / 2.0, 0.0, 1.0, dt, 0.0, 0.0, 1.0);
+        // White jerk on [d, ḋ, d̈] is q·[[dt⁵/20, dt⁴/8, dt³/6], [dt⁴/8, dt³/3,
+        // dt²/2], [dt³/6, dt²/2, dt]]; v = -ḋ and a = -d̈ flip the signs of
+        // the distance's cross terms.
+        let (q00, q01, q02) = (dt3 * dt2 / 20.0, -dt2 * dt2 / 8.0, -dt3 / 6.0);
+        let (q11, q12, q22) = (dt3 / 3.0, dt2 / 2.0, dt);
+        let qm = Matrix3::new(q00, q01, q02, q01, q11, q12, q02, q12, q22) * q;
+        Filter {
+            x: f * self.x,
+            p: f * self.p * f.transpose() + qm,
+            t,
+        }
+    }
+
+    /// Innovation and its variance for measurement `z` with variance `r`.
+    fn innovation(&self, z: f64, r: f64) -> (f64, f64) {
+        (z - self.x[0], self.p[(0, 0)] + r)
+    }
+
+    /// The measurement update (Joseph form: P stays symmetric and positive).
+    fn update(&mut self, z: f64, r: f64) {
+        let (y, s) = self.innovation(z, r);
+        if !(s.is_finite() && s > 0.0) {
+            return;
+        }
+        let k: Vector3<f64> = self.p.column(0) / s;
+        self.x += k * y;
+        let mut ikh = Matrix3::identity();
+        ikh.set_column(0, &(Vector3::new(1.0, 0.0, 0.0) - k));
+        let p = ikh * self.p * ikh.transpose() + k * k.transpose() * r;
+        self.p = (p + p.transpose()) * 0.5;
+    }
+}
+
+/// One accepted measurement and the state just before it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Entry {
+    before: Filter,
+    time: TimeNs,
+    z: f64,
+    r: f64,
+}
+
+/// The tracking filter; see the module documentation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tracker {
+    cfg: TrackingConfig,
+    filter: Option<Filter>,
+    /// Accepted measurements in time order, oldest first; `len` valid.
+    history: [Entry; HISTORY],
+    len: usize,
+    trust: PerSource<SourceTrust>,
+    counters: TrackCounters,
+    gated_in_a_row: u32,
+    /// Sources with a sample used in the current track.
+    support: SourceSet,
+    /// Per source, samples judged since the current track started.
+    seen: PerSource<u32>,
+}
+
+impl Tracker {
+    /// A tracker with no track.
+    pub fn new(cfg: TrackingConfig) -> Self {
+        Tracker {
+            cfg,
+            filter: None,
+            history: [Entry {
+                before: Filter::ZERO,
+                time: TimeNs(0),
+                z: 0.0,
+                r: 0.0,
+            }; HISTORY],
+            len: 0,
+            trust: PerSource::default(),
+            counters: TrackCounters::default(),
+            gated_in_a_row: 0,
+            support: SourceSet::EMPTY,
+            seen: PerSource::default(),
+        }
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &TrackingConfig {
+        &self.cfg
+    }
+
+    /// What was counted.
+    pub fn counters(&self) -> &TrackCounters {
+        &self.counters
+    }
+
+    /// Each source's trust.
+    pub fn trust(&self) -> &PerSource<SourceTrust> {
+        &self.trust
+    }
+
+    /// Whether a track exists.
+    pub fn has_track(&self) -> bool {
+        self.filter.is_some()
+    }
+
+    fn max_coast_ns(&self) -> i64 {
+        i64::from(self.cfg.max_coast_ms) * 1_000_000
+    }
+
+    /// A new track at measurement `z` taken at `t` by `s`.
+    fn start(&mut self, s: Source, t: TimeNs, z: f64) {
+        let sd = self.cfg.noise(s).sigma(Meters(z));
+        let (sv, sa) = (
+            self.cfg.initial_speed_sigma_mps,
+            self.cfg.initial_accel_sigma_mps2,
+        );
+        self.filter = Some(Filter {
+            x: Vector3::new(z, 0.0, 0.0),
+            p: Matrix3::from_diagonal(&Vector3::new(sd * sd, sv * sv, sa * sa)),
+            t,
+        });
+        self.len = 0;
+        self.gated_in_a_row = 0;
+        self.support = SourceSet::only(s);
+        self.seen = PerSource::default();
+        self.seen[s] = 1;
+        self.counters.tracks_started += 1;
+        self.counters.accepted[s] += 1;
+    }
+
+    /// The measurement variance of `s` at the predicted distance, nominal
+    /// and inflated by the source's trust.
+    fn variances(&self, s: Source, predicted: &Filter) -> (f64, f64) {
+        let sd = self.cfg.noise(s).sigma(Meters(predicted.x[0]));
+        let r = sd * sd;
+        (r, r / self.trust[s].health)
+    }
+
+    /// Folds one NIS (under the nominal noise) into `s`'s trust: a plain
+    /// mean over its first samples in a track (probation), then the moving
+    /// average.
+    fn learn(&mut self, s: Source, nis: f64) {
+        let n = self.seen[s];
+        let t = &mut self.trust[s];
+        let nis = if nis.is_finite() {
+            nis.min(NIS_CAP)
+        } else {
+            NIS_CAP
+        };
+        if n < self.cfg.probation_samples {
+            t.nis_avg = (t.nis_avg * f64::from(n) + nis) / f64::from(n + 1);
+        } else {
+            let a = self.cfg.health_alpha;
+            t.nis_avg = (1.0 - a) * t.nis_avg + a * nis;
+        }
+        t.health = (self.cfg.health_nis / t.nis_avg)
+            .powi(2)
+            .clamp(self.cfg.min_health, 1.0);
+    }
+
+    /// Takes one raw distance `d` measured by `s` at `t`.
+    pub fn measure(&mut self, s: Source, t: TimeNs, d: Meters) -> Result<Outcome, TrackError> {
+        if !(d.0.is_finite() && d.0 >= 0.0) {
+            self.counters.bad_value[s] += 1;
+            return Err(TrackError::BadValue);
+        }
+        let z = d.0;
+        let Some(f) = self.filter else {
+            self.start(s, t, z);
+            return Ok(Outcome::Started);
+        };
+        if t.saturating_since(f.t) > self.max_coast_ns() {
+            // The history spans the gap no longer.
+            self.start(s, t, z);
+            return Ok(Outcome::Started);
+        }
+        // In order: from the current state. Out of sequence: from the state
+        // before the first newer accepted sample, if still kept.
+        let late = t < f.t;
+        let (base, at) = if !late {
+            (f, self.len)
+        } else {
+            let i = self.history[..self.len]
+                .iter()
+                .position(|e| e.time > t)
+                .unwrap_or(self.len);
+            if i == self.len || self.history[i].before.t > t {
+                self.counters.too_late[s] += 1;
+                return Err(TrackError::TooLate);
+            }
+            (self.history[i].before, i)
+        };
+        let q = self.cfg.jerk_psd;
+        let mut g = base.predicted(t, q);
+        let (r_nominal, r) = self.variances(s, &g);
+        let (y, s_nominal) = g.innovation(z, r_nominal);
+        let probation = !self.support.contains(s)
+            && !self.support.is_empty()
+            && self.seen[s] < self.cfg.probation_samples;
+        self.learn(s, y * y / s_nominal);
+        self.seen[s] = self.seen[s].saturating_add(1);
+        // Gated on the nominal noise: a source's low trust must not widen
+        // its own gate (a camera 30 % off would then be let in and drag the
+        // track away from the sources that agree with it).
+        if y * y / s_nominal > self.cfg.gate_nis {
+            self.counters.gated[s] += 1;
+            self.gated_in_a_row += 1;
+            if self.gated_in_a_row >= self.cfg.reinit_after_gated {
+                // Every source disagrees with the track: the track is wrong.
+                self.counters.reinitialised += 1;
+                self.start(s, t, z);
+                return Ok(Outcome::Started);
+            }
+            return Ok(Outcome::Gated);
+        }
+        if probation {
+            self.counters.probation[s] += 1;
+            return Ok(Outcome::Probation);
+        }
+        self.gated_in_a_row = 0;
+        let entry = Entry {
+            before: base,
+            time: t,
+            z,
+            r,
+        };
+        g.update(z, r);
+        // Re-apply the newer samples after the late one.
+        for e in self.history[at..self.len].iter_mut() {
+            e.before = g;
+            g = g.predicted(e.time, q);
+            g.update(e.z, e.r);
+        }
+        self.insert(at, entry);
+        self.filter = Some(g);
+        self.support = self.support.with(s);
+        self.counters.accepted[s] += 1;
+        if late {
+            self.counters.refiltered[s] += 1;
+            Ok(Outcome::Refiltered)
+        } else {
+            Ok(Outcome::Accepted)
+        }
+    }
+
+    /// Inserts `e` at position `at`, dropping the oldest entry when full.
+    fn insert(&mut self, at: usize, e: Entry) {
+        let mut at = at;
+        if self.len == HISTORY {
+            self.history.copy_within(1..HISTORY, 0);
+            self.len -= 1;
+            at = at.saturating_sub(1);
+        }
+        self.history.copy_within(at..self.len, at + 1);
+        self.history[at] = e;
+        self.len += 1;
+    }
+
+    /// The estimate predicted to `t` (at the newest sample's instant if `t`
+    /// is earlier), or `None` without a track or after a coast longer than
+    /// `max_coast_ms` (unknown: the policy waits).
+    pub fn estimate(&self, t: TimeNs) -> Option<TrackEstimate> {
+        let f = self.filter?;
+        if t.saturating_since(f.t) > self.max_coast_ns() {
+            return None;
+        }
+        let g = f.predicted(t, self.cfg.jerk_psd);
+        let sd = |i: usize| g.p[(i, i)].max(0.0).sqrt();
+        let ok = g.x.iter().all(|v| v.is_finite()) && g.p.iter().all(|v| v.is_finite());
+        ok.then(|| TrackEstimate {
+            time: g.t.max(t),
+            distance: Meters(g.x[0]),
+            speed: MetersPerSecond(g.x[1]),
+            acceleration: MetersPerSecond2(g.x[2]),
+            sigma_distance: Meters(sd(0)),
+            sigma_speed: MetersPerSecond(sd(1)),
+            sigma_acceleration: MetersPerSecond2(sd(2)),
+        })
+    }
+
+    /// Time since the newest sample used, at `t`.
+    pub fn coast(&self, t: TimeNs) -> Option<Seconds> {
+        self.filter.map(|f| t.since(f.t))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ms(t: i64) -> TimeNs {
+        TimeNs(t * 1_000_000)
+    }
+
+    /// Truth of a constant-acceleration approach: d(t) = d0 - v0 t - a t²/2.
+    fn truth(t: f64) -> (f64, f64, f64) {
+        let (d0, v0, a) = (4.0, 0.6, 0.4);
+        (d0 - v0 * t - a * t * t / 2.0, v0 + a * t, a)
+    }
+
+    /// A deterministic standard-normal-ish sequence (sum of uniforms from an
+    /// LCG): no RNG crate in the core.
+    struct Noise(u64);
+    impl Noise {
+        fn next(&mut self) -> f64 {
+            let mut s = 0.0;
+            for _ in 0..12 {
+                self.0 = self
+                    .0
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                s += (self.0 >> 11) as f64 / (1u64 << 53) as f64;
+            }
+            s - 6.0
+        }
+    }
+
+    #[test]
+    fn converges_on_a_constant_acceleration_track() {
+        let cfg = TrackingConfig::default();
+        let mut tr = Tracker::new(cfg);
+        let mut noise = Noise(7);
+        // RSU at 10 Hz, wheelchair camera at 30 Hz, for 2.5 s.
+        let mut events: Vec<(i64, Source)> = (0..26).map(|i| (i * 100, Source::Range)).collect();
+        events.extend((0..76).map(|i| (5 + i * 33, Source::WheelchairCamera)));
+        events.sort();
+        let mut first = None;
+        for (t, s) in events {
+            let (d, _, _) = truth(t as f64 * 1e-3);
+            let z = d + cfg.noise(s).sigma(Meters(d)) * noise.next();
+            tr.measure(s, ms(t), Meters(z)).unwrap();
+            if t >= 300 && first.is_none() {
+                first = tr.estimate(ms(t));
+            }
+        }
+        let (first, e) = (first.unwrap(), tr.estimate(ms(2500)).unwrap());
+        let (d, v, a) = truth(2.5);
+        assert!((e.distance.0 - d).abs() < 0.05, "{e:?} vs d = {d}");
+        assert!((e.speed.0 - v).abs() < 0.25, "{e:?} vs v = {v}");
+        // The filter says how sure it is: the errors lie within 3 σ, and it
+        // is far surer at the end than after 0.3 s.
+        assert!((e.distance.0 - d).abs() < 3.0 * e.sigma_distance.0);
+        assert!((e.speed.0 - v).abs() < 3.0 * e.sigma_speed.0);
+        assert!((e.acceleration.0 - a).abs() < 3.0 * e.sigma_acceleration.0);
+        assert!(
+            e.sigma_speed.0 < 0.5 * first.sigma_speed.0,
+            "{first:?} -> {e:?}"
+        );
+        assert!(e.sigma_distance.0 < first.sigma_distance.0);
+        assert_eq!(
+            tr.counters().gated,
+            PerSource([0; 3]),
+            "no honest sample gated"
+        );
+        assert!(tr.trust()[Source::Range].health > 0.99);
+        assert!(tr.trust()[Source::WheelchairCamera].health > 0.99);
+    }
+
+    fn converged() -> Tracker {
+        let mut tr = Tracker::new(TrackingConfig::default());
+        for i in 0..20 {
+            let t = i * 100;
+            tr.measure(Source::Range, ms(t), Meters(truth(t as f64 * 1e-3).0))
+                .unwrap();
+        }
+        tr
+    }
+
+    #[test]
+    fn gating_rejects_a_336_m_outlier() {
+        let mut tr = converged();
+        let before = tr.estimate(ms(1950)).unwrap();
+        let out = tr.measure(Source::DroneCamera, ms(1950), Meters(336.0));
+        assert_eq!(out, Ok(Outcome::Gated));
+        assert_eq!(tr.counters().gated[Source::DroneCamera], 1);
+        assert_eq!(tr.counters().gated[Source::Range], 0);
+        let after = tr.estimate(ms(1950)).unwrap();
+        assert_eq!(before, after, "a gated sample changes nothing");
+        // The next honest sample is used as usual.
+        let d = truth(2.0).0;
+        assert_eq!(
+            tr.measure(Source::Range, ms(2000), Meters(d)),
+            Ok(Outcome::Accepted)
+        );
+    }
+
+    #[test]
+    fn persistent_disagreement_restarts_the_track() {
+        let mut tr = converged();
+        // The car is not where the track says (a second car, say): five
+        // samples in a row outside the gate start a new track at the newest.
+        for i in 0..4 {
+            assert_eq!(
+                tr.measure(Source::Range, ms(2000 + 10 * i), Meters(0.8)),
+                Ok(Outcome::Gated)
+            );
+        }
+        assert_eq!(
+            tr.measure(Source::Range, ms(2040), Meters(0.8)),
+            Ok(Outcome::Started)
+        );
+        assert_eq!(tr.counters().reinitialised, 1);
+        assert!((tr.estimate(ms(2040)).unwrap().distance.0 - 0.8).abs() < 1e-9);
+    }
+
+    #[test]
+    fn out_of_sequence_sample_is_refiltered_as_if_in_order() {
+        // The same samples, one of them late, give the same estimate as in order.
+        let samples: Vec<(i64, Source, f64)> = (0..12)
+            .map(|i| {
+                let t = i * 40;
+                let s = if i % 3 == 0 {
+                    Source::Range
+                } else {
+                    Source::WheelchairCamera
+                };
+                (
+                    t,
+                    s,
+                    truth(t as f64 * 1e-3).0 + 0.01 * ((i % 4) as f64 - 1.5),
+                )
+            })
+            .collect();
+        let mut in_order = Tracker::new(TrackingConfig::default());
+        for &(t, s, d) in &samples {
+            in_order.measure(s, ms(t), Meters(d)).unwrap();
+        }
+        let mut late = Tracker::new(TrackingConfig::default());
+        let (held, rest): (Vec<_>, Vec<_>) = samples.iter().partition(|x| x.0 == 320);
+        for &(t, s, d) in &rest {
+            late.measure(s, ms(t), Meters(d)).unwrap();
+        }
+        let (t, s, d) = held[0];
+        assert_eq!(late.measure(s, ms(t), Meters(d)), Ok(Outcome::Refiltered));
+        assert_eq!(late.counters().refiltered[s], 1);
+        let (a, b) = (
+            in_order.estimate(ms(500)).unwrap(),
+            late.estimate(ms(500)).unwrap(),
+        );
+        // Not bit-identical: a re-applied sample keeps the variance it was
+        // first judged with (at the distance predicted then).
+        assert!((a.distance.0 - b.distance.0).abs() < 1e-4, "{a:?} {b:?}");
+        assert!((a.speed.0 - b.speed.0).abs() < 1e-3, "{a:?} {b:?}");
+        assert!((a.sigma_distance.0 - b.sigma_distance.0).abs() < 1e-3);
+        // Older than everything kept: a counted drop, the estimate unchanged.
+        assert_eq!(
+            late.measure(Source::Range, ms(-100), Meters(3.0)),
+            Err(TrackError::TooLate)
+        );
+        assert_eq!(late.counters().too_late[Source::Range], 1);
+        assert_eq!(late.estimate(ms(500)).unwrap(), b);
+    }
+
+    #[test]
+    fn nan_and_negative_measurements_are_refused_and_counted() {
+        let mut tr = converged();
+        let before = tr.estimate(ms(2000)).unwrap();
+        for bad in [f64::NAN, -0.5, f64::INFINITY, f64::NEG_INFINITY] {
+            assert_eq!(
+                tr.measure(Source::WheelchairCamera, ms(1990), Meters(bad)),
+                Err(TrackError::BadValue)
+            );
+        }
+        assert_eq!(tr.counters().bad_value[Source::WheelchairCamera], 4);
+        assert_eq!(tr.estimate(ms(2000)).unwrap(), before);
+        // No track starts on a bad value either.
+        let mut fresh = Tracker::new(TrackingConfig::default());
+        assert!(fresh
+            .measure(Source::Range, ms(0), Meters(f64::NAN))
+            .is_err());
+        assert!(!fresh.has_track());
+        assert_eq!(fresh.estimate(ms(0)), None);
+    }
+
+    #[test]
+    fn uncertainty_grows_with_no_data_and_the_track_expires() {
+        let tr = converged();
+        let mut last = tr.estimate(ms(1900)).unwrap();
+        for t in [1950, 2100, 2400, 2800] {
+            let e = tr.estimate(ms(t)).unwrap();
+            assert!(e.sigma_distance.0 > last.sigma_distance.0, "{t}: {e:?}");
+            assert!(e.sigma_speed.0 > last.sigma_speed.0, "{t}: {e:?}");
+            last = e;
+        }
+        // The danger is judged on a worst case that moves closer as σ grows.
+        let near = tr.estimate(ms(1950)).unwrap().worst_case(2.0);
+        let far = tr.estimate(ms(2800)).unwrap().worst_case(2.0);
+        let plain = tr.estimate(ms(2800)).unwrap().kinematics();
+        assert!(far.distance.0 < plain.distance.0 && far.speed.0 > plain.speed.0);
+        assert!(near.distance.0 > far.distance.0);
+        // Past max_coast_ms there is no estimate at all (WAIT).
+        assert_eq!(tr.estimate(ms(1900 + 1001)), None);
+    }
+
+    #[test]
+    fn a_biased_camera_loses_trust_and_weight_but_the_rsu_keeps_both() {
+        let cfg = TrackingConfig::default();
+        let mut tr = Tracker::new(cfg);
+        let mut noise = Noise(11);
+        // As in the recorded run: the RSU tracks the car from afar, the
+        // camera detects it from 1.5 m on, with a focal length 30 % off.
+        let mut events: Vec<(i64, Source)> = (0..30).map(|i| (i * 100, Source::Range)).collect();
+        events.extend(
+            (0..90)
+                .map(|i| (5 + i * 33, Source::WheelchairCamera))
+                .filter(|(t, _)| truth(*t as f64 * 1e-3).0 < 1.5),
+        );
+        events.sort();
+        let mut worst = 0.0f64;
+        let mut health_seen = 1.0f64;
+        for (t, s) in events {
+            let (d, _, _) = truth(t as f64 * 1e-3);
+            let mut z = d + cfg.noise(s).sigma(Meters(d)) * noise.next();
+            if s == Source::WheelchairCamera {
+                z *= 1.3;
+            }
+            tr.measure(s, ms(t), Meters(z)).unwrap();
+            if t > 1000 {
+                worst = worst.max((tr.estimate(ms(t)).unwrap().distance.0 - d).abs());
+            }
+            health_seen = health_seen.min(tr.trust()[Source::WheelchairCamera].health);
+        }
+        let cam = tr.trust()[Source::WheelchairCamera];
+        let rsu = tr.trust()[Source::Range];
+        assert!(cam.health < 0.1 && cam.nis_avg > 9.0, "camera {cam:?}");
+        assert!(health_seen <= cam.health + 1e-12, "it stays down-weighted");
+        assert!(rsu.health > 0.9, "rsu {rsu:?}");
+        assert!(worst < 0.15, "the estimate stays near the truth: {worst}");
+        let c = tr.counters();
+        assert!(c.gated[Source::WheelchairCamera] >= 10, "{c:?}");
+        assert_eq!(c.gated[Source::Range], 0, "{c:?}");
+    }
+
+    #[test]
+    fn config_defaults_are_valid_and_nonsense_is_not() {
+        assert!(TrackingConfig::default().is_valid());
+        for bad in [
+            TrackingConfig {
+                jerk_psd: 0.0,
+                ..TrackingConfig::default()
+            },
+            TrackingConfig {
+                gate_nis: f64::NAN,
+                ..TrackingConfig::default()
+            },
+            TrackingConfig {
+                min_health: 0.0,
+                ..TrackingConfig::default()
+            },
+            TrackingConfig {
+                range: SensorNoise {
+                    floor_m: 0.0,
+                    ..SensorNoise::RANGE
+                },
+                ..TrackingConfig::default()
+            },
+        ] {
+            assert!(!bad.is_valid(), "{bad:?}");
+        }
+    }
+}
