@@ -67,6 +67,72 @@ pub struct CoreStatus {
     pub rate_limited: BTreeMap<String, u64>,
     /// Per remote source (by name): its clock offset and sync state.
     pub clock: BTreeMap<&'static str, ClockStatus>,
+    /// The tracking fusion's trust in each source and its counters; only
+    /// with `fusion = "tracking"`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tracking: Option<TrackingStatus>,
+}
+
+/// The tracking fusion in the status (`tracking`): per source its trust
+/// and what became of its samples, and the tracks started.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct TrackingStatus {
+    /// Per source (by name).
+    pub sources: BTreeMap<&'static str, TrackedSource>,
+    /// Tracks started (the first, after a coast, after persistent gating).
+    pub tracks_started: u64,
+    /// Of those, restarts after every source disagreed for a while.
+    pub reinitialised: u64,
+}
+
+/// One source as the tracking fusion sees it.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct TrackedSource {
+    /// Trust in [0, 1]: its measurement variance is divided by this (1 = full weight).
+    pub health: f64,
+    /// Moving average of its normalized innovation squared (1 when consistent).
+    pub nis_avg: f64,
+    /// Samples used.
+    pub accepted: u64,
+    /// Samples outside the Mahalanobis gate.
+    pub gated: u64,
+    /// Samples judged on probation (joining a track), not used.
+    pub probation: u64,
+    /// NaN, infinite or negative distances refused.
+    pub bad_value: u64,
+    /// Out-of-sequence samples applied by re-filtering.
+    pub refiltered: u64,
+    /// Out-of-sequence samples older than the re-filtering history (dropped).
+    pub too_late: u64,
+}
+
+impl TrackingStatus {
+    /// The status of a tracker.
+    pub fn of(t: &crossing_core::tracking::Tracker) -> Self {
+        let c = t.counters();
+        TrackingStatus {
+            sources: Source::ALL
+                .into_iter()
+                .map(|s| {
+                    (
+                        s.name(),
+                        TrackedSource {
+                            health: t.trust()[s].health,
+                            nis_avg: t.trust()[s].nis_avg,
+                            accepted: c.accepted[s],
+                            gated: c.gated[s],
+                            probation: c.probation[s],
+                            bad_value: c.bad_value[s],
+                            refiltered: c.refiltered[s],
+                            too_late: c.too_late[s],
+                        },
+                    )
+                })
+                .collect(),
+            tracks_started: c.tracks_started,
+            reinitialised: c.reinitialised,
+        }
+    }
 }
 
 /// One remote source's clock, for the status (`clock.<source>`).
@@ -484,6 +550,7 @@ impl AgentCore {
                 .iter()
                 .map(|s| (s.name(), self.clock_status(s)))
                 .collect(),
+            tracking: self.decider.tracker().map(TrackingStatus::of),
         }
     }
 
@@ -636,6 +703,28 @@ mod tests {
         assert_same_ticks(&replayed, &last_per_tick(out.decisions.clone()));
         assert_eq!(counters, *core.decider().counters());
         assert!(replayed.iter().any(|d| d.verdict == Verdict::Cross));
+    }
+
+    #[test]
+    fn tracking_fusion_replays_exactly_and_its_trust_is_in_the_status() {
+        let cfg = PolicyConfig {
+            fusion: crossing_core::fusion::FusionMethod::Tracking,
+            ..PolicyConfig::default()
+        };
+        let mut core = AgentCore::new(cfg);
+        let mut out = Collect::default();
+        live_session(&mut core, &mut out);
+        let (replayed, counters) = replay(&out.inputs, cfg, |_| {});
+        assert_same_ticks(&replayed, &last_per_tick(out.decisions.clone()));
+        assert_eq!(counters, *core.decider().counters());
+        let v = serde_json::to_value(core.status()).unwrap();
+        let rsu = &v["tracking"]["sources"]["range"];
+        assert!(rsu["accepted"].as_u64().unwrap() >= 10, "{v}");
+        assert_eq!(rsu["health"].as_f64(), Some(1.0), "{v}");
+        assert!(v["tracking"]["tracks_started"].as_u64().unwrap() >= 1);
+        // Not configured: no `tracking` object at all.
+        let plain = serde_json::to_value(AgentCore::new(PolicyConfig::default()).status()).unwrap();
+        assert!(plain.get("tracking").is_none(), "{plain}");
     }
 
     #[test]

@@ -7,6 +7,14 @@
 //! past (the last delivery instant of the fused distance and two 20-tick
 //! windows), so one step is a few dozen floating-point operations.
 //!
+//! Beyond the paper, the same engine runs the **tracking fusion**
+//! ([`FusionMethod::Tracking`]): a [`Tracker`] fed each member's raw
+//! distances as they arrive ([`FusionEngine::measure`], before the tick's
+//! [`FusionEngine::step`]), whose estimate is predicted to the tick and
+//! judged on its worst case (distance `k σ` closer, speed `k σ` higher).
+//! An engine that is never given a measurement has no track and does no
+//! tracking work, so the published fusions cost and compute what they did.
+//!
 //! The engine has no notion of staleness or links: deciding which sources
 //! are fresh enough to feed it is the job of [`crate::policy`]. The offline
 //! evaluator and the live wheelchair both call [`FusionEngine::step`]; there
@@ -15,9 +23,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::danger::{Danger, DangerParams, DangerVariant, Kinematics, Verdict};
-#[cfg(test)]
-use crate::source::Source;
-use crate::source::{PerSource, SourceSet};
+use crate::source::{PerSource, Source, SourceSet};
+use crate::tracking::{Outcome, TrackError, TrackEstimate, Tracker, TrackingConfig};
 use crate::units::{Meters, MetersPerSecond, MetersPerSecond2, TimeNs};
 
 /// Length of the trailing mean applied to the fused dangers (published: 20 ticks).
@@ -56,6 +63,9 @@ pub enum FusionMethod {
     Danger,
     /// Majority of the per-source verdicts.
     Voting,
+    /// The tracking filter's estimate, judged on its worst case (beyond
+    /// the paper; [`crate::tracking`]).
+    Tracking,
 }
 
 impl std::str::FromStr for FusionMethod {
@@ -65,8 +75,9 @@ impl std::str::FromStr for FusionMethod {
             "distance" => Ok(FusionMethod::Distance),
             "danger" => Ok(FusionMethod::Danger),
             "voting" => Ok(FusionMethod::Voting),
+            "tracking" => Ok(FusionMethod::Tracking),
             _ => Err(format!(
-                "unknown fusion `{s}` (expected distance, danger or voting)"
+                "unknown fusion `{s}` (expected distance, danger, voting or tracking)"
             )),
         }
     }
@@ -91,6 +102,11 @@ pub struct FusedTick {
     pub voting: Verdict,
     /// Members with a state on this tick.
     pub defined: SourceSet,
+    /// Tracking fusion: g of the track's worst case at this tick (unknown
+    /// without a track, or with no member defined on the tick).
+    pub tracking: Danger,
+    /// The track's estimate at this tick, with its uncertainty.
+    pub track: Option<TrackEstimate>,
 }
 
 impl FusedTick {
@@ -100,6 +116,7 @@ impl FusedTick {
             FusionMethod::Distance => self.distance_fusion,
             FusionMethod::Danger => self.danger_fusion,
             FusionMethod::Voting => Danger::Unknown,
+            FusionMethod::Tracking => self.tracking,
         }
     }
 
@@ -246,11 +263,18 @@ pub struct FusionEngine {
     kin: FusedKinematics,
     distance_window: TrailingMean,
     danger_window: TrailingMean,
+    tracker: Tracker,
 }
 
 impl FusionEngine {
-    /// A fresh engine with empty history.
+    /// A fresh engine with empty history (tracking with the default
+    /// [`TrackingConfig`]).
     pub fn new(cfg: FusionConfig) -> Self {
+        Self::with_tracking(cfg, TrackingConfig::default())
+    }
+
+    /// A fresh engine whose tracking fusion uses `tracking`.
+    pub fn with_tracking(cfg: FusionConfig, tracking: TrackingConfig) -> Self {
         FusionEngine {
             cfg,
             kin: FusedKinematics {
@@ -260,7 +284,28 @@ impl FusionEngine {
             },
             distance_window: TrailingMean::new(),
             danger_window: TrailingMean::new(),
+            tracker: Tracker::new(tracking),
         }
+    }
+
+    /// Feeds the tracking fusion one raw distance `d` that member `s`
+    /// measured at `t` (any order; see [`Tracker::measure`]). `None` when
+    /// `s` is not a member (ignored).
+    pub fn measure(
+        &mut self,
+        s: Source,
+        t: TimeNs,
+        d: Meters,
+    ) -> Option<Result<Outcome, TrackError>> {
+        self.cfg
+            .members
+            .contains(s)
+            .then(|| self.tracker.measure(s, t, d))
+    }
+
+    /// The tracking fusion's filter (its trust per source and counters).
+    pub fn tracker(&self) -> &Tracker {
+        &self.tracker
     }
 
     /// The engine's configuration.
@@ -323,6 +368,19 @@ impl FusionEngine {
         } else {
             Verdict::Wait
         };
+        // Freshness is the policy's: with no member defined on this tick
+        // the track is not consulted (unknown, hence WAIT).
+        let track = if defined.is_empty() || !self.tracker.has_track() {
+            None
+        } else {
+            self.tracker.estimate(input.time)
+        };
+        let tracking = track.map_or(Danger::Unknown, |e| {
+            p.danger(
+                self.cfg.variant,
+                &e.worst_case(self.tracker.config().k_sigma),
+            )
+        });
         FusedTick {
             per_source,
             fused_distance: fused_distance.map(Meters),
@@ -332,6 +390,8 @@ impl FusionEngine {
             danger_fusion: self.danger_window.push(g_d),
             voting,
             defined,
+            tracking,
+            track,
         }
     }
 

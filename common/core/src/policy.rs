@@ -52,6 +52,7 @@ use crate::fusion::{
 };
 use crate::kinematics::{EstimatorConfig, KinematicsEstimator};
 use crate::source::{PerSource, Source, SourceSet};
+use crate::tracking::{Tracker, TrackingConfig};
 use crate::units::{Meters, MetersPerSecond, MetersPerSecond2, Tick, TimeNs, TICK_NS};
 
 /// What the wheelchair falls back to when the drone is lost.
@@ -157,6 +158,9 @@ pub struct PolicyConfig {
     pub plausibility: Plausibility,
     /// When a remote source's clock counts as synchronised (`[policy.clock]`).
     pub clock: ClockPolicy,
+    /// The tracking fusion's filter (`[policy.tracking]`; used with
+    /// `fusion = "tracking"`).
+    pub tracking: TrackingConfig,
 }
 
 impl Default for PolicyConfig {
@@ -176,6 +180,7 @@ impl Default for PolicyConfig {
             worst_case_speed: MAX_APPROACH_SPEED,
             plausibility: Plausibility::default(),
             clock: ClockPolicy::default(),
+            tracking: TrackingConfig::default(),
         }
     }
 }
@@ -207,6 +212,9 @@ pub enum ConfigError {
     /// A clock bound is not a finite positive number.
     #[error("clock.max_uncertainty_ms and clock.max_estimate_age_ms must be positive")]
     Clock,
+    /// A tracking setting is not finite, or not positive where it must be.
+    #[error("policy.tracking has a setting that is not finite or out of range")]
+    Tracking,
     /// The degraded single source is the drone (the drone alone never crosses).
     #[error("the degraded single source must be a local source (range or wheelchair_camera)")]
     DroneAsDegraded,
@@ -238,6 +246,9 @@ impl PolicyConfig {
         }
         if !self.clock.is_valid() {
             return Err(ConfigError::Clock);
+        }
+        if !self.tracking.is_valid() {
+            return Err(ConfigError::Tracking);
         }
         if self.degraded
             == (Degraded::Single {
@@ -464,6 +475,47 @@ struct Slot {
     /// First and last admitted time of the current gap-free run, and how
     /// many samples it holds.
     run: Option<(TimeNs, TimeNs, u32)>,
+    /// The raw samples (admitted time, distance) delivered into one tick,
+    /// for the tracking fusion, which takes every sample, not the latest.
+    tick_samples: TickSamples,
+}
+
+/// Most raw samples of one source the tracking fusion takes in one tick
+/// (a camera delivers one per three ticks; more arrive together only after
+/// a stall, and the newest are kept).
+const TICK_SAMPLES: usize = 4;
+
+/// The raw samples one source delivered into one tick.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct TickSamples {
+    tick: Option<Tick>,
+    len: usize,
+    items: [(TimeNs, f64); TICK_SAMPLES],
+}
+
+impl TickSamples {
+    fn push(&mut self, tick: Tick, t: TimeNs, d: f64) {
+        if self.tick != Some(tick) {
+            *self = TickSamples {
+                tick: Some(tick),
+                ..TickSamples::default()
+            };
+        }
+        if self.len == TICK_SAMPLES {
+            self.items.copy_within(1.., 0);
+            self.len -= 1;
+        }
+        self.items[self.len] = (t, d);
+        self.len += 1;
+    }
+
+    fn of(&self, tick: Tick) -> &[(TimeNs, f64)] {
+        if self.tick == Some(tick) {
+            &self.items[..self.len]
+        } else {
+            &[]
+        }
+    }
 }
 
 impl Slot {
@@ -474,6 +526,7 @@ impl Slot {
             delivered_at: None,
             estimator: KinematicsEstimator::new(EstimatorConfig::published(s)),
             run: None,
+            tick_samples: TickSamples::default(),
         }
     }
 }
@@ -559,12 +612,15 @@ impl Decider {
 
     fn fresh_state(cfg: &PolicyConfig) -> TickState {
         let engine = |members| {
-            FusionEngine::new(FusionConfig {
-                params: cfg.danger,
-                variant: cfg.variant,
-                members,
-                options: FusionOptions::LIVE,
-            })
+            FusionEngine::with_tracking(
+                FusionConfig {
+                    params: cfg.danger,
+                    variant: cfg.variant,
+                    members,
+                    options: FusionOptions::LIVE,
+                },
+                cfg.tracking,
+            )
         };
         TickState {
             full: engine(SourceSet::ALL),
@@ -652,6 +708,13 @@ impl Decider {
             };
             self.revise(out);
         }
+    }
+
+    /// The tracking fusion's filter of the full-mode engine as of the
+    /// newest decision (its per-source trust and counters), when the
+    /// configured fusion is tracking.
+    pub fn tracker(&self) -> Option<&Tracker> {
+        (self.cfg.fusion == FusionMethod::Tracking).then(|| self.pending.full.tracker())
     }
 
     /// The sources currently veto-only.
@@ -759,6 +822,7 @@ impl Decider {
             speed_known: n >= 2 && t.saturating_since(first) >= merge,
         });
         slot.delivered_at = Some(tick);
+        slot.tick_samples.push(tick, t, m.distance.0);
     }
 
     fn clock_fault(&mut self, target: Tick, out: &mut impl Extend<Decision>) {
@@ -888,6 +952,34 @@ impl Decider {
         j
     }
 
+    /// Feeds the tracking fusion of `pending`'s engines every raw sample of
+    /// tick `t` from the sources that feed the engines on this tick, in
+    /// time order (a late sample is re-filtered by the tracker itself).
+    fn feed_trackers(&mut self, t: Tick, input: &TickInput) {
+        let mut all = [(TimeNs(0), Source::Range, 0.0f64); 3 * TICK_SAMPLES];
+        let mut n = 0;
+        for s in Source::ALL {
+            let i = input.sources[s];
+            if i.state.is_none() || !i.delivered {
+                continue;
+            }
+            for &(time, d) in self.slots[s].tick_samples.of(t) {
+                all[n] = (time, s, d);
+                n += 1;
+            }
+        }
+        let all = &mut all[..n];
+        all.sort_by_key(|x| (x.0, x.1));
+        let local = matches!(self.cfg.degraded, Degraded::Local);
+        for &(time, s, d) in all.iter() {
+            // Refusals are counted by the tracker itself.
+            let _ = self.pending.full.measure(s, time, Meters(d));
+            if local {
+                let _ = self.pending.local.measure(s, time, Meters(d));
+            }
+        }
+    }
+
     /// Computes tick `t` from the committed state into `pending`.
     fn compute(&mut self, t: Tick, revision: u32) -> Decision {
         let time = t.time();
@@ -910,6 +1002,9 @@ impl Decider {
         }
         // Computed in place: `pending` starts as a copy of the committed state.
         self.pending.clone_from(&self.committed);
+        if self.cfg.fusion == FusionMethod::Tracking {
+            self.feed_trackers(t, &input);
+        }
         let st = &mut self.pending;
         let full = st.full.step(&input);
         // The local engine decides only with `Degraded::Local`; otherwise its
@@ -1134,6 +1229,42 @@ mod tests {
         assert_eq!((last.mode, last.verdict), (Mode::Full, Verdict::Cross));
         assert_eq!(last.sources(), SourceSet::ALL);
         assert_eq!(last.valid_until, TimeNs(last.time.0 + 25_000_000));
+    }
+
+    #[test]
+    fn tracking_fusion_decides_live_crosses_far_waits_near_and_reports_trust() {
+        let cfg = PolicyConfig {
+            fusion: FusionMethod::Tracking,
+            ..PolicyConfig::default()
+        };
+        let mut d = Decider::try_new(cfg).unwrap();
+        // A standing car 5 m away: the track learns it is not closing.
+        let ticks = last_per_tick(&run(&mut d, 3000, 3000));
+        let last = ticks.last().unwrap();
+        assert_eq!((last.mode, last.verdict), (Mode::Full, Verdict::Cross));
+        assert!(last.danger.level().is_some_and(|g| g < 1.0), "{last:?}");
+        let tr = d.tracker().expect("tracking configured");
+        for s in Source::ALL {
+            assert!(tr.counters().accepted[s] > 10, "{s}: {:?}", tr.counters());
+            assert!(tr.trust()[s].health > 0.99, "{s}: {:?}", tr.trust());
+        }
+        // A car closing at 1 m/s from 3 m: WAIT long before any source alone
+        // is within the minimum distance.
+        let mut d = Decider::try_new(cfg).unwrap();
+        let ticks = last_per_tick(&run_with(&mut d, 0, 2000, &Source::ALL, |_, t| {
+            3.0 - t as f64 * 1e-3
+        }));
+        let crossing_late = ticks
+            .iter()
+            .filter(|x| x.time.0 > 1_000_000_000 && x.verdict == Verdict::Cross)
+            .count();
+        assert_eq!(crossing_late, 0, "within 2 m and closing: WAIT");
+        // Without the tracking fusion configured there is no tracker to report.
+        assert!(Decider::new(PolicyConfig::default()).tracker().is_none());
+        assert_eq!(
+            "tracking".parse::<FusionMethod>(),
+            Ok(FusionMethod::Tracking)
+        );
     }
 
     #[test]
