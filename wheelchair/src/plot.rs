@@ -1,5 +1,6 @@
 //! The paper's figures as PNG files (plotters): distance per source against
-//! the tracker, and danger per source and per fusion against the threshold.
+//! the tracker, and danger per source and per fusion against the threshold;
+//! beyond the paper, the tracking fusion's estimate with its ±2σ band.
 
 use std::path::Path;
 
@@ -28,6 +29,9 @@ fn fonts() -> bool {
 
 type Line<'a> = (&'a str, RGBColor, &'a [Option<f64>]);
 
+/// A shaded band between a lower and an upper series.
+type Band<'a> = (RGBColor, &'a [Option<f64>], &'a [Option<f64>]);
+
 fn chart(
     path: &Path,
     title: &str,
@@ -36,6 +40,7 @@ fn chart(
     lines: &[Line],
     y_max: f64,
     threshold: Option<f64>,
+    band: Option<Band>,
 ) -> Result<()> {
     let labels = fonts();
     let root = BitMapBackend::new(path, (1000, 600)).into_drawing_area();
@@ -77,6 +82,32 @@ fn chart(
         ))
         .map_err(|e| err(&e))?;
     }
+    if let Some((colour, lo, hi)) = band {
+        // One polygon per defined stretch: the lower edge forwards, the
+        // upper edge back.
+        let mut stretch: Vec<(f64, f64, f64)> = Vec::new();
+        let mut stretches = Vec::new();
+        for ((x, l), h) in t.iter().zip(lo).zip(hi) {
+            match (l, h) {
+                (Some(l), Some(h)) => stretch.push((*x, l.clamp(0.0, y_max), h.clamp(0.0, y_max))),
+                _ if !stretch.is_empty() => stretches.push(std::mem::take(&mut stretch)),
+                _ => {}
+            }
+        }
+        stretches.push(stretch);
+        for st in stretches.into_iter().filter(|s| s.len() > 1) {
+            let pts: Vec<(f64, f64)> = st
+                .iter()
+                .map(|p| (p.0, p.1))
+                .chain(st.iter().rev().map(|p| (p.0, p.2)))
+                .collect();
+            c.draw_series(std::iter::once(Polygon::new(
+                pts,
+                colour.mix(0.25).filled(),
+            )))
+            .map_err(|e| err(&e))?;
+        }
+    }
     for (name, colour, ys) in lines {
         // Undefined stretches break the line rather than drawing through them.
         let mut segment: Vec<(f64, f64)> = Vec::new();
@@ -112,7 +143,9 @@ fn chart(
     Ok(())
 }
 
-/// Writes `distance.png`, `danger_sources.png` and `danger_fusions.png` into `dir`.
+/// Writes `distance.png`, `danger_sources.png`, `danger_fusions.png` and
+/// `tracking.png` (the tracking fusion's distance with its ±2σ band and its
+/// danger, against the tracker) into `dir`.
 pub fn write_figures(ev: &Evaluation, dir: &Path) -> Result<Vec<std::path::PathBuf>> {
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     let s = &ev.series;
@@ -122,6 +155,8 @@ pub fn write_figures(ev: &Evaluation, dir: &Path) -> Result<Vec<std::path::PathB
         dir.join("distance.png"),
         dir.join("danger_sources.png"),
         dir.join("danger_fusions.png"),
+        dir.join("tracking.png"),
+        dir.join("tracking_danger.png"),
     ];
     chart(
         &out[0],
@@ -135,6 +170,7 @@ pub fn write_figures(ev: &Evaluation, dir: &Path) -> Result<Vec<std::path::PathB
             ("tracker", BLACK, &s.tracker_distance),
         ],
         3.5,
+        None,
         None,
     )?;
     chart(
@@ -150,6 +186,7 @@ pub fn write_figures(ev: &Evaluation, dir: &Path) -> Result<Vec<std::path::PathB
         ],
         3.5,
         g,
+        None,
     )?;
     chart(
         &out[2],
@@ -163,6 +200,46 @@ pub fn write_figures(ev: &Evaluation, dir: &Path) -> Result<Vec<std::path::PathB
         ],
         3.5,
         g,
+        None,
+    )?;
+    let band = |sign: f64| -> Vec<Option<f64>> {
+        s.tracking_distance
+            .iter()
+            .zip(&s.tracking_sigma)
+            .map(|(d, sd)| Some(d.as_ref()? + sign * 2.0 * sd.as_ref()?))
+            .collect()
+    };
+    let (lo, hi) = (band(-1.0), band(1.0));
+    let teal = RGBColor(0, 130, 140);
+    chart(
+        &out[3],
+        "Tracking fusion: estimate with its ±2σ band against the tracker",
+        "distance (m)",
+        &s.time_s,
+        &[
+            ("tracking estimate", teal, &s.tracking_distance),
+            ("range sensors", range, &s.distance[0]),
+            ("AW camera", wc, &s.distance[1]),
+            ("drone camera", drone, &s.distance[2]),
+            ("tracker", BLACK, &s.tracker_distance),
+        ],
+        3.5,
+        None,
+        Some((teal, &lo, &hi)),
+    )?;
+    chart(
+        &out[4],
+        "Tracking fusion: danger of the worst case (threshold g* grey)",
+        "danger g",
+        &s.time_s,
+        &[
+            ("tracking fusion", teal, &s.tracking),
+            ("distance fusion", RGBColor(0, 140, 0), &s.distance_fusion),
+            ("tracker", BLACK, &s.tracker_danger),
+        ],
+        3.5,
+        g,
+        None,
     )?;
     Ok(out.to_vec())
 }

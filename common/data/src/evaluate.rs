@@ -9,6 +9,7 @@
 use serde::Serialize;
 
 use crate::dataset::Run;
+use crate::replay_streams::{streams, StreamSource};
 use crossing_core::danger::{Danger, DangerParams, DangerVariant, Verdict};
 use crossing_core::fusion::{FusedTick, FusionConfig, FusionEngine, SourceInput, TickInput};
 use crossing_core::metrics::{Confusion, Rmse, CONVENTION};
@@ -143,6 +144,47 @@ pub struct Series {
     pub danger_fusion: Vec<Option<f64>>,
     /// Voting fusion: true when WAIT.
     pub voting_wait: Vec<bool>,
+    /// Tracking fusion: g of the track's worst case.
+    pub tracking: Vec<Option<f64>>,
+    /// Tracking fusion: the estimated distance (m).
+    pub tracking_distance: Vec<Option<f64>>,
+    /// Tracking fusion: σ of the estimated distance (m).
+    pub tracking_sigma: Vec<Option<f64>>,
+}
+
+/// The tracking fusion's row (beyond the paper: it has no figures there).
+#[derive(Debug, Clone, Serialize)]
+pub struct TrackingRow {
+    /// Machine name: `tracking`.
+    pub name: &'static str,
+    /// Label: `Tracking fusion`.
+    pub label: &'static str,
+    /// RMSE of its danger against the tracker's (the table's RMSE column).
+    pub rmse: Option<f64>,
+    /// RMSE of its estimated distance against the tracker's (m).
+    pub distance_rmse_m: Option<f64>,
+    /// Accuracy.
+    pub accuracy: Option<f64>,
+    /// Recall.
+    pub recall: Option<f64>,
+    /// Precision.
+    pub precision: Option<f64>,
+    /// Confusion counts behind the three ratios.
+    pub confusion: Confusion,
+    /// Ticks in the danger RMSE.
+    pub rmse_ticks: usize,
+    /// Ticks in the distance RMSE.
+    pub distance_rmse_ticks: usize,
+    /// Time of the first tick of the row's window (s).
+    pub window_start_s: Option<f64>,
+    /// Per source (table order): samples used, gated, on probation.
+    pub accepted: [u64; 3],
+    /// Per source: samples outside the gate.
+    pub gated: [u64; 3],
+    /// Per source: samples judged on probation, not used.
+    pub probation: [u64; 3],
+    /// Per source: trust at the end of the run (1 = full weight).
+    pub health: [f64; 3],
 }
 
 /// The whole evaluation of a run.
@@ -158,6 +200,8 @@ pub struct Evaluation {
     pub convention: &'static str,
     /// The table.
     pub rows: Vec<TableRow>,
+    /// The tracking fusion, beside the paper's rows.
+    pub tracking: TrackingRow,
     /// Per-tick values (not printed in JSON output by default).
     #[serde(skip)]
     pub series: Series,
@@ -177,7 +221,19 @@ pub fn evaluate(run: &Run, params: &DangerParams, variant: DangerVariant) -> Eva
     });
     let mut series = Series::default();
     let opt = |g: Danger| g.level();
+    // The tracking fusion takes every sample of every source, as sim-bridge
+    // replays them (a row is a sample where its flag is set or its value
+    // changed), before the tick they belong to.
+    let samples = streams(run);
+    let mut next = 0;
     for row in &run.rows {
+        while let Some(x) = samples.get(next).filter(|x| x.time <= row.time()) {
+            if let StreamSource::Onboard(s) = x.source {
+                // Refusals are counted by the tracker (reported in the row).
+                let _ = engine.measure(s, x.time, x.state.distance);
+            }
+            next += 1;
+        }
         let input = TickInput {
             time: row.time(),
             sources: PerSource(Source::ALL.map(|s| SourceInput {
@@ -202,6 +258,13 @@ pub fn evaluate(run: &Run, params: &DangerParams, variant: DangerVariant) -> Eva
         series.distance_fusion.push(opt(out.distance_fusion));
         series.danger_fusion.push(opt(out.danger_fusion));
         series.voting_wait.push(out.voting == Verdict::Wait);
+        series.tracking.push(opt(out.tracking));
+        series
+            .tracking_distance
+            .push(out.track.map(|e| e.distance.0));
+        series
+            .tracking_sigma
+            .push(out.track.map(|e| e.sigma_distance.0));
     }
 
     let rows = RowKind::ALL
@@ -239,23 +302,66 @@ pub fn evaluate(run: &Run, params: &DangerParams, variant: DangerVariant) -> Eva
         })
         .collect();
 
+    let tracking = tracking_row(&series, params, engine.tracker());
     Evaluation {
         input: run.path.display().to_string(),
         variant,
         threshold: params.threshold,
         convention: CONVENTION,
         rows,
+        tracking,
         series,
     }
 }
 
-fn score_row(
-    kind: RowKind,
-    values: &[Option<f64>],
-    informed: &[bool],
+/// Scores the tracking fusion with the table's convention.
+fn tracking_row(
     series: &Series,
     params: &DangerParams,
-) -> TableRow {
+    tracker: &crossing_core::tracking::Tracker,
+) -> TrackingRow {
+    let values = &series.tracking;
+    let informed: Vec<bool> = values.iter().map(Option::is_some).collect();
+    let (rmse, confusion, start) = score(values, &informed, None, series, params);
+    let mut distance = Rmse::default();
+    if let Some(start) = start {
+        for (i, d) in series.tracking_distance.iter().enumerate().skip(start) {
+            if let (Some(d), Some(truth)) = (d, series.tracker_distance[i]) {
+                distance.add(*d, truth);
+            }
+        }
+    }
+    let c = tracker.counters();
+    TrackingRow {
+        name: "tracking",
+        label: "Tracking fusion",
+        rmse: rmse.value(),
+        distance_rmse_m: distance.value(),
+        accuracy: confusion.accuracy(),
+        recall: confusion.recall(),
+        precision: confusion.precision(),
+        confusion,
+        rmse_ticks: rmse.count(),
+        distance_rmse_ticks: distance.count(),
+        window_start_s: start.map(|i| series.time_s[i]),
+        accepted: c.accepted.0,
+        gated: c.gated.0,
+        probation: c.probation.0,
+        health: Source::ALL.map(|s| tracker.trust()[s].health),
+    }
+}
+
+/// RMSE against the tracker's danger and confusion counts of one output
+/// series over its window (from its first informed tick), with the
+/// table's convention: an undefined value counts as WAIT; `voting_wait`,
+/// when given, is the verdict instead of the value.
+fn score(
+    values: &[Option<f64>],
+    informed: &[bool],
+    voting_wait: Option<&[bool]>,
+    series: &Series,
+    params: &DangerParams,
+) -> (Rmse, Confusion, Option<usize>) {
     let start = informed.iter().position(|&b| b);
     let mut rmse = Rmse::default();
     let mut confusion = Confusion::default();
@@ -265,9 +371,9 @@ fn score_row(
                 continue;
             };
             let truly = truth >= params.threshold;
-            let predicted = match kind {
-                RowKind::VotingFusion => series.voting_wait[i],
-                _ => value.is_none_or(|g| g >= params.threshold),
+            let predicted = match voting_wait {
+                Some(w) => w[i],
+                None => value.is_none_or(|g| g >= params.threshold),
             };
             confusion.add(predicted, truly);
             if let Some(g) = *value {
@@ -275,6 +381,18 @@ fn score_row(
             }
         }
     }
+    (rmse, confusion, start)
+}
+
+fn score_row(
+    kind: RowKind,
+    values: &[Option<f64>],
+    informed: &[bool],
+    series: &Series,
+    params: &DangerParams,
+) -> TableRow {
+    let voting = (kind == RowKind::VotingFusion).then_some(&series.voting_wait[..]);
+    let (rmse, confusion, start) = score(values, informed, voting, series, params);
     TableRow {
         name: kind.name(),
         label: kind.label(),
@@ -343,6 +461,26 @@ impl Evaluation {
                 ),
             );
         }
+        let r = &self.tracking;
+        let c = r.confusion;
+        let _ = writeln!(
+            out,
+            "{:<16} {:>8} {:>7}   {:>8} {:>6}   {:>8} {:>6}   {:>9} {:>6}   {:>16}   distance RMSE {} m (beyond the paper)",
+            r.label,
+            f(r.rmse, 4),
+            "-",
+            f(r.accuracy, 3),
+            "-",
+            f(r.recall, 3),
+            "-",
+            f(r.precision, 3),
+            "-",
+            format!(
+                "{}/{}/{}/{}",
+                c.true_positive, c.false_positive, c.true_negative, c.false_negative
+            ),
+            f(r.distance_rmse_m, 4),
+        );
         let _ = writeln!(out, "metrics: {}", self.convention);
         out
     }

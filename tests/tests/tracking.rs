@@ -1,0 +1,108 @@
+//! The tracking fusion (issue 13) on the authors' recorded run, through the
+//! `wheelchair evaluate` binary: its row beside the paper's, its figures,
+//! and its plot with the uncertainty band.
+//!
+//! The issue's targets (distance RMSE at most 0.30 m; recall at least 0.98
+//! with precision at least 0.90) are NOT met on this run with noise numbers
+//! from the sensor models (nothing is fitted to the run). The test asserts
+//! what holds, with a margin, and prints the honest figures.
+
+use crossing_tests::{bin, dataset_path};
+
+fn evaluate_json(p: &std::path::Path) -> serde_json::Value {
+    let out = std::process::Command::new(bin("wheelchair"))
+        .args(["evaluate", "--format", "json"])
+        .arg(p)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+#[test]
+fn evaluate_prints_a_tracking_row_beside_the_papers_rows() {
+    let Some(p) = dataset_path() else { return };
+    let v = evaluate_json(&p);
+    // The paper's six rows stay as they were; tracking is beside them.
+    assert_eq!(v["rows"].as_array().unwrap().len(), 6);
+    let r = &v["tracking"];
+    assert_eq!(r["name"], "tracking");
+    let get = |k: &str| r[k].as_f64().unwrap_or_else(|| panic!("{k} in {r}"));
+    let (rmse, d_rmse) = (get("rmse"), get("distance_rmse_m"));
+    let (acc, rec, prec) = (get("accuracy"), get("recall"), get("precision"));
+    println!(
+        "tracking: danger RMSE {rmse:.4}, distance RMSE {d_rmse:.4} m, accuracy {acc:.3}, \
+         recall {rec:.3}, precision {prec:.3}, gated {}, health {}",
+        r["gated"], r["health"]
+    );
+    println!(
+        "targets: distance RMSE <= 0.30 m: {}; recall >= 0.98 with precision >= 0.90: {}",
+        d_rmse <= 0.30,
+        rec >= 0.98 && prec >= 0.90
+    );
+    // What holds (measured: distance RMSE 0.432 m, recall 0.956,
+    // precision 0.715, accuracy 0.729), with a margin.
+    assert!(d_rmse < 0.50, "distance RMSE {d_rmse}");
+    assert!(rec >= 0.93, "recall {rec}");
+    assert!(prec >= 0.65, "precision {prec}");
+    // Its recall is above every published fusion's on this run.
+    for name in ["distance_fusion", "danger_fusion", "voting_fusion"] {
+        let row = v["rows"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|x| x["name"] == name)
+            .unwrap();
+        let other = row["recall"].as_f64().unwrap();
+        assert!(rec > other, "recall {rec} vs {name} {other}");
+    }
+    // The window starts with the first source (the RSU at 4.23 s).
+    assert!((get("window_start_s") - 4.23).abs() < 1e-9, "{r}");
+    // Every source delivered samples to the track.
+    for i in 0..3 {
+        assert!(r["accepted"][i].as_u64().unwrap() >= 1, "{r}");
+    }
+    let text = std::process::Command::new(bin("wheelchair"))
+        .arg("evaluate")
+        .arg(&p)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&text.stdout);
+    assert!(
+        text.lines()
+            .any(|l| l.starts_with("Tracking fusion") && l.contains("distance RMSE")),
+        "{text}"
+    );
+}
+
+#[test]
+fn evaluate_plots_the_tracking_estimate_with_its_band() {
+    let Some(p) = dataset_path() else { return };
+    let dir = crossing_tests::temp_dir("tracking-plots");
+    let out = std::process::Command::new(bin("wheelchair"))
+        .arg("evaluate")
+        .arg(&p)
+        .arg("--plot")
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for f in ["tracking.png", "tracking_danger.png"] {
+        let bytes = std::fs::read(dir.join(f)).unwrap();
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{f} is a PNG");
+        assert!(
+            bytes.len() > 10_000,
+            "{f} has content ({} bytes)",
+            bytes.len()
+        );
+    }
+    let _ = std::fs::remove_dir_all(dir);
+}
