@@ -106,3 +106,60 @@ fn evaluate_plots_the_tracking_estimate_with_its_band() {
     }
     let _ = std::fs::remove_dir_all(dir);
 }
+
+/// Every simulator scene, 50 seeds, through the live policy exactly as
+/// sim-bridge publishes it (`crossing_data::safety_cases`, the generator
+/// the binaries use): the tracking fusion against distance fusion, unsafe
+/// CROSS ticks (the truth-based metric of `crossing_core::safety`) and
+/// needless WAIT ticks (WAIT while the truth is safe). Asserted: no unsafe
+/// CROSS for either fusion in any scene, with either degraded policy.
+#[test]
+fn simulator_scenes_tracking_against_distance_fusion() {
+    use crossing_core::fusion::FusionMethod;
+    use crossing_core::policy::{Degraded, PolicyConfig};
+    use crossing_core::safety::SafetyConfig;
+    use crossing_data::safety_cases::assess_scene;
+    use crossing_data::scenario::ScenarioKind;
+
+    const SEEDS: u64 = 50;
+    let s = SafetyConfig::default();
+    // The default policy falls back to the RSU alone when the drone is not
+    // fresh (most of every scene: the drone camera sees the car only
+    // within 1.1 m), and a single-sensor verdict reads no fusion; with
+    // `degraded = local` the mode's fusion decides then too.
+    for degraded in [Degraded::default(), Degraded::Local] {
+        let with = |fusion| PolicyConfig {
+            fusion,
+            degraded,
+            ..PolicyConfig::default()
+        };
+        println!("degraded policy {degraded:?}:");
+        let mut fewer = Vec::new();
+        for kind in ScenarioKind::ALL {
+            let mut unsafe_ = [0usize; 2];
+            let mut needless = [0usize; 2];
+            for seed in 1..=SEEDS {
+                for (i, f) in [FusionMethod::Distance, FusionMethod::Tracking]
+                    .into_iter()
+                    .enumerate()
+                {
+                    let r = assess_scene(kind, seed, with(f), &s);
+                    unsafe_[i] += r.unsafe_cross_ticks;
+                    needless[i] += r.confusion.false_positive;
+                }
+            }
+            println!(
+                "  {kind:<13} x{SEEDS}: unsafe CROSS ticks distance {} tracking {}; \
+                 needless WAIT ticks distance {} tracking {}",
+                unsafe_[0], unsafe_[1], needless[0], needless[1]
+            );
+            assert_eq!(unsafe_[1], 0, "{kind}: tracking fusion crossed unsafely");
+            assert_eq!(unsafe_[0], 0, "{kind}: distance fusion crossed unsafely");
+            // The issue's target "fewer needless WAIT than distance fusion"
+            // is not met in every scene (see the printed counts and the
+            // README); it is reported, not asserted.
+            fewer.push((kind, needless[1] < needless[0]));
+        }
+        println!("  fewer needless WAIT with tracking: {fewer:?}");
+    }
+}
