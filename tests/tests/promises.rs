@@ -592,6 +592,27 @@ fn voting_fusion_live() {
 }
 
 #[test]
+fn tracking_fusion_live() {
+    let _g = serial();
+    let Some(rec) = live_with("fusion-tracking", "[policy]\nfusion = \"tracking\"\n", None) else {
+        return;
+    };
+    assert!(rec.decisions.iter().any(|d| d.mode == Mode::Full));
+    assert!(rec.decisions.iter().any(|d| d.verdict == Verdict::Wait));
+    // Its trust in each source and its counters are in status.json.
+    let t = &rec.status["tracking"];
+    assert!(
+        t["sources"]["range"]["accepted"].as_u64().unwrap_or(0) > 0,
+        "{}",
+        rec.status
+    );
+    for s in ["range", "wheelchair_camera", "drone_camera"] {
+        let h = t["sources"][s]["health"].as_f64().unwrap();
+        assert!((0.0..=1.0).contains(&h), "{s}: {h}");
+    }
+}
+
+#[test]
 fn local_degraded_policy_live() {
     let _g = serial();
     let Some(rec) = live_with(

@@ -95,6 +95,9 @@ struct PublicStatus {
     rate_limited_total: u64,
     /// Per remote source: clock offset, uncertainty, round trip, drift, sync state.
     clock: std::collections::BTreeMap<&'static str, wheelchair::agent_core::ClockStatus>,
+    /// The tracking fusion's trust in each source (with `fusion = "tracking"`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    tracking: Option<wheelchair::agent_core::TrackingStatus>,
 }
 
 impl Status {
@@ -122,6 +125,7 @@ impl Status {
                     (*k, c)
                 })
                 .collect(),
+            tracking: self.core.tracking.clone(),
         }
     }
 }

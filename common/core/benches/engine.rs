@@ -1,6 +1,7 @@
 //! Benchmarks of the decision core: one fusion-engine tick with three
-//! sources, one decider event, and the whole evaluation of the recorded run
-//! (skipped with a note when the dataset is not beside the checkout).
+//! sources, one tracking-fusion tick, one decider event, and the whole
+//! evaluation of the recorded run (skipped with a note when the dataset is
+//! not beside the checkout).
 
 use std::hint::black_box;
 use std::path::PathBuf;
@@ -55,6 +56,56 @@ fn engine_tick(c: &mut Criterion) {
     });
 }
 
+/// One tick of the tracking fusion as the decider runs it: the tick's raw
+/// samples into the tracker (an RSU sample every 10 ticks, a camera sample
+/// every 3), then the engine step that predicts the track to the tick and
+/// judges its worst case. The engine is a fixed-size value: no allocation.
+fn tracking_tick(c: &mut Criterion) {
+    let mut e = FusionEngine::new(FusionConfig {
+        params: DangerParams::default(),
+        variant: DangerVariant::Guarded,
+        members: SourceSet::ALL,
+        options: crossing_core::fusion::FusionOptions::LIVE,
+    });
+    let mut t = 0i64;
+    let mut tick = 0u64;
+    c.bench_function("tracking tick, three sources", |b| {
+        b.iter(|| {
+            tick += 1;
+            t += 10_000_000;
+            // A car closing at 1 m/s from 4 m, again every 3 s.
+            let d = 4.0 - (t % 3_000_000_000) as f64 * 1e-9;
+            let rsu = tick % 10 == 0;
+            let cam = tick % 3 == 0;
+            if rsu {
+                let _ = e.measure(Source::Range, TimeNs(t - 2_000_000), Meters(d));
+            }
+            if cam {
+                let _ = e.measure(Source::WheelchairCamera, TimeNs(t - 1_000_000), Meters(d));
+                let _ = e.measure(Source::DroneCamera, TimeNs(t - 4_000_000), Meters(d));
+            }
+            let input = TickInput {
+                time: TimeNs(t),
+                sources: PerSource([
+                    SourceInput {
+                        state: state(d),
+                        delivered: rsu,
+                    },
+                    SourceInput {
+                        state: state(d),
+                        delivered: cam,
+                    },
+                    SourceInput {
+                        state: state(d),
+                        delivered: cam,
+                    },
+                ]),
+            };
+            black_box(e.step(black_box(&input)).tracking)
+        })
+    });
+}
+
 fn decider_event(c: &mut Criterion) {
     let mut d = Decider::new(PolicyConfig::default());
     let mut t = 0i64;
@@ -97,5 +148,11 @@ fn whole_run(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, engine_tick, decider_event, whole_run);
+criterion_group!(
+    benches,
+    engine_tick,
+    tracking_tick,
+    decider_event,
+    whole_run
+);
 criterion_main!(benches);
