@@ -32,6 +32,15 @@ type Line<'a> = (&'a str, RGBColor, &'a [Option<f64>]);
 /// A shaded band between a lower and an upper series.
 type Band<'a> = (RGBColor, &'a [Option<f64>], &'a [Option<f64>]);
 
+/// What a chart draws besides its lines.
+#[derive(Clone, Copy, Default)]
+struct Decor<'a> {
+    /// A horizontal line (the danger threshold).
+    threshold: Option<f64>,
+    /// A shaded band (an uncertainty interval).
+    band: Option<Band<'a>>,
+}
+
 fn chart(
     path: &Path,
     title: &str,
@@ -39,9 +48,9 @@ fn chart(
     t: &[f64],
     lines: &[Line],
     y_max: f64,
-    threshold: Option<f64>,
-    band: Option<Band>,
+    decor: Decor,
 ) -> Result<()> {
+    let Decor { threshold, band } = decor;
     let labels = fonts();
     let root = BitMapBackend::new(path, (1000, 600)).into_drawing_area();
     let err = |e: &dyn std::fmt::Display| anyhow!("drawing {}: {e}", path.display());
@@ -170,8 +179,7 @@ pub fn write_figures(ev: &Evaluation, dir: &Path) -> Result<Vec<std::path::PathB
             ("tracker", BLACK, &s.tracker_distance),
         ],
         3.5,
-        None,
-        None,
+        Decor::default(),
     )?;
     chart(
         &out[1],
@@ -185,8 +193,10 @@ pub fn write_figures(ev: &Evaluation, dir: &Path) -> Result<Vec<std::path::PathB
             ("tracker", BLACK, &s.tracker_danger),
         ],
         3.5,
-        g,
-        None,
+        Decor {
+            threshold: g,
+            band: None,
+        },
     )?;
     chart(
         &out[2],
@@ -199,8 +209,10 @@ pub fn write_figures(ev: &Evaluation, dir: &Path) -> Result<Vec<std::path::PathB
             ("tracker", BLACK, &s.tracker_danger),
         ],
         3.5,
-        g,
-        None,
+        Decor {
+            threshold: g,
+            band: None,
+        },
     )?;
     let band = |sign: f64| -> Vec<Option<f64>> {
         s.tracking_distance
@@ -224,8 +236,10 @@ pub fn write_figures(ev: &Evaluation, dir: &Path) -> Result<Vec<std::path::PathB
             ("tracker", BLACK, &s.tracker_distance),
         ],
         3.5,
-        None,
-        Some((teal, &lo, &hi)),
+        Decor {
+            threshold: None,
+            band: Some((teal, &lo, &hi)),
+        },
     )?;
     chart(
         &out[4],
@@ -238,8 +252,10 @@ pub fn write_figures(ev: &Evaluation, dir: &Path) -> Result<Vec<std::path::PathB
             ("tracker", BLACK, &s.tracker_danger),
         ],
         3.5,
-        g,
-        None,
+        Decor {
+            threshold: g,
+            band: None,
+        },
     )?;
     Ok(out.to_vec())
 }

@@ -75,8 +75,8 @@ fn tracking_tick(c: &mut Criterion) {
             t += 10_000_000;
             // A car closing at 1 m/s from 4 m, again every 3 s.
             let d = 4.0 - (t % 3_000_000_000) as f64 * 1e-9;
-            let rsu = tick % 10 == 0;
-            let cam = tick % 3 == 0;
+            let rsu = tick.is_multiple_of(10);
+            let cam = tick.is_multiple_of(3);
             if rsu {
                 let _ = e.measure(Source::Range, TimeNs(t - 2_000_000), Meters(d));
             }
