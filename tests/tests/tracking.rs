@@ -163,3 +163,37 @@ fn simulator_scenes_tracking_against_distance_fusion() {
         println!("  fewer needless WAIT with tracking: {fewer:?}");
     }
 }
+
+/// The README's `[policy.tracking]` block is exactly the defaults, and a
+/// settings file with it is accepted by the agent's own loader.
+#[test]
+fn readme_tracking_settings_are_the_defaults() {
+    let readme = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../README.md"),
+    )
+    .unwrap();
+    let start = readme
+        .find("\n[policy.tracking]")
+        .expect("README documents [policy.tracking]")
+        + 1;
+    let block: String = readme[start..]
+        .lines()
+        .take_while(|l| !l.starts_with("```"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let dir = crossing_tests::temp_dir("tracking-readme");
+    let file = dir.join("w.toml");
+    std::fs::write(&file, format!("[policy]\nfusion = \"tracking\"\n{block}")).unwrap();
+    let cfg = wheelchair::config::AgentConfig::load(Some(&file)).unwrap();
+    assert_eq!(
+        cfg.policy.fusion,
+        crossing_core::fusion::FusionMethod::Tracking
+    );
+    assert_eq!(
+        cfg.policy.tracking,
+        crossing_core::tracking::TrackingConfig::default(),
+        "{block}"
+    );
+    cfg.policy.validate().unwrap();
+    let _ = std::fs::remove_dir_all(dir);
+}
