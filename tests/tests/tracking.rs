@@ -197,3 +197,49 @@ fn readme_tracking_settings_are_the_defaults() {
     cfg.policy.validate().unwrap();
     let _ = std::fs::remove_dir_all(dir);
 }
+
+/// Two cars (`two_cars`): the sensors see the nearest car that has not yet
+/// passed. When the first passes, every source jumps to the second; the
+/// single track stays on the first (nearer, so WAIT) until five samples in
+/// a row disagree, then restarts on the second: the nearest threat decides.
+/// Fed the raw samples of the scene's generator straight into the filter.
+#[test]
+fn two_cars_the_track_moves_to_the_second_car_after_the_first_passes() {
+    use crossing_core::tracking::{Tracker, TrackingConfig};
+    use crossing_data::scenario::{simulate, ScenarioConfig, ScenarioKind};
+    for seed in 1..=10 {
+        let sc = simulate(&ScenarioConfig::new(ScenarioKind::TwoCars, seed));
+        let mut tr = Tracker::new(TrackingConfig::default());
+        let mut restarts_after_pass = 0;
+        let mut late_error = 0.0f64;
+        let mut late_samples = 0;
+        let passed_s = sc.config.start_along_m / sc.config.speed_mps;
+        for x in &sc.samples {
+            let Some(s) = x.source.onboard() else {
+                continue;
+            };
+            let before = tr.counters().tracks_started;
+            let _ = tr.measure(s, x.time, x.raw_distance);
+            let t = x.time.as_secs();
+            if t > passed_s && tr.counters().tracks_started > before {
+                restarts_after_pass += 1;
+            }
+            // Well after the switch the estimate follows the second car.
+            if t > passed_s + 1.0 {
+                let truth = sc.truth.at(t).unwrap().distance_m;
+                let e = tr.estimate(x.time).unwrap();
+                late_error = late_error.max((e.distance.0 - truth).abs() / truth);
+                late_samples += 1;
+            }
+        }
+        assert!(restarts_after_pass >= 1, "seed {seed}: no new track");
+        assert!(
+            late_samples >= 10,
+            "seed {seed}: {late_samples} samples on the second car"
+        );
+        assert!(
+            late_error < 0.25,
+            "seed {seed}: relative error {late_error}"
+        );
+    }
+}
