@@ -107,12 +107,33 @@ fn tracking_tick(c: &mut Criterion) {
 }
 
 fn decider_event(c: &mut Criterion) {
-    let mut d = Decider::new(PolicyConfig::default());
+    decider_event_with(
+        c,
+        "decider: measurement in, decision out",
+        PolicyConfig::default(),
+    );
+}
+
+/// The same event with `fusion = "tracking"`: the tracker is stepped from
+/// the committed state on every (re)computed tick.
+fn decider_event_tracking(c: &mut Criterion) {
+    decider_event_with(
+        c,
+        "decider (tracking fusion): measurement in, decision out",
+        PolicyConfig {
+            fusion: crossing_core::fusion::FusionMethod::Tracking,
+            ..PolicyConfig::default()
+        },
+    );
+}
+
+fn decider_event_with(c: &mut Criterion, name: &str, cfg: PolicyConfig) {
+    let mut d = Decider::new(cfg);
     let mut t = 0i64;
     let mut seq = 0u64;
     // The caller's sink, reused: no allocation per event.
     let mut out = Vec::with_capacity(64);
-    c.bench_function("decider: measurement in, decision out", |b| {
+    c.bench_function(name, |b| {
         b.iter(|| {
             t += 10_000_000;
             seq += 1;
@@ -153,6 +174,7 @@ criterion_group!(
     engine_tick,
     tracking_tick,
     decider_event,
+    decider_event_tracking,
     whole_run
 );
 criterion_main!(benches);
