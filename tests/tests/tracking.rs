@@ -243,3 +243,27 @@ fn two_cars_the_track_moves_to_the_second_car_after_the_first_passes() {
         );
     }
 }
+
+/// The tracking filter's noise numbers are the simulator's sensor models
+/// (the core cannot depend on `crossing-data`, so they are written twice;
+/// this keeps the two equal).
+#[test]
+fn tracking_noise_is_the_simulators_sensor_models() {
+    use crossing_core::tracking::SensorNoise;
+    use crossing_data::scenario::{CameraModel, RangeSensorModel};
+    assert_eq!(
+        SensorNoise::RANGE.sigma_fraction,
+        RangeSensorModel::default().sigma_fraction
+    );
+    for (noise, cam) in [
+        (SensorNoise::WHEELCHAIR_CAMERA, CameraModel::wheelchair()),
+        (SensorNoise::DRONE_CAMERA, CameraModel::drone()),
+    ] {
+        assert_eq!(noise.sigma_fraction, cam.scale_sigma, "{cam:?}");
+        assert_eq!(noise.box_jitter_px, cam.jitter_px, "{cam:?}");
+        assert!(
+            (noise.width_focal_m_px - cam.object_width_m * cam.focal_px).abs() < 1e-9,
+            "{cam:?}"
+        );
+    }
+}
