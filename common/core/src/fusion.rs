@@ -255,26 +255,51 @@ pub fn robust_distance(values: &[f64]) -> Option<f64> {
     }
 }
 
-/// The streaming fusion engine. `Clone` is cheap (a few hundred bytes), which
-/// is how a tick is tentatively computed and later revised.
-#[derive(Debug, Clone, PartialEq)]
+/// The streaming fusion engine. Cloning is how a tick is tentatively
+/// computed and later revised, so it stays cheap: a few hundred bytes, plus
+/// the tracking filter only when it is on (boxed, so the published fusions
+/// do not copy it; `clone_from` reuses its box, so no tick allocates).
+#[derive(Debug, PartialEq)]
 pub struct FusionEngine {
     cfg: FusionConfig,
     kin: FusedKinematics,
     distance_window: TrailingMean,
     danger_window: TrailingMean,
-    tracker: Tracker,
+    tracker: Option<Box<Tracker>>,
+}
+
+impl Clone for FusionEngine {
+    fn clone(&self) -> Self {
+        FusionEngine {
+            cfg: self.cfg,
+            kin: self.kin,
+            distance_window: self.distance_window,
+            danger_window: self.danger_window,
+            tracker: self.tracker.clone(),
+        }
+    }
+
+    fn clone_from(&mut self, src: &Self) {
+        self.cfg = src.cfg;
+        self.kin = src.kin;
+        self.distance_window = src.distance_window;
+        self.danger_window = src.danger_window;
+        // Option and Box forward clone_from: the box is reused when both
+        // engines track, so a per-tick copy allocates nothing.
+        self.tracker.clone_from(&src.tracker);
+    }
 }
 
 impl FusionEngine {
     /// A fresh engine with empty history (tracking with the default
     /// [`TrackingConfig`]).
     pub fn new(cfg: FusionConfig) -> Self {
-        Self::with_tracking(cfg, TrackingConfig::default())
+        Self::with_tracking(cfg, Some(TrackingConfig::default()))
     }
 
-    /// A fresh engine whose tracking fusion uses `tracking`.
-    pub fn with_tracking(cfg: FusionConfig, tracking: TrackingConfig) -> Self {
+    /// A fresh engine whose tracking fusion uses `tracking`; `None`: no
+    /// tracking fusion (its danger stays unknown).
+    pub fn with_tracking(cfg: FusionConfig, tracking: Option<TrackingConfig>) -> Self {
         FusionEngine {
             cfg,
             kin: FusedKinematics {
@@ -284,28 +309,30 @@ impl FusionEngine {
             },
             distance_window: TrailingMean::new(),
             danger_window: TrailingMean::new(),
-            tracker: Tracker::new(tracking),
+            tracker: tracking.map(|t| Box::new(Tracker::new(t))),
         }
     }
 
     /// Feeds the tracking fusion one raw distance `d` that member `s`
     /// measured at `t` (any order; see [`Tracker::measure`]). `None` when
-    /// `s` is not a member (ignored).
+    /// `s` is not a member or tracking is off (ignored).
     pub fn measure(
         &mut self,
         s: Source,
         t: TimeNs,
         d: Meters,
     ) -> Option<Result<Outcome, TrackError>> {
+        let tracker = self.tracker.as_mut()?;
         self.cfg
             .members
             .contains(s)
-            .then(|| self.tracker.measure(s, t, d))
+            .then(|| tracker.measure(s, t, d))
     }
 
-    /// The tracking fusion's filter (its trust per source and counters).
-    pub fn tracker(&self) -> &Tracker {
-        &self.tracker
+    /// The tracking fusion's filter (its trust per source and counters),
+    /// when tracking is on.
+    pub fn tracker(&self) -> Option<&Tracker> {
+        self.tracker.as_deref()
     }
 
     /// The engine's configuration.
@@ -370,17 +397,16 @@ impl FusionEngine {
         };
         // Freshness is the policy's: with no member defined on this tick
         // the track is not consulted (unknown, hence WAIT).
-        let track = if defined.is_empty() || !self.tracker.has_track() {
-            None
-        } else {
-            self.tracker.estimate(input.time)
+        let (track, tracking) = match self.tracker.as_deref() {
+            Some(tr) if !defined.is_empty() && tr.has_track() => {
+                let track = tr.estimate(input.time);
+                let danger = track.map_or(Danger::Unknown, |e| {
+                    p.danger(self.cfg.variant, &e.worst_case(tr.config().k_sigma))
+                });
+                (track, danger)
+            }
+            _ => (None, Danger::Unknown),
         };
-        let tracking = track.map_or(Danger::Unknown, |e| {
-            p.danger(
-                self.cfg.variant,
-                &e.worst_case(self.tracker.config().k_sigma),
-            )
-        });
         FusedTick {
             per_source,
             fused_distance: fused_distance.map(Meters),

@@ -531,9 +531,9 @@ impl Slot {
     }
 }
 
-/// Per-tick state that a revision recomputes. Fixed size: cloning it never
-/// allocates.
-#[derive(Debug, Clone, PartialEq)]
+/// Per-tick state that a revision recomputes. `clone_from` (the per-tick
+/// copy) never allocates: the engines reuse their tracking filter's box.
+#[derive(Debug, PartialEq)]
 struct TickState {
     full: FusionEngine,
     local: FusionEngine,
@@ -542,6 +542,26 @@ struct TickState {
     /// First tick after the settling period in force.
     settle_until: Option<Tick>,
     mode: Option<Mode>,
+}
+
+impl Clone for TickState {
+    fn clone(&self) -> Self {
+        TickState {
+            full: self.full.clone(),
+            local: self.local.clone(),
+            hold_until: self.hold_until,
+            settle_until: self.settle_until,
+            mode: self.mode,
+        }
+    }
+
+    fn clone_from(&mut self, src: &Self) {
+        self.full.clone_from(&src.full);
+        self.local.clone_from(&src.local);
+        self.hold_until = src.hold_until;
+        self.settle_until = src.settle_until;
+        self.mode = src.mode;
+    }
 }
 
 /// The decision state machine; see the module documentation.
@@ -619,7 +639,7 @@ impl Decider {
                     members,
                     options: FusionOptions::LIVE,
                 },
-                cfg.tracking,
+                (cfg.fusion == FusionMethod::Tracking).then_some(cfg.tracking),
             )
         };
         TickState {
@@ -714,7 +734,7 @@ impl Decider {
     /// newest decision (its per-source trust and counters), when the
     /// configured fusion is tracking.
     pub fn tracker(&self) -> Option<&Tracker> {
-        (self.cfg.fusion == FusionMethod::Tracking).then(|| self.pending.full.tracker())
+        self.pending.full.tracker()
     }
 
     /// The sources currently veto-only.

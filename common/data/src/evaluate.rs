@@ -302,7 +302,8 @@ pub fn evaluate(run: &Run, params: &DangerParams, variant: DangerVariant) -> Eva
         })
         .collect();
 
-    let tracking = tracking_row(&series, params, engine.tracker());
+    let tracker = engine.tracker().expect("FusionEngine::new always tracks");
+    let tracking = tracking_row(&series, params, tracker);
     Evaluation {
         input: run.path.display().to_string(),
         variant,
