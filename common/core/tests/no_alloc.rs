@@ -3,7 +3,6 @@
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use crossing_core::danger::Kinematics;
 use crossing_core::policy::{Decider, Decision, Measurement, PolicyConfig};
@@ -11,26 +10,28 @@ use crossing_core::{Meters, MetersPerSecond, MetersPerSecond2, Source, TimeNs};
 
 struct Counting;
 
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
+// Both per thread: tests run in parallel, and each counts only its own.
 thread_local! {
     static WATCHING: Cell<bool> = const { Cell::new(false) };
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn count_one() {
+    if WATCHING.with(Cell::get) {
+        ALLOCATIONS.with(|a| a.set(a.get() + 1));
+    }
 }
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if WATCHING.with(Cell::get) {
-            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        }
+        count_one();
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        if WATCHING.with(Cell::get) {
-            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        }
+        count_one();
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
@@ -39,11 +40,11 @@ unsafe impl GlobalAlloc for Counting {
 static GLOBAL: Counting = Counting;
 
 fn counted(f: impl FnOnce()) -> usize {
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let before = ALLOCATIONS.with(Cell::get);
     WATCHING.with(|w| w.set(true));
     f();
     WATCHING.with(|w| w.set(false));
-    ALLOCATIONS.load(Ordering::Relaxed) - before
+    ALLOCATIONS.with(Cell::get) - before
 }
 
 /// Every source every 10 ms, raw RSU (the wheelchair's estimator runs) and
@@ -98,4 +99,22 @@ fn no_allocation_per_event_after_warm_up() {
         std::hint::black_box(v);
     });
     assert_eq!(n, 1);
+}
+
+/// The tracking fusion too: its filter is boxed, and the per-tick copy
+/// reuses the box. (A clock fault rebuilds the state and may allocate the
+/// two filters anew: a rare event, not the event path.)
+#[test]
+fn no_allocation_per_event_with_the_tracking_fusion() {
+    let cfg = PolicyConfig {
+        fusion: crossing_core::fusion::FusionMethod::Tracking,
+        ..PolicyConfig::default()
+    };
+    let mut d = Decider::new(cfg);
+    let mut out: Vec<Decision> = Vec::with_capacity(1024);
+    events(&mut d, &mut out, 0, 2000);
+    let n = counted(|| events(&mut d, &mut out, 2000, 12_000));
+    assert_eq!(n, 0, "allocations on the tracking event path");
+    assert!(d.counters().decisions > 900);
+    assert!(d.tracker().is_some_and(|t| t.has_track()));
 }
