@@ -227,6 +227,39 @@ fn the_drone_clock_offset_is_estimated_within_2_ms_under_30_percent_loss() {
     assert!(c["convergence_ms"].as_f64().unwrap() <= 3000.0, "{c}");
 }
 
+/// The link over mutual TLS with deny-by-default access control (every link
+/// of the run, certificates made fresh by `crossing-deploy`): a partition,
+/// 30 % loss and a killed drone that restarts hold every bound, as over TCP.
+#[test]
+fn faults_over_mutual_tls_hold_every_bound() {
+    let _g = SERIAL.lock().unwrap_or_else(|p| p.into_inner());
+    if !require_namespaces() {
+        return;
+    }
+    let (report, out) = run(
+        "faultlab-tls",
+        &[
+            "--fault",
+            "partition@tls",
+            "--fault",
+            "loss30@tls",
+            "--fault",
+            "kill_drone@tls",
+        ],
+        Duration::from_secs(150),
+    );
+    assert_eq!(
+        names(&report),
+        ["partition@tls", "loss30@tls", "kill_drone@tls"]
+    );
+    assert_every_bound(&report);
+    // TLS it was: each run has its own certificates and Zenoh files.
+    let run_dir = out.join("partition-tls");
+    assert!(run_dir.join("tls/certs/wheelchair.pem").exists());
+    let cfg = std::fs::read_to_string(run_dir.join("tls/zenoh/drone.json5")).unwrap();
+    assert!(cfg.contains("access_control"), "{cfg}");
+}
+
 #[test]
 fn a_parameterised_fault_repeated_gives_the_summary() {
     let _g = SERIAL.lock().unwrap_or_else(|p| p.into_inner());
@@ -291,8 +324,15 @@ fn out_of_range_parameters_and_unknown_faults_are_refused() {
         (&["--loss", "120"][..], "--loss 120 % is outside"),
         (&["--bandwidth", "2"][..], "--bandwidth 2 kbit/s is outside"),
         (&["--repeat", "0"][..], "--repeat 0 is outside"),
-        (&["--transport", "carrier-pigeon"][..], "tcp, udp or quic"),
-        (&["--transport", "quic"][..], "quic needs TLS certificates"),
+        (
+            &["--transport", "carrier-pigeon"][..],
+            "tcp, udp, tls or quic",
+        ),
+        (&["--transport", "quic"][..], "quic is not supported"),
+        (
+            &["--drone-clock-offset-ms", "20000"][..],
+            "within -10000..=10000",
+        ),
         (
             &["--feed", "meteor"][..],
             "expected steady, passing, braking",

@@ -65,8 +65,9 @@ pub struct Args {
     /// Length of every fault (s, 0.1-60; default: the fault's own).
     #[arg(long, value_name = "S")]
     pub fault_for: Option<f64>,
-    /// Transport of the drone<->wheelchair link: tcp or udp (quic is
-    /// refused: it needs certificates the laboratory does not provision).
+    /// Transport of the drone<->wheelchair link: tcp, udp, or tls (mutual
+    /// TLS with deny-by-default access control on every link of the run,
+    /// certificates made fresh by `crossing-deploy`); quic is refused.
     #[arg(long, default_value = "tcp")]
     pub transport: String,
     /// What the agents are fed: passing or braking (the simulator's
@@ -148,14 +149,14 @@ pub struct Plan {
 
 fn transport(t: &str) -> Result<String> {
     match t {
-        "tcp" | "udp" => Ok(t.to_string()),
-        // Zenoh's QUIC link needs a server certificate and key; the
-        // laboratory does not provision them (yet): refused, not faked.
+        "tcp" | "udp" | "tls" => Ok(t.to_string()),
+        // QUIC would use the same certificates as tls, but the laboratory's
+        // faults (nftables on TCP/UDP port 7447) are not yet checked
+        // against it: refused, not faked.
         "quic" => bail!(
-            "transport quic needs TLS certificates, which the fault laboratory does not \
-             provision yet: use tcp or udp"
+            "transport quic is not supported by the fault laboratory yet: use tcp, udp or tls"
         ),
-        _ => bail!("transport must be tcp, udp or quic, not `{t}`"),
+        _ => bail!("transport must be tcp, udp, tls or quic, not `{t}`"),
     }
 }
 

@@ -58,6 +58,76 @@ pub fn stream_s(fault: &Fault) -> f64 {
     fault.at_s + fault.for_s + post
 }
 
+/// Mutual TLS for one run (transport `tls`): a fresh CA and certificates
+/// for the three identities, valid for the laboratory's addresses, and each
+/// process's Zenoh file (TLS, deny-by-default access control), made by the
+/// `crossing-deploy` binary next to this one exactly as for a deployment.
+struct LabTls {
+    wheelchair: PathBuf,
+    drone: PathBuf,
+    feed: PathBuf,
+}
+
+impl LabTls {
+    fn provision(dir: &Path, prefix: &str) -> Result<LabTls> {
+        let me = std::env::current_exe()?;
+        let deploy = me
+            .parent()
+            .context("binary directory")?
+            .join("crossing-deploy");
+        if !deploy.exists() {
+            bail!(
+                "{} is missing (transport tls makes its certificates with it): \
+                 cargo build --release --workspace --bins",
+                deploy.display()
+            );
+        }
+        let certs = dir.join("tls").join("certs");
+        let files = dir.join("tls").join("zenoh");
+        let names = "wheelchair,drone,sim-bridge";
+        let run = |args: Vec<String>| -> Result<()> {
+            let out = std::process::Command::new(&deploy).args(&args).output()?;
+            if !out.status.success() {
+                bail!(
+                    "crossing-deploy {}: {}",
+                    args.join(" "),
+                    String::from_utf8_lossy(&out.stderr)
+                );
+            }
+            Ok(())
+        };
+        let mut certs_args = s(&["certs", "--names", names, "--out"]);
+        certs_args.push(certs.display().to_string());
+        for ip in [WC_FEED_IP, DRONE_FEED_IP, WC_LINK_IP] {
+            certs_args.extend(s(&["--san", ip]));
+        }
+        run(certs_args)?;
+        let mut cfg_args = s(&[
+            "zenoh-config",
+            "--names",
+            names,
+            "--prefix",
+            prefix,
+            "--certs",
+        ]);
+        cfg_args.push(certs.display().to_string());
+        cfg_args.push("--out".into());
+        cfg_args.push(files.display().to_string());
+        run(cfg_args)?;
+        Ok(LabTls {
+            wheelchair: files.join("wheelchair.json5"),
+            drone: files.join("drone.json5"),
+            feed: files.join("sim-bridge.json5"),
+        })
+    }
+}
+
+/// `--zenoh-config FILE` when the run uses TLS.
+fn config_arg(file: Option<&PathBuf>) -> Vec<String> {
+    file.map(|f| vec!["--zenoh-config".to_string(), f.display().to_string()])
+        .unwrap_or_default()
+}
+
 /// The binaries next to this one: wheelchair, drone, sim-bridge.
 fn bins() -> Result<(PathBuf, PathBuf, PathBuf)> {
     let me = std::env::current_exe()?;
@@ -115,11 +185,17 @@ pub fn run_one(
     let lab = Lab::new(n)?;
     let prefix = format!("faultlab-{}-{n}", std::process::id());
     let link = format!("{transport}/{WC_LINK_IP}:7447");
+    // Over TLS every link is TLS (the access control admits only
+    // certificate identities); otherwise the feed's links are plain TCP.
+    let tls = (transport == "tls")
+        .then(|| LabTls::provision(dir, &prefix))
+        .transpose()?;
+    let feed_scheme = if tls.is_some() { "tls" } else { "tcp" };
     let wc_args = |rec: &str| -> Vec<String> {
         let mut a = s(&[
             "run",
             "--listen",
-            &format!("tcp/{WC_FEED_IP}:7447"),
+            &format!("{feed_scheme}/{WC_FEED_IP}:7447"),
             "--listen",
             &link,
             "--prefix",
@@ -127,13 +203,14 @@ pub fn run_one(
             "--record",
         ]);
         a.push(dir.join(rec).display().to_string());
+        a.extend(config_arg(tls.as_ref().map(|t| &t.wheelchair)));
         a
     };
     let drone_args = |rec: &str| -> Vec<String> {
         let mut a = s(&[
             "run",
             "--listen",
-            &format!("tcp/{DRONE_FEED_IP}:7447"),
+            &format!("{feed_scheme}/{DRONE_FEED_IP}:7447"),
             "--connect",
             &link,
             "--prefix",
@@ -144,12 +221,13 @@ pub fn run_one(
         if let Some(ms) = drone_clock_offset_ms {
             a.push(format!("--test-clock-offset-ms={ms}"));
         }
+        a.extend(config_arg(tls.as_ref().map(|t| &t.drone)));
         a
     };
     let mut wc = Proc::start_in_netns(&lab.w, "wheelchair", &wbin, &wc_args("wheelchair"), dir)?;
     let mut drone = Proc::start_in_netns(&lab.d, "drone", &dbin, &drone_args("drone"), dir)?;
     let stream_s = stream_s(fault);
-    let feed_args = s(&[
+    let mut feed_args = s(&[
         "faultlab",
         "--serve-feed",
         "--feed",
@@ -164,12 +242,13 @@ pub fn run_one(
         "--feed-lead-ms",
         &LEAD_MS.to_string(),
         "--connect",
-        &format!("tcp/{WC_FEED_IP}:7447"),
+        &format!("{feed_scheme}/{WC_FEED_IP}:7447"),
         "--connect",
-        &format!("tcp/{DRONE_FEED_IP}:7447"),
+        &format!("{feed_scheme}/{DRONE_FEED_IP}:7447"),
         "--prefix",
         &prefix,
     ]);
+    feed_args.extend(config_arg(tls.as_ref().map(|t| &t.feed)));
     let mut feeder = Proc::start_in_netns(&lab.f, "feed", &me, &feed_args, dir)?;
     let start = feeder.wait_json("replay_start", Duration::from_secs(15))?;
     let base = start["base_ns"].as_i64().context("base_ns")?;
