@@ -7,20 +7,19 @@
 //! from the sensor models (nothing is fitted to the run). The test asserts
 //! what holds, with a margin, and prints the honest figures.
 
-use crossing_tests::{bin, dataset_path};
+use crossing_tests::dataset_path;
 
 fn evaluate_json(p: &std::path::Path) -> serde_json::Value {
-    let out = std::process::Command::new(bin("wheelchair"))
-        .args(["evaluate", "--format", "json"])
-        .arg(p)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = crossing_tests::run_ok(
+        "wheelchair",
+        &[
+            "evaluate".as_ref(),
+            "--format".as_ref(),
+            "json".as_ref(),
+            p.as_os_str(),
+        ],
     );
-    serde_json::from_slice(&out.stdout).unwrap()
+    serde_json::from_slice(&out).unwrap()
 }
 
 #[test]
@@ -66,12 +65,8 @@ fn evaluate_prints_a_tracking_row_beside_the_papers_rows() {
     for i in 0..3 {
         assert!(r["accepted"][i].as_u64().unwrap() >= 1, "{r}");
     }
-    let text = std::process::Command::new(bin("wheelchair"))
-        .arg("evaluate")
-        .arg(&p)
-        .output()
-        .unwrap();
-    let text = String::from_utf8_lossy(&text.stdout);
+    let text = crossing_tests::run_ok("wheelchair", &["evaluate".as_ref(), p.as_os_str()]);
+    let text = String::from_utf8_lossy(&text);
     assert!(
         text.lines()
             .any(|l| l.starts_with("Tracking fusion") && l.contains("distance RMSE")),
@@ -83,17 +78,14 @@ fn evaluate_prints_a_tracking_row_beside_the_papers_rows() {
 fn evaluate_plots_the_tracking_estimate_with_its_band() {
     let Some(p) = dataset_path() else { return };
     let dir = crossing_tests::temp_dir("tracking-plots");
-    let out = std::process::Command::new(bin("wheelchair"))
-        .arg("evaluate")
-        .arg(&p)
-        .arg("--plot")
-        .arg(&dir)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    crossing_tests::run_ok(
+        "wheelchair",
+        &[
+            "evaluate".as_ref(),
+            p.as_os_str(),
+            "--plot".as_ref(),
+            dir.as_os_str(),
+        ],
     );
     for f in ["tracking.png", "tracking_danger.png"] {
         let bytes = std::fs::read(dir.join(f)).unwrap();
