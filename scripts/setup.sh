@@ -2,7 +2,7 @@
 # Installs the system packages the build and the tests need (Debian 12).
 # Idempotent; skips apt when everything is already there.
 set -euo pipefail
-pkgs=(libopencv-dev clang libclang-dev pkg-config nftables iproute2 iptables fonts-dejavu-core python3-pip systemd)
+pkgs=(libopencv-dev clang libclang-dev pkg-config nftables iproute2 iptables fonts-dejavu-core python3-pip systemd zstd)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
