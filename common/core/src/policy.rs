@@ -29,9 +29,11 @@
 //!   wheelchair camera) with a known speed that on its own says CROSS, and
 //!   the mode's fusion (robust fused distance, physical acceleration sign)
 //!   must say CROSS too; the drone alone never yields CROSS;
-//! * **hold**: a WAIT is held at least `max(hold_wait_ticks, deadline of the
-//!   slowest fresh source)`; after every change of mode the verdict is WAIT
-//!   for `settle_ms`;
+//! * **hold**: after a dangerous tick, WAIT is held for `hold_wait_ticks`
+//!   and until every deciding sample's deadline has run out, counted from
+//!   the sample's own age origin (except a sample that was safe when taken
+//!   and vetoes only by its worst case in time); after every change of mode
+//!   the verdict is WAIT for `settle_ms`;
 //! * **clock**: a jump of `now` forward beyond `max_catchup_ticks`, or
 //!   backwards by more than one tick, restarts the grid, forgets every
 //!   sample and emits WAIT at once ([`Mode::ClockFault`]);
@@ -120,6 +122,47 @@ impl Deadlines {
     }
 }
 
+/// Per source, the longest interval between two samples across which a
+/// speed still counts as known, in milliseconds (`[policy.speed_intervals]`).
+///
+/// A speed from differences (the published estimator's, or a sender's)
+/// divides the change of a trailing mean by the last interval alone: after
+/// a long interval it is biased low (on the recorded run the RSU read
+/// 0.16 m/s after a 330 ms gap, the truth 0.38 m/s), and a low speed makes
+/// a close car look safe. So the sample after such an interval supports no
+/// CROSS; its speed still vetoes (the true speed is higher, not lower).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SpeedIntervals {
+    /// RSU (10 Hz nominal: one and a half periods).
+    pub range_ms: u32,
+    /// Wheelchair camera (30 Hz nominal: one and a half frames).
+    pub wheelchair_camera_ms: u32,
+    /// Drone camera (30 Hz nominal: one and a half frames).
+    pub drone_camera_ms: u32,
+}
+
+impl Default for SpeedIntervals {
+    fn default() -> Self {
+        SpeedIntervals {
+            range_ms: 150,
+            wheelchair_camera_ms: 50,
+            drone_camera_ms: 50,
+        }
+    }
+}
+
+impl SpeedIntervals {
+    /// The interval of `s` in nanoseconds.
+    pub fn of(&self, s: Source) -> i64 {
+        i64::from(match s {
+            Source::Range => self.range_ms,
+            Source::WheelchairCamera => self.wheelchair_camera_ms,
+            Source::DroneCamera => self.drone_camera_ms,
+        }) * 1_000_000
+    }
+}
+
 /// Everything that shapes the decisions; loaded from the agent's TOML file.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -133,10 +176,13 @@ pub struct PolicyConfig {
     pub fusion: FusionMethod,
     /// Staleness deadlines.
     pub deadlines: Deadlines,
+    /// Longest sample interval across which a speed counts as known.
+    pub speed_intervals: SpeedIntervals,
     /// Fallback when the drone is lost.
     pub degraded: Degraded,
     /// Ticks a WAIT is held after any dangerous tick (published: 10). The
-    /// hold is never shorter than the deadline of the slowest fresh source.
+    /// hold also lasts until the deadline of every deciding sample has run
+    /// out, counted from the sample's age origin (RSU: 350 ms).
     pub hold_wait_ticks: u32,
     /// How long after a tick's end the clock emits it if no sample did (ms).
     pub tick_grace_ms: u32,
@@ -170,13 +216,14 @@ impl Default for PolicyConfig {
             variant: DangerVariant::Guarded,
             fusion: FusionMethod::Distance,
             deadlines: Deadlines::default(),
+            speed_intervals: SpeedIntervals::default(),
             degraded: Degraded::default(),
             hold_wait_ticks: 10,
             tick_grace_ms: 5,
             max_future_ms: 5,
             max_age_ms: 1000,
             max_catchup_ticks: 500,
-            settle_ms: 200,
+            settle_ms: 100,
             worst_case_speed: MAX_APPROACH_SPEED,
             plausibility: Plausibility::default(),
             clock: ClockPolicy::default(),
@@ -194,6 +241,9 @@ pub enum ConfigError {
     /// A staleness deadline of 0 ms: the source could never be fresh.
     #[error("deadline of {0} must be at least 1 ms")]
     ZeroDeadline(Source),
+    /// A speed interval of 0 ms: no speed could ever be known.
+    #[error("speed interval of {0} must be at least 1 ms")]
+    ZeroSpeedInterval(Source),
     /// A WAIT hold of 0 ticks.
     #[error("hold_wait_ticks must be at least 1")]
     ZeroHold,
@@ -227,6 +277,9 @@ impl PolicyConfig {
         for s in Source::ALL {
             if self.deadlines.of(s) == 0 {
                 return Err(ConfigError::ZeroDeadline(s));
+            }
+            if self.speed_intervals.of(s) == 0 {
+                return Err(ConfigError::ZeroSpeedInterval(s));
             }
         }
         if self.hold_wait_ticks == 0 {
@@ -464,6 +517,10 @@ struct Latest {
     /// The raw measured distance (the estimator's smoothed one may be larger).
     raw: f64,
     speed_known: bool,
+    /// The speed may support CROSS: known, and the interval before this
+    /// sample within the source's speed interval (after a longer one it is
+    /// biased low: it may still veto, never support).
+    speed_supports: bool,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -586,6 +643,9 @@ pub struct Decider {
 struct Judged {
     fresh: SourceSet,
     vetoes: SourceSet,
+    /// The vetoes that only the worst case in time made: the sample, judged
+    /// at its own age origin, was safe.
+    aged_vetoes: SourceSet,
     supports: SourceSet,
 }
 
@@ -813,8 +873,12 @@ impl Decider {
         let deadline = self.cfg.deadlines.of(m.source);
         let slot = &mut self.slots[m.source];
         slot.order.record(m.epoch, m.seq, t);
+        let mut interval_ok = false;
         let (first, n) = match slot.run {
-            Some((first, last, n)) if t.saturating_since(last) <= deadline => (first, n),
+            Some((first, last, n)) if t.saturating_since(last) <= deadline => {
+                interval_ok = t.saturating_since(last) <= self.cfg.speed_intervals.of(m.source);
+                (first, n)
+            }
             Some(_) => {
                 // A gap: the history spans it no longer.
                 slot.estimator = KinematicsEstimator::new(EstimatorConfig::published(m.source));
@@ -840,6 +904,7 @@ impl Decider {
             k,
             raw: m.distance.0,
             speed_known: n >= 2 && t.saturating_since(first) >= merge,
+            speed_supports: n >= 2 && t.saturating_since(first) >= merge && interval_ok,
         });
         slot.delivered_at = Some(tick);
         slot.tick_samples.push(tick, t, m.distance.0);
@@ -965,11 +1030,30 @@ impl Decider {
                 worst <= p.min_distance || g.level().is_none_or(|x| x.is_nan() || x >= p.threshold);
             if veto {
                 j.vetoes = j.vetoes.with(s);
-            } else if l.speed_known && s != Source::DroneCamera && !self.veto_only.contains(s) {
+                if Self::safe_when_taken(p, nearest, &judged) {
+                    j.aged_vetoes = j.aged_vetoes.with(s);
+                }
+            } else if l.speed_supports && s != Source::DroneCamera && !self.veto_only.contains(s) {
                 j.supports = j.supports.with(s);
             }
         }
         j
+    }
+
+    /// Whether a vetoing sample was safe when taken: beyond `min_distance`
+    /// and below the threshold at its own distance (the judged kinematics
+    /// with the worst case in time taken back out). Only on the veto path.
+    fn safe_when_taken(p: &DangerParams, nearest: f64, judged: &Kinematics) -> bool {
+        if nearest <= p.min_distance || nearest.is_nan() {
+            return false;
+        }
+        let at_origin = Kinematics {
+            distance: Meters(nearest),
+            ..*judged
+        };
+        p.guarded(&at_origin)
+            .level()
+            .is_some_and(|x| x < p.threshold)
     }
 
     /// Feeds the tracking fusion of `pending`'s engines every raw sample of
@@ -1080,17 +1164,22 @@ impl Decider {
             // fresh source (the fusion rests on them all); with none fresh,
             // the slowest deadline of all.
             let deciding = if vetoed { j.vetoes } else { j.fresh };
-            let slowest = if deciding.is_empty() {
-                self.cfg.deadlines.max_ns()
-            } else {
-                deciding
-                    .iter()
-                    .map(|s| self.cfg.deadlines.of(s))
-                    .max()
-                    .unwrap_or(0)
-            };
-            let hold = i64::from(self.cfg.hold_wait_ticks).max(ceil_ticks(slowest));
-            let until = t.plus(hold);
+            // The hold covers the deciding samples' freshness, counted from
+            // their own age origin: a sample that vetoes keeps vetoing for as
+            // long as it is fresh (its worst case only gets closer), and after
+            // that the hold bridges its source's gap up to a full deadline
+            // from when it was taken. Counting from the tick instead would add
+            // the sample's age again, a WAIT no data asked for. A veto made by
+            // the worst case in time alone observed no danger, only the
+            // sample's age: it needs no bridge, since it lasts as long as the
+            // sample is the source's newest, and a newer sample answers it.
+            let mut until = t.plus(i64::from(self.cfg.hold_wait_ticks));
+            for s in deciding.iter().filter(|&s| !j.aged_vetoes.contains(s)) {
+                if let Some(l) = self.slots[s].latest {
+                    let expiry = l.time.saturating_add_ns(self.cfg.deadlines.of(s));
+                    until = until.max(Tick::containing(expiry));
+                }
+            }
             st.hold_until = Some(st.hold_until.map_or(until, |u| u.max(until)));
         }
         if st.mode != Some(mode) {
@@ -1300,8 +1389,9 @@ mod tests {
             assert!(x.used[Source::DroneCamera].is_none(), "{x:?}");
             assert_eq!(x.mode, Mode::SingleSensor);
         }
-        // Settling: WAIT for 200 ms after the change, then CROSS again.
-        let settle_end = first_single.time.0 + 200_000_000;
+        // Settling: WAIT for settle_ms after the change, then CROSS again.
+        let settle_end =
+            first_single.time.0 + i64::from(PolicyConfig::default().settle_ms) * 1_000_000;
         assert!(ticks
             .iter()
             .filter(|x| x.time >= first_single.time && x.time.0 < settle_end)
@@ -1566,7 +1656,96 @@ mod tests {
         {
             assert_eq!(x.verdict, Verdict::Wait, "{x:?}");
         }
+        // And no longer: the close sample vetoed on every tick until 2.09 s,
+        // but the hold counts from when it was taken, not from the last
+        // tick it vetoed (which would hold until 2.44 s).
+        assert_eq!(
+            ticks
+                .iter()
+                .find(|x| x.time == ms(1900 + 350 + 10))
+                .map(|x| x.verdict),
+            Some(Verdict::Cross)
+        );
         assert_eq!(ticks.last().unwrap().verdict, Verdict::Cross);
+    }
+
+    #[test]
+    fn a_veto_by_age_alone_ends_when_a_newer_sample_answers_it() {
+        let mut d = Decider::new(PolicyConfig::default());
+        let mut s = Sink::default();
+        // RSU only. A car standing at 0.6 m: safe when each sample is taken
+        // (beyond min_distance 0.5 m, speed 0), a veto from 30 ms of age on
+        // (0.6 - 3.5 m/s x 30 ms < 0.5 m). From 2.0 s it is at 5 m.
+        let mut seq = 0;
+        for t in 0..=3000 {
+            s.clock(&mut d, t);
+            if t % 100 == 0 {
+                seq += 1;
+                let dist = if t < 2000 { 0.6 } else { 5.0 };
+                s.feed(&mut d, &m(Source::Range, seq, t, dist), t).unwrap();
+            }
+        }
+        let ticks = last_per_tick(&s.0);
+        let at = |t_ms| ticks.iter().find(|x| x.time == ms(t_ms)).unwrap();
+        assert_eq!(at(1990).verdict, Verdict::Wait);
+        // The last veto, at 1.99 s, holds for hold_wait_ticks (until 2.09 s),
+        // not for the RSU's deadline from its sample (until 2.25 s): the
+        // sample of 2.0 s has answered what the age of the old one left open.
+        for t in (2000..=2090).step_by(10) {
+            assert_eq!(at(t).verdict, Verdict::Wait, "{:?}", at(t));
+        }
+        assert_eq!(at(2100).verdict, Verdict::Cross, "{:?}", at(2100));
+    }
+
+    #[test]
+    fn the_sample_after_a_long_interval_supports_no_cross() {
+        let mut d = Decider::new(PolicyConfig::default());
+        let mut s = Sink::default();
+        // RSU only, a far car; 10 Hz, but nothing between 1.5 s and 1.8 s:
+        // 300 ms, within the deadline (350 ms) but longer than the RSU's
+        // speed interval (150 ms).
+        let mut seq = 0;
+        for t in 0..=2500 {
+            s.clock(&mut d, t);
+            if t % 100 == 0 && !(1600..1800).contains(&t) {
+                seq += 1;
+                s.feed(&mut d, &m(Source::Range, seq, t, 5.0), t).unwrap();
+            }
+        }
+        let ticks = last_per_tick(&s.0);
+        let at = |t_ms| ticks.iter().find(|x| x.time == ms(t_ms)).unwrap();
+        // Still fresh in the gap, and its speed from before still known.
+        assert_eq!(at(1790).verdict, Verdict::Cross, "{:?}", at(1790));
+        // The sample of 1.8 s supports nothing (a WAIT for want of data, no
+        // hold) until the next regular sample.
+        for t in (1800..=1890).step_by(10) {
+            assert_eq!(at(t).verdict, Verdict::Wait, "{:?}", at(t));
+            assert_eq!(at(t).mode, Mode::SingleSensor);
+        }
+        assert_eq!(at(1900).verdict, Verdict::Cross, "{:?}", at(1900));
+        assert_eq!(d.counters().vetoes[Source::Range], 0);
+
+        // The same gap, but the sample after it sees a close, fast car: its
+        // speed, biased low if anything, still vetoes.
+        let mut d = Decider::new(PolicyConfig::default());
+        let mut s = Sink::default();
+        let mut seq = 0;
+        for t in 0..=1850 {
+            s.clock(&mut d, t);
+            if t % 100 == 0 && !(1600..1800).contains(&t) {
+                seq += 1;
+                let x = if t == 1800 {
+                    Measurement {
+                        kinematics: Some(kin(1.5, 1.5)),
+                        ..m(Source::Range, seq, t, 1.5)
+                    }
+                } else {
+                    m(Source::Range, seq, t, 5.0)
+                };
+                s.feed(&mut d, &x, t).unwrap();
+            }
+        }
+        assert!(d.counters().vetoes[Source::Range] > 0);
     }
 
     #[test]
@@ -1764,6 +1943,12 @@ mod tests {
         assert_eq!(
             c.validate(),
             Err(ConfigError::ZeroDeadline(Source::DroneCamera))
+        );
+        let mut c = PolicyConfig::default();
+        c.speed_intervals.range_ms = 0;
+        assert_eq!(
+            c.validate(),
+            Err(ConfigError::ZeroSpeedInterval(Source::Range))
         );
         let c = PolicyConfig {
             hold_wait_ticks: 0,
