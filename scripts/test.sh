@@ -22,6 +22,9 @@ python3 scripts/host-clock-watch.py "$steps" &
 watch_pid=$!
 trap 'kill "$watch_pid" 2>/dev/null || true; rm -f "$log" "$skips" "$steps" "$failed"' EXIT
 export CROSSING_SKIP_LOG="$skips"
+# The short fuzzing pass of CI: 100 000 structure-aware cases per decoder
+# target (fuzz/tests/decoders.rs; a bare `cargo test` runs 2000).
+export FUZZ_CASES="${FUZZ_CASES:-100000}"
 status=0
 cargo test --release --workspace --all-features --no-fail-fast 2>&1 | tee "$log" || status=$?
 if [ -s "$skips" ]; then
