@@ -3,6 +3,7 @@
 //! what the wheelchair decides.
 
 mod faultlab;
+mod filtered_fusion;
 mod hostile;
 mod inject;
 mod latency;
@@ -48,6 +49,8 @@ enum Command {
     Render(render::Args),
     /// Detection rate and distance error of the marker detector under each filter and level.
     Robustness(render::RobustnessArgs),
+    /// RMSE and unsafe CROSS of distance and tracking fusion with the cameras re-measured under each filter.
+    FilteredFusion(filtered_fusion::FilteredFusionArgs),
     /// Ask an agent for its status counters (a Zenoh get on `<prefix>/<id>/status`).
     Status(status::StatusArgs),
     /// A Zenoh router for the operator station: observers join it as clients; it connects to the wheelchair as a peer.
@@ -93,6 +96,7 @@ fn main() -> anyhow::Result<()> {
         Command::Simulate(a) => rt.block_on(simulate::run(a)),
         Command::Render(a) => rt.block_on(render::run(a)),
         Command::Robustness(a) => render::robustness(a),
+        Command::FilteredFusion(a) => filtered_fusion::run(a),
         Command::Status(a) => rt.block_on(status::run(a)),
         Command::Router(a) => rt.block_on(router::run(a)),
         Command::Faultlab(a) => rt.block_on(faultlab::run(a)),

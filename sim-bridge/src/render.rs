@@ -125,7 +125,7 @@ pub struct RobustnessArgs {
 }
 
 /// Parses `fog:2` (or `none`).
-fn parse_filter(s: &str) -> Result<Filter> {
+pub(crate) fn parse_filter(s: &str) -> Result<Filter> {
     if s == "none" {
         return Ok(Filter::NONE);
     }
@@ -147,22 +147,22 @@ fn parse_filter(s: &str) -> Result<Filter> {
 
 /// One camera to render.
 #[derive(Debug, Clone, Copy)]
-struct Cam {
-    source: Source,
-    render: RenderConfig,
-    lateral_m: f64,
+pub(crate) struct Cam {
+    pub(crate) source: Source,
+    pub(crate) render: RenderConfig,
+    pub(crate) lateral_m: f64,
 }
 
 /// Frame `index` of the plan: when (recording clock, ns) and how far.
 #[derive(Debug, Clone, Copy)]
-struct PlannedFrame {
-    t_ns: i64,
-    distance: f64,
+pub(crate) struct PlannedFrame {
+    pub(crate) t_ns: i64,
+    pub(crate) distance: f64,
 }
 
 /// The frame times and distances along the tracker deliveries of `run`;
 /// also how many frame slots were skipped (gaps, too close).
-fn plan(run: &Run, fps: f64) -> Result<(Vec<PlannedFrame>, usize)> {
+pub(crate) fn plan(run: &Run, fps: f64) -> Result<(Vec<PlannedFrame>, usize)> {
     if !(fps.is_finite() && fps > 0.0 && fps <= 240.0) {
         bail!("--fps must be in (0, 240], not {fps}");
     }
@@ -245,7 +245,7 @@ fn cameras(a: &Args) -> Result<Vec<Cam>> {
 }
 
 /// Renders one frame of `cam` (with the filter).
-fn frame(
+pub(crate) fn frame(
     r: &mut Renderer,
     cam: &Cam,
     filter: Filter,
