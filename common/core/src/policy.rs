@@ -1286,6 +1286,30 @@ mod tests {
 
     /// Feeds the given sources every 30 ms from `from_ms` to `until_ms` at
     /// distance `dist(t)`; the clock ticks every ms.
+    /// A fresh default decider fed on the RSU alone: a clock reading every
+    /// millisecond up to `until_ms` and, every 100 ms, the sample
+    /// `sample(t_ms)` returns (its `seq` numbered here), or none. Returns
+    /// the decider and the last decision of every tick.
+    fn rsu_every_100ms(
+        until_ms: i64,
+        sample: impl Fn(i64) -> Option<Measurement>,
+    ) -> (Decider, Vec<Decision>) {
+        let mut d = Decider::new(PolicyConfig::default());
+        let mut s = Sink::default();
+        let mut seq = 0;
+        for t in 0..=until_ms {
+            s.clock(&mut d, t);
+            if t % 100 == 0 {
+                if let Some(x) = sample(t) {
+                    seq += 1;
+                    s.feed(&mut d, &Measurement { seq, ..x }, t).unwrap();
+                }
+            }
+        }
+        let ticks = last_per_tick(&s.0);
+        (d, ticks)
+    }
+
     fn run_with(
         d: &mut Decider,
         from_ms: i64,
@@ -1631,19 +1655,11 @@ mod tests {
 
     #[test]
     fn wait_hold_covers_the_rsu_gap() {
-        let mut d = Decider::new(PolicyConfig::default());
-        let mut s = Sink::default();
         // RSU only (local fusion off: single-sensor on the RSU), far car.
-        let mut seq = 0;
-        for t in 0..=3000 {
-            s.clock(&mut d, t);
-            if t % 100 == 0 && t != 2000 {
-                seq += 1;
-                let dist = if t == 1900 { 0.3 } else { 5.0 };
-                s.feed(&mut d, &m(Source::Range, seq, t, dist), t).unwrap();
-            }
-        }
-        let ticks = last_per_tick(&s.0);
+        let (_, ticks) = rsu_every_100ms(3000, |t| {
+            let dist = if t == 1900 { 0.3 } else { 5.0 };
+            (t != 2000).then(|| m(Source::Range, 0, t, dist))
+        });
         assert_eq!(
             ticks.iter().find(|x| x.time == ms(1800)).map(|x| x.verdict),
             Some(Verdict::Cross)
@@ -1671,21 +1687,13 @@ mod tests {
 
     #[test]
     fn a_veto_by_age_alone_ends_when_a_newer_sample_answers_it() {
-        let mut d = Decider::new(PolicyConfig::default());
-        let mut s = Sink::default();
         // RSU only. A car standing at 0.6 m: safe when each sample is taken
         // (beyond min_distance 0.5 m, speed 0), a veto from 30 ms of age on
         // (0.6 - 3.5 m/s x 30 ms < 0.5 m). From 2.0 s it is at 5 m.
-        let mut seq = 0;
-        for t in 0..=3000 {
-            s.clock(&mut d, t);
-            if t % 100 == 0 {
-                seq += 1;
-                let dist = if t < 2000 { 0.6 } else { 5.0 };
-                s.feed(&mut d, &m(Source::Range, seq, t, dist), t).unwrap();
-            }
-        }
-        let ticks = last_per_tick(&s.0);
+        let (_, ticks) = rsu_every_100ms(3000, |t| {
+            let dist = if t < 2000 { 0.6 } else { 5.0 };
+            Some(m(Source::Range, 0, t, dist))
+        });
         let at = |t_ms| ticks.iter().find(|x| x.time == ms(t_ms)).unwrap();
         assert_eq!(at(1990).verdict, Verdict::Wait);
         // The last veto, at 1.99 s, holds for hold_wait_ticks (until 2.09 s),
@@ -1699,20 +1707,11 @@ mod tests {
 
     #[test]
     fn the_sample_after_a_long_interval_supports_no_cross() {
-        let mut d = Decider::new(PolicyConfig::default());
-        let mut s = Sink::default();
         // RSU only, a far car; 10 Hz, but nothing between 1.5 s and 1.8 s:
         // 300 ms, within the deadline (350 ms) but longer than the RSU's
         // speed interval (150 ms).
-        let mut seq = 0;
-        for t in 0..=2500 {
-            s.clock(&mut d, t);
-            if t % 100 == 0 && !(1600..1800).contains(&t) {
-                seq += 1;
-                s.feed(&mut d, &m(Source::Range, seq, t, 5.0), t).unwrap();
-            }
-        }
-        let ticks = last_per_tick(&s.0);
+        let gap = |t: i64| (1600..1800).contains(&t);
+        let (d, ticks) = rsu_every_100ms(2500, |t| (!gap(t)).then(|| m(Source::Range, 0, t, 5.0)));
         let at = |t_ms| ticks.iter().find(|x| x.time == ms(t_ms)).unwrap();
         // Still fresh in the gap, and its speed from before still known.
         assert_eq!(at(1790).verdict, Verdict::Cross, "{:?}", at(1790));
@@ -1727,24 +1726,15 @@ mod tests {
 
         // The same gap, but the sample after it sees a close, fast car: its
         // speed, biased low if anything, still vetoes.
-        let mut d = Decider::new(PolicyConfig::default());
-        let mut s = Sink::default();
-        let mut seq = 0;
-        for t in 0..=1850 {
-            s.clock(&mut d, t);
-            if t % 100 == 0 && !(1600..1800).contains(&t) {
-                seq += 1;
-                let x = if t == 1800 {
-                    Measurement {
-                        kinematics: Some(kin(1.5, 1.5)),
-                        ..m(Source::Range, seq, t, 1.5)
-                    }
-                } else {
-                    m(Source::Range, seq, t, 5.0)
-                };
-                s.feed(&mut d, &x, t).unwrap();
-            }
-        }
+        let (d, _) = rsu_every_100ms(1850, |t| {
+            (!gap(t)).then(|| match t {
+                1800 => Measurement {
+                    kinematics: Some(kin(1.5, 1.5)),
+                    ..m(Source::Range, 0, t, 1.5)
+                },
+                _ => m(Source::Range, 0, t, 5.0),
+            })
+        });
         assert!(d.counters().vetoes[Source::Range] > 0);
     }
 
