@@ -152,3 +152,42 @@ pub fn run_ok<S: AsRef<std::ffi::OsStr>>(name: &str, args: &[S]) -> Vec<u8> {
     );
     out.stdout
 }
+
+/// `wheelchair evaluate --format json` of the dataset `csv`, parsed.
+pub fn evaluate_json(csv: &Path) -> serde_json::Value {
+    let out = run_ok(
+        "wheelchair",
+        &[
+            "evaluate".as_ref(),
+            "--format".as_ref(),
+            "json".as_ref(),
+            csv.as_os_str(),
+        ],
+    );
+    serde_json::from_slice(&out).expect("wheelchair evaluate prints JSON")
+}
+
+/// Runs `wheelchair evaluate CSV --plot DIR` and checks that each of
+/// `figures` is a PNG with content (over 10 kB); removes DIR afterwards.
+pub fn assert_evaluate_plots(csv: &Path, label: &str, figures: &[&str]) {
+    let dir = temp_dir(label);
+    run_ok(
+        "wheelchair",
+        &[
+            "evaluate".as_ref(),
+            csv.as_os_str(),
+            "--plot".as_ref(),
+            dir.as_os_str(),
+        ],
+    );
+    for f in figures {
+        let bytes = std::fs::read(dir.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{f} is a PNG");
+        assert!(
+            bytes.len() > 10_000,
+            "{f} has content ({} bytes)",
+            bytes.len()
+        );
+    }
+    let _ = std::fs::remove_dir_all(dir);
+}

@@ -39,16 +39,7 @@ fn rmse_column_matches_the_paper() {
 #[test]
 fn evaluate_binary_prints_the_table_as_json() {
     let Some(p) = dataset_path() else { return };
-    let out = crossing_tests::run_ok(
-        "wheelchair",
-        &[
-            "evaluate".as_ref(),
-            "--format".as_ref(),
-            "json".as_ref(),
-            p.as_os_str(),
-        ],
-    );
-    let v: serde_json::Value = serde_json::from_slice(&out).unwrap();
+    let v = crossing_tests::evaluate_json(&p);
     let rows = v["rows"].as_array().unwrap();
     let names: Vec<&str> = rows.iter().map(|r| r["name"].as_str().unwrap()).collect();
     assert_eq!(
@@ -80,26 +71,11 @@ fn evaluate_binary_prints_the_table_as_json() {
 #[test]
 fn evaluate_binary_writes_the_figures() {
     let Some(p) = dataset_path() else { return };
-    let dir = crossing_tests::temp_dir("plots");
-    crossing_tests::run_ok(
-        "wheelchair",
-        &[
-            "evaluate".as_ref(),
-            p.as_os_str(),
-            "--plot".as_ref(),
-            dir.as_os_str(),
-        ],
+    crossing_tests::assert_evaluate_plots(
+        &p,
+        "plots",
+        &["distance.png", "danger_sources.png", "danger_fusions.png"],
     );
-    for f in ["distance.png", "danger_sources.png", "danger_fusions.png"] {
-        let bytes = std::fs::read(dir.join(f)).unwrap();
-        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{f} is a PNG");
-        assert!(
-            bytes.len() > 10_000,
-            "{f} has content ({} bytes)",
-            bytes.len()
-        );
-    }
-    let _ = std::fs::remove_dir_all(dir);
 }
 
 /// An independent batch computation of the two smoothed fusions, written

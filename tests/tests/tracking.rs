@@ -7,20 +7,7 @@
 //! from the sensor models (nothing is fitted to the run). The test asserts
 //! what holds, with a margin, and prints the honest figures.
 
-use crossing_tests::dataset_path;
-
-fn evaluate_json(p: &std::path::Path) -> serde_json::Value {
-    let out = crossing_tests::run_ok(
-        "wheelchair",
-        &[
-            "evaluate".as_ref(),
-            "--format".as_ref(),
-            "json".as_ref(),
-            p.as_os_str(),
-        ],
-    );
-    serde_json::from_slice(&out).unwrap()
-}
+use crossing_tests::{dataset_path, evaluate_json};
 
 #[test]
 fn evaluate_prints_a_tracking_row_beside_the_papers_rows() {
@@ -77,26 +64,11 @@ fn evaluate_prints_a_tracking_row_beside_the_papers_rows() {
 #[test]
 fn evaluate_plots_the_tracking_estimate_with_its_band() {
     let Some(p) = dataset_path() else { return };
-    let dir = crossing_tests::temp_dir("tracking-plots");
-    crossing_tests::run_ok(
-        "wheelchair",
-        &[
-            "evaluate".as_ref(),
-            p.as_os_str(),
-            "--plot".as_ref(),
-            dir.as_os_str(),
-        ],
+    crossing_tests::assert_evaluate_plots(
+        &p,
+        "tracking-plots",
+        &["tracking.png", "tracking_danger.png"],
     );
-    for f in ["tracking.png", "tracking_danger.png"] {
-        let bytes = std::fs::read(dir.join(f)).unwrap();
-        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{f} is a PNG");
-        assert!(
-            bytes.len() > 10_000,
-            "{f} has content ({} bytes)",
-            bytes.len()
-        );
-    }
-    let _ = std::fs::remove_dir_all(dir);
 }
 
 /// Every simulator scene, 50 seeds, through the live policy exactly as

@@ -22,13 +22,18 @@ fn state(d: f64) -> Option<Kinematics> {
     })
 }
 
-fn engine_tick(c: &mut Criterion) {
-    let mut e = FusionEngine::new(FusionConfig {
+/// The engine over all three sources with the live options.
+fn live_engine() -> FusionEngine {
+    FusionEngine::new(FusionConfig {
         params: DangerParams::default(),
         variant: DangerVariant::Guarded,
         members: SourceSet::ALL,
         options: crossing_core::fusion::FusionOptions::LIVE,
-    });
+    })
+}
+
+fn engine_tick(c: &mut Criterion) {
+    let mut e = live_engine();
     let mut t = 0i64;
     c.bench_function("engine tick, three sources", |b| {
         b.iter(|| {
@@ -61,12 +66,7 @@ fn engine_tick(c: &mut Criterion) {
 /// every 3), then the engine step that predicts the track to the tick and
 /// judges its worst case. The engine is a fixed-size value: no allocation.
 fn tracking_tick(c: &mut Criterion) {
-    let mut e = FusionEngine::new(FusionConfig {
-        params: DangerParams::default(),
-        variant: DangerVariant::Guarded,
-        members: SourceSet::ALL,
-        options: crossing_core::fusion::FusionOptions::LIVE,
-    });
+    let mut e = live_engine();
     let mut t = 0i64;
     let mut tick = 0u64;
     c.bench_function("tracking tick, three sources", |b| {

@@ -80,6 +80,15 @@ impl Default for Degraded {
     }
 }
 
+/// Source `s`'s value among three per-source milliseconds, in nanoseconds.
+fn ms_of(s: Source, range_ms: u32, wheelchair_camera_ms: u32, drone_camera_ms: u32) -> i64 {
+    i64::from(match s {
+        Source::Range => range_ms,
+        Source::WheelchairCamera => wheelchair_camera_ms,
+        Source::DroneCamera => drone_camera_ms,
+    }) * 1_000_000
+}
+
 /// Staleness deadlines per source, in milliseconds.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -105,11 +114,12 @@ impl Default for Deadlines {
 impl Deadlines {
     /// The deadline of `s` in nanoseconds.
     pub fn of(&self, s: Source) -> i64 {
-        i64::from(match s {
-            Source::Range => self.range_ms,
-            Source::WheelchairCamera => self.wheelchair_camera_ms,
-            Source::DroneCamera => self.drone_camera_ms,
-        }) * 1_000_000
+        ms_of(
+            s,
+            self.range_ms,
+            self.wheelchair_camera_ms,
+            self.drone_camera_ms,
+        )
     }
 
     /// The longest deadline, in nanoseconds.
@@ -155,11 +165,12 @@ impl Default for SpeedIntervals {
 impl SpeedIntervals {
     /// The interval of `s` in nanoseconds.
     pub fn of(&self, s: Source) -> i64 {
-        i64::from(match s {
-            Source::Range => self.range_ms,
-            Source::WheelchairCamera => self.wheelchair_camera_ms,
-            Source::DroneCamera => self.drone_camera_ms,
-        }) * 1_000_000
+        ms_of(
+            s,
+            self.range_ms,
+            self.wheelchair_camera_ms,
+            self.drone_camera_ms,
+        )
     }
 }
 
