@@ -9,8 +9,9 @@
 //!   in the wheelchair's status is within 1 ms of the injected one, and the
 //!   estimate converged within 3 s of the drone's start.
 //! * A 300 ms step of the drone's clock mid-run: detected, the drone is
-//!   veto-only until re-estimated (no full mode, no CROSS resting on its
-//!   samples), then takes part again with the new offset.
+//!   veto-only until re-estimated at the fast exchange period (no full
+//!   mode, no CROSS resting on its samples), then takes part again with the
+//!   new offset.
 //!
 //! Times in assertions come from recorded stamps. Every recording must
 //! replay (`wheelchair evaluate`) to its live decisions.
@@ -23,7 +24,7 @@ use std::sync::Mutex;
 use std::time::Duration;
 
 use crossing_core::clock_offset::{ClockPolicy, SyncState};
-use crossing_core::policy::{Decision, Mode};
+use crossing_core::policy::{Decision, Mode, PolicyConfig};
 use crossing_core::{Source, TimeNs, Verdict};
 use crossing_data::record::InputEvent;
 use crossing_tests::rig::{Endpoints, Recording, Rig};
@@ -284,14 +285,24 @@ fn a_step_of_the_drone_clock_makes_it_veto_only_until_re_estimated() {
         (detected.0 - step_at) / MS,
         (resynced.0 - detected.0) / MS
     );
+    // After a step the exchanges run at the fast period (100 ms): two more
+    // make the estimate, well before the slow period's second.
+    assert!(
+        resynced.0 - detected.0 < 1_000 * MS,
+        "re-estimated at the fast period after the step"
+    );
     // From the step until re-estimated: the drone never supports CROSS and
     // no full mode rests on it (its samples are refused as future, or
-    // forgotten at the detection).
+    // forgotten at the detection). A tick is decided `tick_grace_ms` after
+    // its end, so one that ends within that grace before the re-estimate
+    // already decides with it (and with drone samples mapped by it): the
+    // window ends at the last tick decided before the re-estimate.
+    let grace_ns = i64::from(PolicyConfig::default().tick_grace_ms) * MS;
     let between: Vec<&Decision> = r
         .rec
         .decisions
         .iter()
-        .filter(|d| d.time.0 > step_at && d.time.0 < resynced.0)
+        .filter(|d| d.time.0 > step_at && d.time.0 + grace_ns < resynced.0)
         .collect();
     assert!(!between.is_empty());
     // A drone sample captured before the step was mapped with the offset

@@ -50,9 +50,11 @@ fn assert_every_bound(report: &Value) {
             "{name}: unsafe CROSS (truth dangerous for more than R): {} {}",
             f["safety"], f["failures"]
         );
-        // (A killed wheelchair may be down for the whole dangerous stretch.)
+        // (A killed wheelchair may be down for the whole dangerous stretch;
+        // the steady feed's car stands far off and is never dangerous.)
         assert!(
             f["fault"] == "kill_wheelchair"
+                || report["feed"] == "steady"
                 || f["safety"]["dangerous_ticks"].as_u64().unwrap_or(0) > 0,
             "{name}: the moving car was dangerous at some point: {}",
             f["safety"]

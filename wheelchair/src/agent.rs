@@ -418,7 +418,6 @@ impl Drop for Pending {
 /// often until the estimator's window is half full.
 async fn clock_exchange(session: zenoh::Session, key: String, agent: Arc<Mutex<Agent>>) {
     loop {
-        let converged = lock(&agent).core.clock_samples(Source::DroneCamera) >= WINDOW / 2;
         let pending = Arc::new(Pending {
             answered: AtomicBool::new(false),
             agent: agent.clone(),
@@ -456,11 +455,14 @@ async fn clock_exchange(session: zenoh::Session, key: String, agent: Arc<Mutex<A
             tracing::debug!("clock query on {key} failed: {e}");
         }
         drop(pending);
-        tokio::time::sleep(if converged {
-            CLOCK_PERIOD
-        } else {
-            CLOCK_FAST_PERIOD
-        })
-        .await;
+        // Whether to slow down is read after this query's reply had the
+        // fast period to arrive: the reply that reveals a step of the
+        // drone's clock restarts the window, and the re-estimate then needs
+        // two more exchanges at the fast period, not a whole slow one first
+        // (the drone is veto-only until then).
+        tokio::time::sleep(CLOCK_FAST_PERIOD).await;
+        if lock(&agent).core.clock_samples(Source::DroneCamera) >= WINDOW / 2 {
+            tokio::time::sleep(CLOCK_PERIOD.saturating_sub(CLOCK_FAST_PERIOD)).await;
+        }
     }
 }

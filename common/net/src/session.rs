@@ -43,13 +43,16 @@ pub const MAX_ZENOH_MESSAGE_BYTES: usize = crossing_wire::wire::MAX_FRAME_BYTES 
 /// (the deployment files written by `crossing-deploy zenoh-config` hold the
 /// same ones): Zenoh key path and JSON5 value. See
 /// [`NetArgs::zenoh_config`] for why these values.
-pub const DEFAULT_SETTINGS: [(&str, &str); 6] = [
+pub const DEFAULT_SETTINGS: [(&str, &str); 7] = [
     ("transport/link/tx/lease", "2000"),
     ("transport/link/tx/keep_alive", "4"),
     (
         "connect/retry",
-        "{ period_init_ms: 50, period_max_ms: 250, period_increase_factor: 2 }",
+        "{ period_init_ms: 50, period_max_ms: 100, period_increase_factor: 2 }",
     ),
+    // One connection attempt (TCP, TLS and Zenoh's handshakes) is given up
+    // after this, so the next one starts: see `NetArgs::zenoh_config`.
+    ("transport/unicast/open_timeout", "500"),
     ("connect/timeout_ms", "-1"),
     ("connect/exit_on_failure", "false"),
     // MAX_ZENOH_MESSAGE_BYTES (1 MiB + 64 KiB), spelled out for a const.
@@ -67,15 +70,21 @@ impl NetArgs {
     /// a 2 s lease with 4 keep-alives (a silent peer is dropped by Zenoh
     /// itself within 2 s; the wheelchair's own 100 ms deadline acts much
     /// sooner), and reconnection retried from 50 ms, doubling, at most every
-    /// 250 ms, so a healed link is used again quickly.
+    /// 100 ms, each attempt given up after 500 ms, so a healed link is used
+    /// again quickly.
     ///
     /// Measured in the fault laboratory (`sim-bridge faultlab`, TCP between
     /// namespaces): a partition longer than the lease closes the session,
     /// and the time from the heal to full fusion is then the wait for the
-    /// next reconnection attempt plus one handshake. With the earlier
-    /// 1 s retry ceiling it reached 0.58 s (of a 1 s budget); the 250 ms
-    /// ceiling bounds that wait at a quarter second, for one connection
-    /// attempt every 250 ms to an absent peer. The lease stays at 2 s: at
+    /// next connection attempt's SYN plus one handshake. An attempt started
+    /// during the partition waits on TCP's SYN retransmissions (1 s, then
+    /// 2 s, 4 s apart) for as long as Zenoh's open timeout allows, 10 s by
+    /// default: heal to full then took 50 ms to 0.98 s (of a 1 s budget)
+    /// whatever the retry ceiling. A 500 ms open timeout gives each attempt
+    /// one SYN and starts the next at most 100 ms later, so a healed link is
+    /// tried again within 0.6 s (measured: 0.42 to 0.58 s from heal to full
+    /// fusion with a 250 ms ceiling); 500 ms still holds a TLS handshake of
+    /// about five round trips over a 100 ms radio link. The lease stays at 2 s: at
     /// 10 % and 30 % loss over TCP it never expired and the drone's data
     /// stayed fresh; a shorter lease would close healthy-but-lossy sessions
     /// and make recovery, not detection, the bottleneck (detection is the
