@@ -82,8 +82,8 @@ impl NetArgs {
     /// default: heal to full then took 50 ms to 0.98 s (of a 1 s budget)
     /// whatever the retry ceiling. A 500 ms open timeout gives each attempt
     /// one SYN and starts the next at most 100 ms later, so a healed link is
-    /// tried again within 0.6 s (measured: 0.42 to 0.58 s from heal to full
-    /// fusion with a 250 ms ceiling); 500 ms still holds a TLS handshake of
+    /// tried again within 0.6 s (measured: 0.25 to 0.58 s from heal to full
+    /// fusion over 12 repeats, docs/faultlab.md); 500 ms still holds a TLS handshake of
     /// about five round trips over a 100 ms radio link. The lease stays at 2 s: at
     /// 10 % and 30 % loss over TCP it never expired and the drone's data
     /// stayed fresh; a shorter lease would close healthy-but-lossy sessions
