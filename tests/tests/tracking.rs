@@ -30,8 +30,8 @@ fn evaluate_prints_a_tracking_row_beside_the_papers_rows() {
         d_rmse <= 0.30,
         rec >= 0.98 && prec >= 0.90
     );
-    // What holds (measured: distance RMSE 0.432 m, recall 0.956,
-    // precision 0.715, accuracy 0.729), with a margin.
+    // What holds (measured: distance RMSE 0.395 m, recall 0.963,
+    // precision 0.709, accuracy 0.724), with a margin.
     assert!(d_rmse < 0.50, "distance RMSE {d_rmse}");
     assert!(rec >= 0.93, "recall {rec}");
     assert!(prec >= 0.65, "precision {prec}");

@@ -153,10 +153,16 @@ pub struct TrackingConfig {
     pub wheelchair_camera: SensorNoise,
     /// The drone camera's noise.
     pub drone_camera: SensorNoise,
-    /// Spectral density of the white jerk (m²/s⁵). Default 4.5: the
-    /// simulator's cars change their acceleration by up to 1.5 m/s² at once
-    /// (`deceleration_mps2`); `q = 1.5² / 0.5 s` lets the acceleration's
-    /// 1σ random walk cover that step within half a second.
+    /// Spectral density of the white jerk (m²/s⁵). Default 0.72: the
+    /// simulator's busiest scene, `stop_and_go`, changes its acceleration
+    /// by 1.5, 1.5, 1.0 and 1.0 m/s² in 9 s (`deceleration_mps2`,
+    /// `acceleration_mps2`); a white jerk of density `q = Σ Δa² / T =
+    /// 6.5 / 9` gives the acceleration the same mean square increments.
+    /// The earlier 4.5 (`1.5² / 0.5 s`: the acceleration's 1σ random walk
+    /// covering a 1.5 m/s² step within half a second) answered a step
+    /// faster but kept the filter's memory so short that the speed of a
+    /// standing car stayed uncertain by 0.2–0.45 m/s, and its 2σ margin
+    /// kept the car dangerous.
     pub jerk_psd: f64,
     /// σ of the speed of a new track (m/s). Default 3.5, the robots' top
     /// speed (`MAX_APPROACH_SPEED`): a new track knows nothing of the speed,
@@ -205,7 +211,7 @@ impl Default for TrackingConfig {
             range: SensorNoise::RANGE,
             wheelchair_camera: SensorNoise::WHEELCHAIR_CAMERA,
             drone_camera: SensorNoise::DRONE_CAMERA,
-            jerk_psd: 4.5,
+            jerk_psd: 0.72,
             initial_speed_sigma_mps: MAX_APPROACH_SPEED,
             initial_accel_sigma_mps2: 1.5,
             gate_nis: 10.83,
