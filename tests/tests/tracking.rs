@@ -30,12 +30,13 @@ fn evaluate_prints_a_tracking_row_beside_the_papers_rows() {
         d_rmse <= 0.30,
         rec >= 0.98 && prec >= 0.90
     );
-    // What holds (measured: distance RMSE 0.395 m, recall 0.963,
-    // precision 0.709, accuracy 0.724), with a margin.
+    // What holds (measured: distance RMSE 0.463 m, recall 0.934,
+    // precision 0.815, accuracy 0.822), with a margin.
     assert!(d_rmse < 0.50, "distance RMSE {d_rmse}");
-    assert!(rec >= 0.93, "recall {rec}");
-    assert!(prec >= 0.65, "precision {prec}");
-    // Its recall is above every published fusion's on this run.
+    assert!(rec >= 0.92, "recall {rec}");
+    assert!(prec >= 0.78, "precision {prec}");
+    // Its accuracy is above every published fusion's on this run, and its
+    // recall above distance and voting fusion's.
     for name in ["distance_fusion", "danger_fusion", "voting_fusion"] {
         let row = v["rows"]
             .as_array()
@@ -43,8 +44,12 @@ fn evaluate_prints_a_tracking_row_beside_the_papers_rows() {
             .iter()
             .find(|x| x["name"] == name)
             .unwrap();
-        let other = row["recall"].as_f64().unwrap();
-        assert!(rec > other, "recall {rec} vs {name} {other}");
+        let other = row["accuracy"].as_f64().unwrap();
+        assert!(acc > other, "accuracy {acc} vs {name} {other}");
+        if name != "danger_fusion" {
+            let other = row["recall"].as_f64().unwrap();
+            assert!(rec > other, "recall {rec} vs {name} {other}");
+        }
     }
     // The window starts with the first source (the RSU at 4.23 s).
     assert!((get("window_start_s") - 4.23).abs() < 1e-9, "{r}");
@@ -76,7 +81,10 @@ fn evaluate_plots_the_tracking_estimate_with_its_band() {
 /// the binaries use): the tracking fusion against distance fusion, unsafe
 /// CROSS ticks (the truth-based metric of `crossing_core::safety`) and
 /// needless WAIT ticks (WAIT while the truth is safe). Asserted: no unsafe
-/// CROSS for either fusion in any scene, with either degraded policy.
+/// CROSS for either fusion in any scene, with either degraded policy; with
+/// `degraded = local` (where the fusion decides) fewer needless WAIT ticks
+/// with tracking than with distance fusion in every scene (the issue's
+/// target), and never more with the default policy.
 #[test]
 fn simulator_scenes_tracking_against_distance_fusion() {
     use crossing_core::fusion::FusionMethod;
@@ -119,9 +127,16 @@ fn simulator_scenes_tracking_against_distance_fusion() {
             );
             assert_eq!(unsafe_[1], 0, "{kind}: tracking fusion crossed unsafely");
             assert_eq!(unsafe_[0], 0, "{kind}: distance fusion crossed unsafely");
-            // The target "fewer needless WAIT than distance fusion"
-            // is not met in every scene (see the printed counts and the
-            // README); it is reported, not asserted.
+            if degraded == Degraded::Local {
+                assert!(
+                    needless[1] < needless[0],
+                    "{kind}: tracking {} needless WAIT ticks, distance fusion {}",
+                    needless[1],
+                    needless[0]
+                );
+            } else {
+                assert!(needless[1] <= needless[0], "{kind}: {needless:?}");
+            }
             fewer.push((kind, needless[1] < needless[0]));
         }
         println!("  fewer needless WAIT with tracking: {fewer:?}");
@@ -214,16 +229,23 @@ fn two_cars_the_track_moves_to_the_second_car_after_the_first_passes() {
 #[test]
 fn tracking_noise_is_the_simulators_sensor_models() {
     use crossing_core::tracking::SensorNoise;
+    use crossing_core::tracking::{MIN_OF_FOUR_MEAN, MIN_OF_FOUR_SIGMA};
     use crossing_data::scenario::{CameraModel, RangeSensorModel};
-    assert_eq!(
-        SensorNoise::RANGE.sigma_fraction,
-        RangeSensorModel::default().sigma_fraction
-    );
+    // The RSU reports the minimum of four readings of the simulator's σ.
+    let rsu = RangeSensorModel::default();
+    assert_eq!(rsu.readings, 4);
+    let (range, sim) = (SensorNoise::RANGE, rsu.sigma_fraction);
+    assert!((range.sigma_fraction - MIN_OF_FOUR_SIGMA * sim).abs() < 5e-4);
+    assert!((range.short_fraction + MIN_OF_FOUR_MEAN * sim).abs() < 5e-4);
+    assert_eq!(range.scale_sigma, 0.0);
     for (noise, cam) in [
         (SensorNoise::WHEELCHAIR_CAMERA, CameraModel::wheelchair()),
         (SensorNoise::DRONE_CAMERA, CameraModel::drone()),
     ] {
-        assert_eq!(noise.sigma_fraction, cam.scale_sigma, "{cam:?}");
+        // The per-run scale error is a state, the jitter white.
+        assert_eq!(noise.scale_sigma, cam.scale_sigma, "{cam:?}");
+        assert_eq!(noise.sigma_fraction, 0.0, "{cam:?}");
+        assert_eq!(noise.short_fraction, 0.0, "{cam:?}");
         assert_eq!(noise.box_jitter_px, cam.jitter_px, "{cam:?}");
         assert!(
             (noise.width_focal_m_px - cam.object_width_m * cam.focal_px).abs() < 1e-9,

@@ -1,16 +1,25 @@
 //! The tracking fusion's filter: one constant-acceleration Kalman filter over
-//! the car's distance, approach speed and approach acceleration, fed
-//! asynchronously by every source's raw distances, each with its own
-//! measurement noise.
+//! the car's distance, approach speed and approach acceleration, and each
+//! camera's scale error, fed asynchronously by every source's raw
+//! distances, each with its own measurement noise.
 //!
-//! * **State** `x = [d, v, a]`: distance (m), approach speed `v = -ḋ` (m/s,
-//!   positive when closing), approach acceleration `a = v̇` (m/s², positive
-//!   when the closing speed grows: the physical sign). White-jerk process
-//!   noise of spectral density [`TrackingConfig::jerk_psd`].
-//! * **Measurements** `z = d + w`, `w ~ N(0, σ²)` with σ from the sensor's
-//!   noise model ([`SensorNoise`]) evaluated at the *predicted* distance (a
-//!   camera's σ grows with d², so judging a 336 m reading at its own
-//!   distance would call it merely noisy).
+//! * **State** `x = [d, v, a, b_w, b_d]`: distance (m), approach speed
+//!   `v = -ḋ` (m/s, positive when closing), approach acceleration `a = v̇`
+//!   (m/s², positive when the closing speed grows: the physical sign), and
+//!   the relative scale errors of the wheelchair's and the drone's camera.
+//!   White-jerk process noise of spectral density
+//!   [`TrackingConfig::jerk_psd`].
+//! * **Measurements**: the RSU `z = d + w`; a camera `z = d (1 + b) + w`
+//!   (an extended Kalman filter: linearised at the prediction). A camera's
+//!   scale error (a wrong assumed width or focal length) is the same on
+//!   every frame of a run, so it is a state the filter learns against the
+//!   other sources, not white noise: counted as white noise it made the
+//!   filter distrust each frame several times more than the box jitter
+//!   warrants, and so doubt the speed of a standing car by 0.2 m/s.
+//!   `w ~ N(0, σ²)` with σ from the sensor's white-noise model
+//!   ([`SensorNoise`]) evaluated at the *predicted* distance (a camera's σ
+//!   grows with d², so judging a 336 m reading at its own distance would
+//!   call it merely noisy).
 //! * **Out-of-sequence samples** (a stamp older than the newest one used):
 //!   the last [`HISTORY`] accepted measurements are kept with the filter
 //!   state just before each; the state before the first newer one is
@@ -39,7 +48,7 @@
 //! Fixed-size `nalgebra` matrices and arrays only: no heap, `Clone` is a
 //! copy of about a kilobyte.
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Matrix5, Vector5};
 use serde::{Deserialize, Serialize};
 
 use crate::danger::Kinematics;
@@ -53,17 +62,33 @@ use crate::units::{Meters, MetersPerSecond, MetersPerSecond2, Seconds, TimeNs};
 /// than one camera frame.
 pub const HISTORY: usize = 8;
 
+/// The smallest of four independent N(0, 1) samples (order statistics):
+/// its mean is −1.029 and its σ 0.701. The RSU reports the minimum of four
+/// readings, so its noise is these times one reading's σ.
+pub const MIN_OF_FOUR_MEAN: f64 = -1.029;
+/// See [`MIN_OF_FOUR_MEAN`].
+pub const MIN_OF_FOUR_SIGMA: f64 = 0.701;
+
+/// A camera's scale error may drift by its own σ over this long (s): the
+/// random walk that keeps the filter from ever being certain of it (a
+/// camera's pose and the light change during a run).
+pub const SCALE_DRIFT_S: f64 = 60.0;
+
 /// Upper bound of a NIS entering a source's moving average, so one wild
 /// sample cannot ruin a source's trust for long.
 pub const NIS_CAP: f64 = 100.0;
 
-/// The measurement noise of one sensor, as a function of the distance:
-/// `σ(d)² = (fraction·d)² + (d²·jitter_px / (W·f))² + floor²`.
+/// The measurement model of one sensor: it reads `d (1 - short_fraction +
+/// b) + w`, with white noise `w` of
+/// `σ(d)² = (fraction·d)² + (d²·jitter_px / (W·f))² + floor²`
+/// and, for a camera, a per-run scale error `b` of σ `scale_sigma`.
 ///
-/// The first term is a relative error (the RSU's accuracy; a camera's
-/// per-run scale error of its assumed width or focal length), the second a
-/// camera's bounding-box jitter through triangle similarity
+/// The first white term is a relative error (the RSU's accuracy), the
+/// second a camera's bounding-box jitter through triangle similarity
 /// (`∂d/∂w = d² / (W·f)`), the third a floor so that σ never reaches 0.
+/// `short_fraction` is a known mean shortfall (the RSU's minimum of four
+/// readings). The scale error is not white (it is the same on every frame
+/// of a run): the filter estimates it as a state ([`Tracker`]).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SensorNoise {
@@ -75,6 +100,11 @@ pub struct SensorNoise {
     pub width_focal_m_px: f64,
     /// Smallest σ (m).
     pub floor_m: f64,
+    /// σ of the per-run relative scale error (a state of the filter); 0
+    /// for a range sensor, whose error is white.
+    pub scale_sigma: f64,
+    /// Mean shortfall of a reading, as a fraction of the distance.
+    pub short_fraction: f64,
 }
 
 impl Default for SensorNoise {
@@ -84,37 +114,45 @@ impl Default for SensorNoise {
 }
 
 impl SensorNoise {
-    /// The RSU: σ = 5 % of the distance, the paper's hardware table's
-    /// accuracy of each infrared sensor (`RangeSensorModel::sigma_fraction`
-    /// of the simulator, `crossing_data::scenario`). The minimum of four
-    /// readings is less spread than one (about 0.7 σ) and biased short;
-    /// keeping the single-reading σ and no bias correction is the cautious
-    /// side (a short reading is a safe error).
+    /// The RSU: σ = 3.5 % of the distance, 5.1 % short on average. Each of
+    /// its four infrared sensors is accurate to 5 % (the paper's hardware
+    /// table, `RangeSensorModel::sigma_fraction` of the simulator,
+    /// `crossing_data::scenario`) and the RSU reports their minimum: 0.701
+    /// times one reading's σ, 1.029 of them short ([`MIN_OF_FOUR_SIGMA`],
+    /// [`MIN_OF_FOUR_MEAN`]). Left uncorrected, the shortfall held a car
+    /// standing 2.5 m away (RSU alone) at the threshold for as long as it
+    /// stood. The RSU's own veto still judges its raw reading (the policy's
+    /// per-source rule); only the track is unbiased.
     pub const RANGE: SensorNoise = SensorNoise {
-        sigma_fraction: 0.05,
+        sigma_fraction: 0.035,
         box_jitter_px: 0.0,
         width_focal_m_px: 336.0,
         floor_m: 0.01,
+        scale_sigma: 0.0,
+        short_fraction: 0.051,
     };
     /// The wheelchair camera: the simulator's `CameraModel::wheelchair`
     /// (3 % per-run scale error, 1.5 px box jitter) with the published
     /// triangle similarity `W = 0.24 m`, `f = 1400 px` (`W·f = 336 m·px`).
-    /// A per-run scale error is a bias, not white noise: it is counted as
-    /// noise here so the filter does not over-trust a camera, and the
-    /// trust score catches a camera whose error is larger.
+    /// The scale error is a state; the trust score catches a camera whose
+    /// error is larger than its prior allows.
     pub const WHEELCHAIR_CAMERA: SensorNoise = SensorNoise {
-        sigma_fraction: 0.03,
+        sigma_fraction: 0.0,
         box_jitter_px: 1.5,
         width_focal_m_px: 336.0,
         floor_m: 0.01,
+        scale_sigma: 0.03,
+        short_fraction: 0.0,
     };
     /// The drone camera: the simulator's `CameraModel::drone` (5 % scale
     /// error, 2.5 px jitter), same triangle similarity.
     pub const DRONE_CAMERA: SensorNoise = SensorNoise {
-        sigma_fraction: 0.05,
+        sigma_fraction: 0.0,
         box_jitter_px: 2.5,
         width_focal_m_px: 336.0,
         floor_m: 0.01,
+        scale_sigma: 0.05,
+        short_fraction: 0.0,
     };
 
     /// σ at distance `d` (m).
@@ -134,9 +172,12 @@ impl SensorNoise {
             self.sigma_fraction,
             self.box_jitter_px,
             self.width_focal_m_px,
+            self.scale_sigma,
+            self.short_fraction,
         ]
         .iter()
         .all(|x| x.is_finite() && *x >= 0.0)
+            && self.short_fraction < 0.5
             && self.floor_m.is_finite()
             && self.floor_m > 0.0
     }
@@ -155,14 +196,11 @@ pub struct TrackingConfig {
     pub drone_camera: SensorNoise,
     /// Spectral density of the white jerk (m²/s⁵). Default 0.72: the
     /// simulator's busiest scene, `stop_and_go`, changes its acceleration
-    /// by 1.5, 1.5, 1.0 and 1.0 m/s² in 9 s (`deceleration_mps2`,
-    /// `acceleration_mps2`); a white jerk of density `q = Σ Δa² / T =
-    /// 6.5 / 9` gives the acceleration the same mean square increments.
-    /// The earlier 4.5 (`1.5² / 0.5 s`: the acceleration's 1σ random walk
-    /// covering a 1.5 m/s² step within half a second) answered a step
-    /// faster but kept the filter's memory so short that the speed of a
-    /// standing car stayed uncertain by 0.2–0.45 m/s, and its 2σ margin
-    /// kept the car dangerous.
+    /// by 1.5, 1.5, 1.0 and 1.0 m/s² in 9 s; a white jerk of density
+    /// `q = Σ Δa² / T = 6.5 / 9` gives the acceleration the same mean
+    /// square increments. (4.5, which let the acceleration's 1σ random walk
+    /// cover a 1.5 m/s² step within 0.5 s, kept the speed of a standing car
+    /// uncertain by 0.2–0.45 m/s and the car dangerous.)
     pub jerk_psd: f64,
     /// σ of the speed of a new track (m/s). Default 3.5, the robots' top
     /// speed (`MAX_APPROACH_SPEED`): a new track knows nothing of the speed,
@@ -363,36 +401,83 @@ impl TrackEstimate {
     }
 }
 
+/// Index of `s`'s scale error in the state, if it has one (the cameras).
+fn scale_index(s: Source) -> Option<usize> {
+    match s {
+        Source::Range => None,
+        Source::WheelchairCamera => Some(3),
+        Source::DroneCamera => Some(4),
+    }
+}
+
+/// How one sensor's reading relates to the state: `z = d (1 - short + x[scale])`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Model {
+    short: f64,
+    scale: Option<usize>,
+}
+
+impl Model {
+    fn of(s: Source, cfg: &TrackingConfig) -> Model {
+        Model {
+            short: cfg.noise(s).short_fraction,
+            scale: scale_index(s),
+        }
+    }
+}
+
 /// Filter state at an instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Filter {
-    x: Vector3<f64>,
-    p: Matrix3<f64>,
+    x: Vector5<f64>,
+    p: Matrix5<f64>,
     t: TimeNs,
 }
 
 impl Filter {
     const ZERO: Filter = Filter {
-        x: Vector3::new(0.0, 0.0, 0.0),
-        p: Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+        x: Vector5::new(0.0, 0.0, 0.0, 0.0, 0.0),
+        p: Matrix5::new(
+            0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+            0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+        ),
         t: TimeNs(0),
     };
 
     /// The state predicted to `t` (never backwards: an earlier `t` keeps it).
-    fn predicted(&self, t: TimeNs, q: f64) -> Filter {
+    fn predicted(&self, t: TimeNs, cfg: &TrackingConfig) -> Filter {
         let dt = t.since(self.t).0;
         if dt <= 0.0 {
             return *self;
         }
         let (dt2, dt3) = (dt * dt, dt * dt * dt);
-        // d' = -v, v' = a, a' = jerk.
-        let f = Matrix3::new(1.0, -dt, -dt2 / 2.0, 0.0, 1.0, dt, 0.0, 0.0, 1.0);
+        // d' = -v, v' = a, a' = jerk; the scale errors are constant.
+        let mut f = Matrix5::identity();
+        f[(0, 1)] = -dt;
+        f[(0, 2)] = -dt2 / 2.0;
+        f[(1, 2)] = dt;
         // White jerk on [d, ḋ, d̈] is q·[[dt⁵/20, dt⁴/8, dt³/6], [dt⁴/8, dt³/3,
         // dt²/2], [dt³/6, dt²/2, dt]]; v = -ḋ and a = -d̈ flip the signs of
         // the distance's cross terms.
+        let q = cfg.jerk_psd;
         let (q00, q01, q02) = (dt3 * dt2 / 20.0, -dt2 * dt2 / 8.0, -dt3 / 6.0);
         let (q11, q12, q22) = (dt3 / 3.0, dt2 / 2.0, dt);
-        let qm = Matrix3::new(q00, q01, q02, q01, q11, q12, q02, q12, q22) * q;
+        let mut qm = Matrix5::zeros();
+        for (i, j, v) in [
+            (0, 0, q00),
+            (0, 1, q01),
+            (0, 2, q02),
+            (1, 1, q11),
+            (1, 2, q12),
+            (2, 2, q22),
+        ] {
+            qm[(i, j)] = v * q;
+            qm[(j, i)] = v * q;
+        }
+        for (i, s) in [(3, Source::WheelchairCamera), (4, Source::DroneCamera)] {
+            let sb = cfg.noise(s).scale_sigma;
+            qm[(i, i)] = sb * sb / SCALE_DRIFT_S * dt;
+        }
         Filter {
             x: f * self.x,
             p: f * self.p * f.transpose() + qm,
@@ -400,22 +485,36 @@ impl Filter {
         }
     }
 
-    /// Innovation and its variance for measurement `z` with variance `r`.
-    fn innovation(&self, z: f64, r: f64) -> (f64, f64) {
-        (z - self.x[0], self.p[(0, 0)] + r)
+    /// The predicted measurement of a sensor and its Jacobian row.
+    fn observe(&self, m: Model) -> (f64, Vector5<f64>) {
+        let mut h = Vector5::zeros();
+        let gain = 1.0 - m.short + m.scale.map_or(0.0, |k| self.x[k]);
+        h[0] = gain;
+        if let Some(k) = m.scale {
+            h[k] = self.x[0];
+        }
+        (self.x[0] * gain, h)
+    }
+
+    /// Innovation and its variance for measurement `z` with white variance
+    /// `r` of a sensor.
+    fn innovation(&self, z: f64, r: f64, m: Model) -> (f64, f64) {
+        let (zh, h) = self.observe(m);
+        (z - zh, h.dot(&(self.p * h)) + r)
     }
 
     /// The measurement update (Joseph form: P stays symmetric and positive).
-    fn update(&mut self, z: f64, r: f64) {
-        let (y, s) = self.innovation(z, r);
+    fn update(&mut self, z: f64, r: f64, m: Model) {
+        let (zh, h) = self.observe(m);
+        let ph = self.p * h;
+        let s = h.dot(&ph) + r;
         if !(s.is_finite() && s > 0.0) {
             return;
         }
-        let k: Vector3<f64> = self.p.column(0) / s;
-        self.x += k * y;
-        let mut ikh = Matrix3::identity();
-        ikh.set_column(0, &(Vector3::new(1.0, 0.0, 0.0) - k));
-        let p = ikh * self.p * ikh.transpose() + k * k.transpose() * r;
+        let gain: Vector5<f64> = ph / s;
+        self.x += gain * (z - zh);
+        let ikh = Matrix5::identity() - gain * h.transpose();
+        let p = ikh * self.p * ikh.transpose() + gain * gain.transpose() * r;
         self.p = (p + p.transpose()) * 0.5;
     }
 }
@@ -427,6 +526,7 @@ struct Entry {
     time: TimeNs,
     z: f64,
     r: f64,
+    model: Model,
 }
 
 /// The tracking filter; see the module documentation.
@@ -457,6 +557,10 @@ impl Tracker {
                 time: TimeNs(0),
                 z: 0.0,
                 r: 0.0,
+                model: Model {
+                    short: 0.0,
+                    scale: None,
+                },
             }; HISTORY],
             len: 0,
             trust: PerSource::default(),
@@ -491,16 +595,34 @@ impl Tracker {
         i64::from(self.cfg.max_coast_ms) * 1_000_000
     }
 
-    /// A new track at measurement `z` taken at `t` by `s`.
+    /// A new track at measurement `z` taken at `t` by `s`. The cameras'
+    /// scale errors start from their priors with every track: a track
+    /// restarted because it was wrong may have learnt them wrong.
     fn start(&mut self, s: Source, t: TimeNs, z: f64) {
+        // The distance the reading implies with the scale error at its
+        // prior mean (0): z = d (1 - short).
+        let z = z / (1.0 - self.cfg.noise(s).short_fraction);
         let sd = self.cfg.noise(s).sigma(Meters(z));
         let (sv, sa) = (
             self.cfg.initial_speed_sigma_mps,
             self.cfg.initial_accel_sigma_mps2,
         );
+        let (bw, bd) = (
+            self.cfg.wheelchair_camera.scale_sigma,
+            self.cfg.drone_camera.scale_sigma,
+        );
+        let mut p =
+            Matrix5::from_diagonal(&Vector5::new(sd * sd, sv * sv, sa * sa, bw * bw, bd * bd));
+        if let Some(k) = scale_index(s) {
+            // z = d (1 + b) with b unknown: d = z / (1 + b) ≈ z (1 - b).
+            let sb2 = p[(k, k)];
+            p[(0, 0)] += z * z * sb2;
+            p[(0, k)] = -z * sb2;
+            p[(k, 0)] = -z * sb2;
+        }
         self.filter = Some(Filter {
-            x: Vector3::new(z, 0.0, 0.0),
-            p: Matrix3::from_diagonal(&Vector3::new(sd * sd, sv * sv, sa * sa)),
+            x: Vector5::new(z, 0.0, 0.0, 0.0, 0.0),
+            p,
             t,
         });
         self.len = 0;
@@ -574,10 +696,11 @@ impl Tracker {
             }
             (self.history[i].before, i)
         };
-        let q = self.cfg.jerk_psd;
-        let mut g = base.predicted(t, q);
+        let cfg = self.cfg;
+        let model = Model::of(s, &cfg);
+        let mut g = base.predicted(t, &cfg);
         let (r_nominal, r) = self.variances(s, &g);
-        let (y, s_nominal) = g.innovation(z, r_nominal);
+        let (y, s_nominal) = g.innovation(z, r_nominal, model);
         let probation = !self.support.contains(s)
             && !self.support.is_empty()
             && self.seen[s] < self.cfg.probation_samples;
@@ -607,13 +730,14 @@ impl Tracker {
             time: t,
             z,
             r,
+            model,
         };
-        g.update(z, r);
+        g.update(z, r, model);
         // Re-apply the newer samples after the late one.
         for e in self.history[at..self.len].iter_mut() {
             e.before = g;
-            g = g.predicted(e.time, q);
-            g.update(e.z, e.r);
+            g = g.predicted(e.time, &cfg);
+            g.update(e.z, e.r, e.model);
         }
         self.insert(at, entry);
         self.filter = Some(g);
@@ -648,7 +772,7 @@ impl Tracker {
         if t.saturating_since(f.t) > self.max_coast_ns() {
             return None;
         }
-        let g = f.predicted(t, self.cfg.jerk_psd);
+        let g = f.predicted(t, &self.cfg);
         let sd = |i: usize| g.p[(i, i)].max(0.0).sqrt();
         let ok = g.x.iter().all(|v| v.is_finite()) && g.p.iter().all(|v| v.is_finite());
         ok.then(|| TrackEstimate {
@@ -682,6 +806,13 @@ mod tests {
         (d0 - v0 * t - a * t * t / 2.0, v0 + a * t, a)
     }
 
+    /// What sensor `s` reads at distance `d` with standard noise `n`, as
+    /// its model says (the RSU short, a camera with no scale error).
+    fn reading(cfg: &TrackingConfig, s: Source, d: f64, n: f64) -> f64 {
+        let m = cfg.noise(s);
+        d * (1.0 - m.short_fraction) + m.sigma(Meters(d)) * n
+    }
+
     /// A deterministic standard-normal-ish sequence (sum of uniforms from an
     /// LCG): no RNG crate in the core.
     struct Noise(u64);
@@ -711,7 +842,7 @@ mod tests {
         let mut first = None;
         for (t, s) in events {
             let (d, _, _) = truth(t as f64 * 1e-3);
-            let z = d + cfg.noise(s).sigma(Meters(d)) * noise.next();
+            let z = reading(&cfg, s, d, noise.next());
             tr.measure(s, ms(t), Meters(z)).unwrap();
             if t >= 300 && first.is_none() {
                 first = tr.estimate(ms(t));
@@ -731,21 +862,20 @@ mod tests {
             "{first:?} -> {e:?}"
         );
         assert!(e.sigma_distance.0 < first.sigma_distance.0);
-        assert_eq!(
-            tr.counters().gated,
-            PerSource([0; 3]),
-            "no honest sample gated"
-        );
+        // A 99.9 % gate on about a hundred honest samples: one may fall out.
+        let gated: u64 = tr.counters().gated.0.iter().sum();
+        assert!(gated <= 1, "{:?}", tr.counters());
         assert!(tr.trust()[Source::Range].health > 0.99);
         assert!(tr.trust()[Source::WheelchairCamera].health > 0.99);
     }
 
     fn converged() -> Tracker {
-        let mut tr = Tracker::new(TrackingConfig::default());
+        let cfg = TrackingConfig::default();
+        let mut tr = Tracker::new(cfg);
         for i in 0..20 {
             let t = i * 100;
-            tr.measure(Source::Range, ms(t), Meters(truth(t as f64 * 1e-3).0))
-                .unwrap();
+            let z = reading(&cfg, Source::Range, truth(t as f64 * 1e-3).0, 0.0);
+            tr.measure(Source::Range, ms(t), Meters(z)).unwrap();
         }
         tr
     }
@@ -784,7 +914,9 @@ mod tests {
             Ok(Outcome::Started)
         );
         assert_eq!(tr.counters().reinitialised, 1);
-        assert!((tr.estimate(ms(2040)).unwrap().distance.0 - 0.8).abs() < 1e-9);
+        // At the distance the RSU's 0.8 m implies (its readings are short).
+        let d = 0.8 / (1.0 - SensorNoise::RANGE.short_fraction);
+        assert!((tr.estimate(ms(2040)).unwrap().distance.0 - d).abs() < 1e-9);
     }
 
     #[test]
@@ -798,10 +930,12 @@ mod tests {
                 } else {
                     Source::WheelchairCamera
                 };
+                let cfg = TrackingConfig::default();
+                let d = truth(t as f64 * 1e-3).0;
                 (
                     t,
                     s,
-                    truth(t as f64 * 1e-3).0 + 0.01 * ((i % 4) as f64 - 1.5),
+                    reading(&cfg, s, d, 0.0) + 0.01 * ((i % 4) as f64 - 1.5),
                 )
             })
             .collect();
@@ -894,7 +1028,7 @@ mod tests {
         let mut health_seen = 1.0f64;
         for (t, s) in events {
             let (d, _, _) = truth(t as f64 * 1e-3);
-            let mut z = d + cfg.noise(s).sigma(Meters(d)) * noise.next();
+            let mut z = reading(&cfg, s, d, noise.next());
             if s == Source::WheelchairCamera {
                 z *= 1.3;
             }
@@ -913,6 +1047,29 @@ mod tests {
         let c = tr.counters();
         assert!(c.gated[Source::WheelchairCamera] >= 10, "{c:?}");
         assert_eq!(c.gated[Source::Range], 0, "{c:?}");
+    }
+
+    #[test]
+    fn min_of_four_constants_are_the_order_statistics_of_a_normal() {
+        // E and σ of the smallest of four N(0, 1) samples, by integrating
+        // its density 4 φ(x) (1 - Φ(x))³ on a fine grid.
+        let (h, mut cdf, mut prev) = (1e-4, 0.0f64, 0.0f64);
+        let (mut m0, mut m1, mut m2) = (0.0, 0.0, 0.0);
+        let phi = |x: f64| (-0.5 * x * x).exp() / (2.0 * core::f64::consts::PI).sqrt();
+        for i in 0..160_000 {
+            let x = -8.0 + i as f64 * h;
+            let p = phi(x);
+            cdf += 0.5 * (prev + p) * h;
+            prev = p;
+            let f = 4.0 * p * (1.0 - cdf).powi(3) * h;
+            m0 += f;
+            m1 += f * x;
+            m2 += f * x * x;
+        }
+        let mean = m1 / m0;
+        let sd = (m2 / m0 - mean * mean).sqrt();
+        assert!((mean - MIN_OF_FOUR_MEAN).abs() < 1e-3, "{mean}");
+        assert!((sd - MIN_OF_FOUR_SIGMA).abs() < 1e-3, "{sd}");
     }
 
     #[test]
