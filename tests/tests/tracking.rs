@@ -33,7 +33,7 @@ fn evaluate_prints_a_tracking_row_beside_the_papers_rows() {
     // What holds (measured: distance RMSE 0.463 m, recall 0.934,
     // precision 0.815, accuracy 0.822), with a margin.
     assert!(d_rmse < 0.50, "distance RMSE {d_rmse}");
-    assert!(rec >= 0.92, "recall {rec}");
+    assert!(rec >= 0.93, "recall {rec}");
     assert!(prec >= 0.78, "precision {prec}");
     // Its accuracy is above every published fusion's on this run, and its
     // recall above distance and voting fusion's.

@@ -9,8 +9,10 @@
 //!   the relative scale errors of the wheelchair's and the drone's camera.
 //!   White-jerk process noise of spectral density
 //!   [`TrackingConfig::jerk_psd`].
-//! * **Measurements**: the RSU `z = d + w`; a camera `z = d (1 + b) + w`
-//!   (an extended Kalman filter: linearised at the prediction). A camera's
+//! * **Measurements**: the RSU `z = d (1 - short) + w` (its known mean
+//!   shortfall, [`SensorNoise::short_fraction`]); a camera
+//!   `z = d (1 + b) + w` (an extended Kalman filter: linearised at the
+//!   prediction). A camera's
 //!   scale error (a wrong assumed width or focal length) is the same on
 //!   every frame of a run, so it is a state the filter learns against the
 //!   other sources, not white noise: counted as white noise it made the
@@ -46,7 +48,7 @@
 //!   higher, at the estimated acceleration ([`TrackEstimate::worst_case`]).
 //!
 //! Fixed-size `nalgebra` matrices and arrays only: no heap, `Clone` is a
-//! copy of about a kilobyte.
+//! copy of about three kilobytes (the history of eight 5×5 states).
 
 use nalgebra::{Matrix5, Vector5};
 use serde::{Deserialize, Serialize};
@@ -526,7 +528,7 @@ struct Entry {
     time: TimeNs,
     z: f64,
     r: f64,
-    model: Model,
+    source: Source,
 }
 
 /// The tracking filter; see the module documentation.
@@ -557,10 +559,7 @@ impl Tracker {
                 time: TimeNs(0),
                 z: 0.0,
                 r: 0.0,
-                model: Model {
-                    short: 0.0,
-                    scale: None,
-                },
+                source: Source::Range,
             }; HISTORY],
             len: 0,
             trust: PerSource::default(),
@@ -601,8 +600,9 @@ impl Tracker {
     fn start(&mut self, s: Source, t: TimeNs, z: f64) {
         // The distance the reading implies with the scale error at its
         // prior mean (0): z = d (1 - short).
-        let z = z / (1.0 - self.cfg.noise(s).short_fraction);
-        let sd = self.cfg.noise(s).sigma(Meters(z));
+        let keep = 1.0 - self.cfg.noise(s).short_fraction;
+        let z = z / keep;
+        let sd = self.cfg.noise(s).sigma(Meters(z)) / keep;
         let (sv, sa) = (
             self.cfg.initial_speed_sigma_mps,
             self.cfg.initial_accel_sigma_mps2,
@@ -730,14 +730,14 @@ impl Tracker {
             time: t,
             z,
             r,
-            model,
+            source: s,
         };
         g.update(z, r, model);
         // Re-apply the newer samples after the late one.
         for e in self.history[at..self.len].iter_mut() {
             e.before = g;
             g = g.predicted(e.time, &cfg);
-            g.update(e.z, e.r, e.model);
+            g.update(e.z, e.r, Model::of(e.source, &cfg));
         }
         self.insert(at, entry);
         self.filter = Some(g);
@@ -862,9 +862,11 @@ mod tests {
             "{first:?} -> {e:?}"
         );
         assert!(e.sigma_distance.0 < first.sigma_distance.0);
-        // A 99.9 % gate on about a hundred honest samples: one may fall out.
-        let gated: u64 = tr.counters().gated.0.iter().sum();
-        assert!(gated <= 1, "{:?}", tr.counters());
+        // A 99.9 % gate on about a hundred honest samples: no RSU sample
+        // and at most one camera frame (a 3σ one here) falls out.
+        let c = tr.counters();
+        assert_eq!(c.gated[Source::Range], 0, "{c:?}");
+        assert!(c.gated[Source::WheelchairCamera] <= 1, "{c:?}");
         assert!(tr.trust()[Source::Range].health > 0.99);
         assert!(tr.trust()[Source::WheelchairCamera].health > 0.99);
     }
