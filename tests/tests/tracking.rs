@@ -2,10 +2,11 @@
 //! `wheelchair evaluate` binary: its row beside the paper's, its figures,
 //! and its plot with the uncertainty band.
 //!
-//! The targets (distance RMSE at most 0.30 m; recall at least 0.98
-//! with precision at least 0.90) are NOT met on this run with noise numbers
-//! from the sensor models (nothing is fitted to the run). The test asserts
-//! what holds, with a margin, and prints the honest figures.
+//! Of the targets on this run, distance RMSE at most 0.30 m is met
+//! (asserted); recall at least 0.98 with precision at least 0.90 is NOT,
+//! with noise numbers from the sensor models (nothing is fitted to the
+//! run). The test asserts what holds, with a margin, and prints the honest
+//! figures.
 
 use crossing_tests::{dataset_path, evaluate_json};
 
@@ -30,13 +31,14 @@ fn evaluate_prints_a_tracking_row_beside_the_papers_rows() {
         d_rmse <= 0.30,
         rec >= 0.98 && prec >= 0.90
     );
-    // What holds (measured: distance RMSE 0.463 m, recall 0.934,
-    // precision 0.815, accuracy 0.822), with a margin.
-    assert!(d_rmse < 0.50, "distance RMSE {d_rmse}");
-    assert!(rec >= 0.93, "recall {rec}");
+    // What holds (measured: distance RMSE 0.248 m, recall 0.967,
+    // precision 0.807, accuracy 0.832), with a margin; the distance RMSE
+    // target itself.
+    assert!(d_rmse <= 0.30, "distance RMSE {d_rmse}");
+    assert!(rec >= 0.96, "recall {rec}");
     assert!(prec >= 0.78, "precision {prec}");
-    // Its accuracy is above every published fusion's on this run, and its
-    // recall above distance and voting fusion's.
+    // Its accuracy and its recall are above every published fusion's on
+    // this run.
     for name in ["distance_fusion", "danger_fusion", "voting_fusion"] {
         let row = v["rows"]
             .as_array()
@@ -46,10 +48,8 @@ fn evaluate_prints_a_tracking_row_beside_the_papers_rows() {
             .unwrap();
         let other = row["accuracy"].as_f64().unwrap();
         assert!(acc > other, "accuracy {acc} vs {name} {other}");
-        if name != "danger_fusion" {
-            let other = row["recall"].as_f64().unwrap();
-            assert!(rec > other, "recall {rec} vs {name} {other}");
-        }
+        let other = row["recall"].as_f64().unwrap();
+        assert!(rec > other, "recall {rec} vs {name} {other}");
     }
     // The window starts with the first source (the RSU at 4.23 s).
     assert!((get("window_start_s") - 4.23).abs() < 1e-9, "{r}");

@@ -1676,7 +1676,10 @@ mod tests {
             Some(Verdict::Cross)
         );
         // One close reading at 1.9 s; the next comes at 2.1 s: no CROSS until
-        // the hold (>= the RSU deadline, 350 ms) has run out.
+        // the hold (>= the RSU deadline, 350 ms) has run out. The far
+        // readings of 2.1 and 2.2 s do not end it early: two safe samples
+        // after a veto can be noise (ending the hold on them gave 8 unsafe
+        // CROSS ticks in stop_and_go/11, docs/safety.md).
         for x in ticks
             .iter()
             .filter(|x| x.time >= ms(1900) && x.time <= ms(1900 + 350))

@@ -31,9 +31,21 @@
 //! * **Gating**: a sample whose normalized innovation squared (NIS,
 //!   `y²/S`, a Mahalanobis distance) exceeds [`TrackingConfig::gate_nis`]
 //!   is not used (counted `gated` per source). After
-//!   [`TrackingConfig::reinit_after_gated`] gated samples in a row (from any
-//!   source, nothing accepted in between) the track is wrong, not the
-//!   sensors: it restarts on the newest sample (counted `reinitialised`).
+//!   [`TrackingConfig::reinit_after_gated`] gated samples in a row (nothing
+//!   accepted in between) from sources that were trusted in full when the
+//!   run began for them, the track is wrong, not the sensors: it restarts on
+//!   the newest sample (counted `reinitialised`). A source that has already
+//!   disagreed beyond its noise (health below 1) may be the one that is
+//!   wrong: its gated samples neither count nor restart the track, just as
+//!   its weight in the track is lowered. On the recorded run a drone camera
+//!   reading 0.3–0.4 m long (health 0.02) restarted the track at its own
+//!   distance at 7.40 s; the new track's speed ran to 2.9 m/s while it was
+//!   pulled back to the RSU, and that error, absorbed as −2.5 to −7 m/s² of
+//!   acceleration, made the track follow both local sensors out to 2.6 m
+//!   after they lost the car at 7.9 s. A track that no trusted source
+//!   overthrows still ends after [`TrackingConfig::max_coast_ms`] without
+//!   an accepted sample, and the policy's per-source vetoes never depend on
+//!   it.
 //! * **Trust**: per source, an exponential moving average of its NIS under
 //!   its nominal noise; `health = min(1, (health_nis / avg)²)`, floored at
 //!   `min_health`. A source that disagrees persistently (fog, a wrong focal
@@ -214,9 +226,10 @@ pub struct TrackingConfig {
     /// A sample whose NIS exceeds this is gated out. Default 10.83, the
     /// 99.9 % point of χ² with one degree of freedom.
     pub gate_nis: f64,
-    /// After this many gated samples in a row the track restarts. Default
-    /// 5 (a sixth of a second of camera frames: longer than any single
-    /// glitch, shorter than the RSU's deadline).
+    /// After this many gated samples in a row, from sources trusted in full
+    /// when the run began for them, the track restarts. Default 5 (a sixth
+    /// of a second of camera frames: longer than any single glitch, shorter
+    /// than the RSU's deadline).
     pub reinit_after_gated: u32,
     /// A source joining a track that other sources already support is on
     /// probation for this many samples: they teach its trust (their plain
@@ -542,6 +555,11 @@ pub struct Tracker {
     trust: PerSource<SourceTrust>,
     counters: TrackCounters,
     gated_in_a_row: u32,
+    /// Sources judged in the current run of gated samples, and of those
+    /// the ones that were trusted in full when the run began for them:
+    /// only these count towards a restart.
+    run_judged: SourceSet,
+    run_trusted: SourceSet,
     /// Sources with a sample used in the current track.
     support: SourceSet,
     /// Per source, samples judged since the current track started.
@@ -565,6 +583,8 @@ impl Tracker {
             trust: PerSource::default(),
             counters: TrackCounters::default(),
             gated_in_a_row: 0,
+            run_judged: SourceSet::EMPTY,
+            run_trusted: SourceSet::EMPTY,
             support: SourceSet::EMPTY,
             seen: PerSource::default(),
         }
@@ -626,7 +646,7 @@ impl Tracker {
             t,
         });
         self.len = 0;
-        self.gated_in_a_row = 0;
+        self.end_gated_run();
         self.support = SourceSet::only(s);
         self.seen = PerSource::default();
         self.seen[s] = 1;
@@ -704,6 +724,8 @@ impl Tracker {
         let probation = !self.support.contains(s)
             && !self.support.is_empty()
             && self.seen[s] < self.cfg.probation_samples;
+        // Its trust before this sample (a gated sample lowers it at once).
+        let trusted = self.trust[s].health >= 1.0;
         self.learn(s, y * y / s_nominal);
         self.seen[s] = self.seen[s].saturating_add(1);
         // Gated on the nominal noise: a source's low trust must not widen
@@ -711,7 +733,15 @@ impl Tracker {
         // track away from the sources that agree with it).
         if y * y / s_nominal > self.cfg.gate_nis {
             self.counters.gated[s] += 1;
-            self.gated_in_a_row += 1;
+            if !self.run_judged.contains(s) {
+                self.run_judged = self.run_judged.with(s);
+                if trusted {
+                    self.run_trusted = self.run_trusted.with(s);
+                }
+            }
+            if self.run_trusted.contains(s) {
+                self.gated_in_a_row += 1;
+            }
             if self.gated_in_a_row >= self.cfg.reinit_after_gated {
                 // Every source disagrees with the track: the track is wrong.
                 self.counters.reinitialised += 1;
@@ -724,7 +754,7 @@ impl Tracker {
             self.counters.probation[s] += 1;
             return Ok(Outcome::Probation);
         }
-        self.gated_in_a_row = 0;
+        self.end_gated_run();
         let entry = Entry {
             before: base,
             time: t,
@@ -749,6 +779,13 @@ impl Tracker {
         } else {
             Ok(Outcome::Accepted)
         }
+    }
+
+    /// A sample was used: the run of gated samples, if any, is over.
+    fn end_gated_run(&mut self) {
+        self.gated_in_a_row = 0;
+        self.run_judged = SourceSet::EMPTY;
+        self.run_trusted = SourceSet::EMPTY;
     }
 
     /// Inserts `e` at position `at`, dropping the oldest entry when full.
@@ -919,6 +956,54 @@ mod tests {
         // At the distance the RSU's 0.8 m implies (its readings are short).
         let d = 0.8 / (1.0 - SensorNoise::RANGE.short_fraction);
         assert!((tr.estimate(ms(2040)).unwrap().distance.0 - d).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_distrusted_source_cannot_restart_the_track() {
+        let mut tr = converged();
+        // A drone camera reading 40 % long: gated, and its trust falls.
+        for i in 0..3 {
+            let d = truth((2000 + 10 * i) as f64 * 1e-3).0;
+            assert_eq!(
+                tr.measure(Source::DroneCamera, ms(2000 + 10 * i), Meters(1.4 * d)),
+                Ok(Outcome::Gated)
+            );
+        }
+        // An honest RSU sample ends that run; the drone is now distrusted.
+        let d = truth(2.1).0;
+        let z = reading(tr.config(), Source::Range, d, 0.0);
+        assert_eq!(
+            tr.measure(Source::Range, ms(2100), Meters(z)),
+            Ok(Outcome::Accepted)
+        );
+        assert!(tr.trust()[Source::DroneCamera].health < 1.0);
+        // Many more of its frames in a row: gated, never a new track.
+        for i in 0..20 {
+            let t = 2110 + 10 * i;
+            let d = truth(t as f64 * 1e-3).0;
+            assert_eq!(
+                tr.measure(Source::DroneCamera, ms(t), Meters(1.4 * d)),
+                Ok(Outcome::Gated),
+                "frame {i}"
+            );
+        }
+        assert_eq!(tr.counters().reinitialised, 0);
+        // The track is still the RSU's car.
+        let e = tr.estimate(ms(2300)).unwrap();
+        assert!((e.distance.0 - truth(2.3).0).abs() < 0.1, "{e:?}");
+        // A trusted source that disagrees as persistently still restarts it.
+        for i in 0..5 {
+            let out = tr.measure(Source::WheelchairCamera, ms(2310 + 10 * i), Meters(0.6));
+            assert_eq!(
+                out,
+                Ok(if i < 4 {
+                    Outcome::Gated
+                } else {
+                    Outcome::Started
+                })
+            );
+        }
+        assert_eq!(tr.counters().reinitialised, 1);
     }
 
     #[test]
