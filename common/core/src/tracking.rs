@@ -743,7 +743,8 @@ impl Tracker {
                 self.gated_in_a_row += 1;
             }
             if self.gated_in_a_row >= self.cfg.reinit_after_gated {
-                // Every source disagrees with the track: the track is wrong.
+                // Every trusted source disagrees with the track: the track is
+                // wrong, not them.
                 self.counters.reinitialised += 1;
                 self.start(s, t, z);
                 return Ok(Outcome::Started);
