@@ -148,7 +148,8 @@ fn simulator_scenes_tracking_against_distance_fusion() {
 #[test]
 fn readme_tracking_settings_are_the_defaults() {
     let readme = std::fs::read_to_string(
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../deploy/wheelchair/wheelchair.toml"),
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../deploy/wheelchair/wheelchair.toml"),
     )
     .unwrap();
     let start = readme

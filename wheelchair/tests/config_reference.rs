@@ -51,7 +51,8 @@ fn reference_file_parses_to_exactly_the_defaults() {
     let AgentConfig { policy, record } = &cfg;
     assert_eq!(*policy, PolicyConfig::default());
     assert_eq!(*record, SegmentConfig::default());
-    cfg.check_live().expect("the reference settings may decide live");
+    cfg.check_live()
+        .expect("the reference settings may decide live");
 }
 
 #[test]
@@ -64,11 +65,7 @@ fn reference_file_writes_out_every_default_key() {
     assert!(expected.len() > 60, "walked only {} keys", expected.len());
     let missing: Vec<&String> = expected
         .iter()
-        .filter(|path| {
-            path.split('.')
-                .try_fold(&file, |v, k| v.get(k))
-                .is_none()
-        })
+        .filter(|path| path.split('.').try_fold(&file, |v, k| v.get(k)).is_none())
         .collect();
     assert!(
         missing.is_empty(),
@@ -78,5 +75,8 @@ fn reference_file_writes_out_every_default_key() {
     let mut written = Vec::new();
     key_paths("", &file, &mut written);
     let unknown: Vec<&String> = written.iter().filter(|p| !expected.contains(p)).collect();
-    assert!(unknown.is_empty(), "keys that are not settings: {unknown:?}");
+    assert!(
+        unknown.is_empty(),
+        "keys that are not settings: {unknown:?}"
+    );
 }
