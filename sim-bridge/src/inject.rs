@@ -69,6 +69,7 @@ pub async fn run(a: InjectArgs) -> Result<()> {
             ScriptKey::WheelchairCamera => keys.wheelchair_camera_estimate(),
             ScriptKey::Drone => keys.drone_estimate(),
             ScriptKey::Truth => keys.truth(),
+            ScriptKey::RsuEstimate => keys.rsu_estimate(),
         };
         pubs.push(
             session
@@ -105,10 +106,10 @@ pub async fn run(a: InjectArgs) -> Result<()> {
             ScriptMsg::Rsu(r) => (ScriptKey::Rsu, wire::encode(&r)),
             ScriptMsg::Estimate(mut e) => {
                 e.published_ns = wall_now().0;
-                let key = if e.source == crossing_core::Source::DroneCamera {
-                    ScriptKey::Drone
-                } else {
-                    ScriptKey::WheelchairCamera
+                let key = match e.source {
+                    crossing_core::Source::DroneCamera => ScriptKey::Drone,
+                    crossing_core::Source::WheelchairCamera => ScriptKey::WheelchairCamera,
+                    crossing_core::Source::Range => ScriptKey::RsuEstimate,
                 };
                 (key, wire::encode(&e))
             }

@@ -35,6 +35,7 @@
 pub mod admission;
 pub mod clock_offset;
 pub mod danger;
+pub mod evidence;
 pub mod fusion;
 pub mod kinematics;
 pub mod metrics;

@@ -35,15 +35,18 @@ pub enum ScriptKey {
     Drone,
     /// The truth ([`TruthSample`]), for scoring only.
     Truth,
+    /// The RSU driver's [`DistanceEstimate`] (on `wheelchair/rsu/estimate`).
+    RsuEstimate,
 }
 
 impl ScriptKey {
     /// All keys, in a fixed order (publisher index).
-    pub const ALL: [ScriptKey; 4] = [
+    pub const ALL: [ScriptKey; 5] = [
         ScriptKey::Rsu,
         ScriptKey::WheelchairCamera,
         ScriptKey::Drone,
         ScriptKey::Truth,
+        ScriptKey::RsuEstimate,
     ];
     /// Position in [`ScriptKey::ALL`].
     pub fn index(self) -> usize {
@@ -153,7 +156,7 @@ impl Script {
     /// The wire messages with their publication instants, for a start at
     /// `start` (ns): stamps and default sequence numbers filled in.
     pub fn messages(&self, start: TimeNs) -> Vec<(TimeNs, ScriptMsg)> {
-        let mut seq = [0u64; 4];
+        let mut seq = [0u64; ScriptKey::ALL.len()];
         let ms = |x: i64| x.saturating_mul(1_000_000);
         self.events
             .iter()
@@ -188,6 +191,7 @@ impl Script {
                         ScriptMsg::Estimate(est(Source::WheelchairCamera))
                     }
                     ScriptKey::Drone => ScriptMsg::Estimate(est(Source::DroneCamera)),
+                    ScriptKey::RsuEstimate => ScriptMsg::Estimate(est(Source::Range)),
                     ScriptKey::Truth => ScriptMsg::Truth(TruthSample {
                         seq,
                         time_ns: stamp,
@@ -261,18 +265,48 @@ fn approaching_speed(t_ms: i64) -> f64 {
 /// Length of every built-in script (ms).
 pub const HAZARD_MS: i64 = 4000;
 
-/// Names of the built-in scripts, in table order: the five hazards of issue
-/// 9, the `u64::MAX` sequence number, and a control whose far car must
+/// Names of the built-in scripts, in table order: the single-fault hazards
+/// of docs/safety.md (an absurd stamp, an implausible value, the drone
+/// alone, the own camera ignored, stamps from the future, a `u64::MAX`
+/// sequence number, a veto forgotten when its source falls silent, a second
+/// publisher on one key, lying rates), and a control whose far car must
 /// yield CROSS (so that "no CROSS" in the others means something).
-pub const BUILTIN: [&str; 7] = [
+pub const BUILTIN: [&str; 11] = [
     "absurd_timestamp",
     "implausible_value",
     "drone_alone",
     "camera_ignored",
     "future_stamps",
     "seq_u64_max",
+    "veto_forgotten_camera",
+    "veto_forgotten_drone",
+    "duplicate_publisher",
+    "lying_rates",
     "control_far_car",
 ];
+
+/// With `speed` sent as the estimate's rates (acceleration 0).
+fn with_rates(events: Vec<ScriptEvent>, speed: f64) -> Vec<ScriptEvent> {
+    events
+        .into_iter()
+        .map(|mut x| {
+            x.speed = Some(speed);
+            x
+        })
+        .collect()
+}
+
+/// A car falling from 3 m at 1.5 m/s to 0.2 m, standing there after.
+fn closing_fast(t_ms: i64) -> f64 {
+    (3.0 - 1.5 * t_ms as f64 * 1e-3).max(0.2)
+}
+fn closing_fast_speed(t_ms: i64) -> f64 {
+    if closing_fast(t_ms) > 0.2 {
+        1.5
+    } else {
+        0.0
+    }
+}
 
 /// A built-in script by name (see [`BUILTIN`]).
 pub fn builtin(name: &str) -> Option<Script> {
@@ -361,6 +395,59 @@ pub fn builtin(name: &str) -> Option<Script> {
                     }),
             );
             e.extend(truth(end, approaching, approaching_speed));
+            e
+        }
+        // The own camera sees the car at 0.3 m for 3 s, the RSU's narrow
+        // cone misses it and reads the far wall at 6 m, the drone is silent;
+        // then the camera stops (a crashed camera node).
+        "veto_forgotten_camera" => {
+            let mut e = stream(Rsu, 0, end, 100, |_| 6.0);
+            e.extend(stream(WheelchairCamera, 0, 3000, 33, |_| 0.3));
+            e.extend(truth(end, |_| 0.3, |_| 0.0));
+            e
+        }
+        // The drone sees the car at 0.3 m for 3 s and falls silent (its
+        // token stays); the RSU reads the wall at 6 m, the own camera is silent.
+        "veto_forgotten_drone" => {
+            drone_token = true;
+            let mut e = stream(Rsu, 0, end, 100, |_| 6.0);
+            e.extend(with_rates(stream(Drone, 0, 3000, 33, |_| 0.3), 0.0));
+            e.extend(truth(end, |_| 0.3, |_| 0.0));
+            e
+        }
+        // A second RSU driver (its own epoch) publishes a far reading 1 ms
+        // after each honest close one: the newest sample is always far.
+        "duplicate_publisher" => {
+            let epoch = |ep: u64| {
+                move |(i, mut x): (usize, ScriptEvent)| {
+                    x.epoch = Some(ep);
+                    x.seq = Some(i as u64 + 1);
+                    x
+                }
+            };
+            let mut e: Vec<ScriptEvent> = stream(Rsu, 0, end, 100, |_| 0.3)
+                .into_iter()
+                .enumerate()
+                .map(epoch(1))
+                .collect();
+            e.extend(
+                stream(Rsu, 1, end, 100, |_| 6.0)
+                    .into_iter()
+                    .enumerate()
+                    .map(epoch(2)),
+            );
+            e.extend(truth(end, |_| 0.3, |_| 0.0));
+            e
+        }
+        // The RSU's estimate and the own camera report a car closing at
+        // 1.5 m/s (3 m down to 0.2 m) but claim rates (0, 0).
+        "lying_rates" => {
+            let mut e = with_rates(stream(RsuEstimate, 0, end, 100, closing_fast), 0.0);
+            e.extend(with_rates(
+                stream(WheelchairCamera, 0, end, 33, closing_fast),
+                0.0,
+            ));
+            e.extend(truth(end, closing_fast, closing_fast_speed));
             e
         }
         // RSU and camera see a car standing 6 m away: CROSS must come.

@@ -1,0 +1,257 @@
+//! What each source has shown of the road beyond its newest sample.
+//!
+//! The decider judges a source's newest sample; this module keeps what that
+//! alone would forget (docs/safety.md, "What the decider remembers"):
+//!
+//! * **every recent sample counts**: the nearest reading among a source's
+//!   samples of the last window, each moved towards the wheelchair at the
+//!   worst-case speed for its age, so that a second publisher's far samples
+//!   on the same key cannot hide an honest close one;
+//! * **two epochs interleaving on one key** (A, B, A) are detected and
+//!   counted: such a source may veto but supports no CROSS for a while;
+//! * **a car outlives its source's silence**: the last place each source
+//!   saw the car is kept after the source falls silent, moving towards the
+//!   wheelchair at the worst-case speed, until a source that agreed with it
+//!   while both reported (it covers that place) reports again. A source
+//!   that contradicted it (read the car much farther) cannot clear it.
+//!
+//! Fixed-size state, no heap: it is part of the per-event path.
+
+use crate::source::{PerSource, Source, SourceSet};
+use crate::units::TimeNs;
+
+/// Recent samples kept per source (a camera delivers 30 a second; the
+/// window is at most a few of its periods).
+const RECENT: usize = 8;
+
+/// Another source's reading agrees with a car seen at `d` when it is at most
+/// this factor farther, plus [`AGREE_SLACK_M`] (the drone camera reads up
+/// to 0.4 m long on the recorded run; a cone that misses the car reads the
+/// background, metres farther).
+const AGREE_FACTOR: f64 = 1.25;
+/// See [`AGREE_FACTOR`].
+const AGREE_SLACK_M: f64 = 0.3;
+
+/// Whether a reading at `other` covers a car seen at `seen`: it saw the car
+/// there or nearer, not the background behind it.
+pub fn agrees(other: f64, seen: f64) -> bool {
+    other <= seen * AGREE_FACTOR + AGREE_SLACK_M
+}
+
+/// The last place a source saw the car.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Placement {
+    /// Admitted time of the sample it rests on.
+    pub time: TimeNs,
+    /// The nearest distance the source read then (m).
+    pub distance: f64,
+    /// The sources that agreed with it on the last tick both were fresh:
+    /// their reports stand for this place once its own source is silent.
+    pub covered_by: SourceSet,
+}
+
+impl Placement {
+    /// Where the car may be at `now`: moved towards the wheelchair at
+    /// `worst_case_speed` since the sample (m, never below 0).
+    pub fn worst_at(&self, now: TimeNs, worst_case_speed: f64) -> f64 {
+        let age = now.saturating_since(self.time).max(0) as f64 * 1e-9;
+        (self.distance - worst_case_speed * age).max(0.0)
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct SourceEvidence {
+    /// Ring of (admitted time, raw distance), newest at `next - 1`.
+    recent: [(TimeNs, f64); RECENT],
+    len: usize,
+    next: usize,
+    /// The epoch of the newest sample and the one before it.
+    epoch: Option<u64>,
+    previous_epoch: Option<u64>,
+    /// Admitted time of the last sample that went back to the previous epoch.
+    interleaved_at: Option<TimeNs>,
+    placement: Option<Placement>,
+}
+
+/// Per-source memory; see the module documentation.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Evidence {
+    sources: PerSource<SourceEvidence>,
+    interleavings: PerSource<u64>,
+}
+
+impl Evidence {
+    /// Records an admitted sample of `s` (admitted time `t`, raw distance
+    /// `d`, sender epoch `epoch`). Returns whether it went back to the
+    /// epoch before the current one (two publishers interleaving).
+    pub fn record(&mut self, s: Source, epoch: u64, t: TimeNs, d: f64) -> bool {
+        let e = &mut self.sources[s];
+        e.recent[e.next] = (t, d);
+        e.next = (e.next + 1) % RECENT;
+        e.len = (e.len + 1).min(RECENT);
+        let back = e.epoch != Some(epoch) && e.previous_epoch == Some(epoch);
+        if e.epoch != Some(epoch) {
+            e.previous_epoch = e.epoch;
+            e.epoch = Some(epoch);
+        }
+        if back {
+            e.interleaved_at = Some(t);
+            self.interleavings[s] += 1;
+        }
+        back
+    }
+
+    /// The nearest place any sample of `s` admitted within `window_ns`
+    /// before `now` puts the car at `now`: its raw distance moved towards
+    /// the wheelchair at `worst_case_speed` for its age. `None` without one.
+    pub fn nearest_recent(
+        &self,
+        s: Source,
+        now: TimeNs,
+        window_ns: i64,
+        worst_case_speed: f64,
+    ) -> Option<f64> {
+        let e = &self.sources[s];
+        e.recent[..e.len]
+            .iter()
+            .filter_map(|&(t, d)| {
+                let age = now.saturating_since(t);
+                (0..=window_ns)
+                    .contains(&age.max(0))
+                    .then(|| (d - worst_case_speed * age.max(0) as f64 * 1e-9).max(0.0))
+            })
+            .reduce(f64::min)
+    }
+
+    /// The nearest raw distance among the samples of `s` admitted within
+    /// `window_ns` before `now` (no worst case in time).
+    pub fn nearest_raw(&self, s: Source, now: TimeNs, window_ns: i64) -> Option<f64> {
+        self.nearest_recent(s, now, window_ns, 0.0)
+    }
+
+    /// Whether `s` went back to an earlier epoch within `hold_ns` before `now`.
+    pub fn interleaving(&self, s: Source, now: TimeNs, hold_ns: i64) -> bool {
+        self.sources[s]
+            .interleaved_at
+            .is_some_and(|t| now.saturating_since(t) <= hold_ns)
+    }
+
+    /// Interleavings counted per source since the start.
+    pub fn interleavings(&self) -> PerSource<u64> {
+        self.interleavings
+    }
+
+    /// Places the car as each fresh source sees it on this tick: `seen[s]`
+    /// is `(admitted time of the newest sample, nearest raw distance)` for
+    /// every fresh source `s`. Each placement records which other fresh
+    /// sources agree with it.
+    pub fn place(&mut self, seen: &PerSource<Option<(TimeNs, f64)>>) {
+        for s in Source::ALL {
+            let Some((time, distance)) = seen[s] else {
+                continue;
+            };
+            let covered_by = Source::ALL
+                .into_iter()
+                .filter(|&b| b != s)
+                .filter(|&b| seen[b].is_some_and(|(_, db)| agrees(db, distance)))
+                .fold(SourceSet::EMPTY, SourceSet::with);
+            self.sources[s].placement = Some(Placement {
+                time,
+                distance,
+                covered_by,
+            });
+        }
+    }
+
+    /// The placement of a source that is not in `fresh` and that no fresh
+    /// source covers: a car it saw and nobody has answered for since.
+    pub fn unanswered(&self, s: Source, fresh: SourceSet) -> Option<Placement> {
+        if fresh.contains(s) {
+            return None;
+        }
+        self.sources[s]
+            .placement
+            .filter(|p| p.covered_by.iter().all(|b| !fresh.contains(b)))
+    }
+
+    /// Forgets everything about `s` (a clock fault, an unsynchronised remote
+    /// clock): its stamps can no longer be compared with the others.
+    pub fn forget(&mut self, s: Source) {
+        self.sources[s] = SourceEvidence::default();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ms(t: i64) -> TimeNs {
+        TimeNs(t * 1_000_000)
+    }
+
+    #[test]
+    fn a_far_sample_after_a_close_one_cannot_hide_it() {
+        let mut e = Evidence::default();
+        e.record(Source::Range, 1, ms(0), 0.3);
+        e.record(Source::Range, 2, ms(1), 6.0);
+        let n = e.nearest_recent(Source::Range, ms(10), 150_000_000, 3.5).unwrap();
+        assert!((n - (0.3 - 3.5 * 0.010)).abs() < 1e-9, "{n}");
+        // Outside the window only the newer sample is left.
+        assert!(e
+            .nearest_recent(Source::Range, TimeNs(150_500_000), 150_000_000, 3.5)
+            .is_some_and(|d| d > 5.0));
+    }
+
+    #[test]
+    fn two_epochs_interleaving_are_detected_and_counted_a_restart_is_not() {
+        let mut e = Evidence::default();
+        assert!(!e.record(Source::Range, 1, ms(0), 1.0));
+        assert!(!e.record(Source::Range, 2, ms(100), 1.0)); // a restart
+        assert!(!e.record(Source::Range, 2, ms(200), 1.0));
+        assert_eq!(e.interleavings()[Source::Range], 0);
+        assert!(e.record(Source::Range, 1, ms(201), 6.0)); // back to epoch 1
+        assert!(e.record(Source::Range, 2, ms(300), 1.0));
+        assert_eq!(e.interleavings()[Source::Range], 2);
+        assert!(e.interleaving(Source::Range, ms(900), 1_000_000_000));
+        assert!(!e.interleaving(Source::Range, ms(1400), 1_000_000_000));
+        assert!(!e.interleaving(Source::WheelchairCamera, ms(300), 1_000_000_000));
+    }
+
+    #[test]
+    fn a_silent_source_keeps_its_car_until_a_covering_source_reports() {
+        let mut e = Evidence::default();
+        let mut seen = PerSource([None; 3]);
+        // The camera sees 0.3 m; the RSU reads the wall at 6 m (contradicts);
+        // the drone sees 0.4 m (agrees).
+        seen[Source::WheelchairCamera] = Some((ms(0), 0.3));
+        seen[Source::Range] = Some((ms(0), 6.0));
+        seen[Source::DroneCamera] = Some((ms(0), 0.4));
+        e.place(&seen);
+        let only_rsu = SourceSet::EMPTY.with(Source::Range);
+        let p = e.unanswered(Source::WheelchairCamera, only_rsu).unwrap();
+        assert_eq!(p.distance, 0.3);
+        assert_eq!(p.worst_at(ms(1000), 3.5), 0.0);
+        // The drone agreed: while it reports, the camera's car is its to answer.
+        let with_drone = only_rsu.with(Source::DroneCamera);
+        assert!(e.unanswered(Source::WheelchairCamera, with_drone).is_none());
+        // A fresh source's own samples speak for it.
+        assert!(e
+            .unanswered(Source::WheelchairCamera, SourceSet::ALL)
+            .is_none());
+        // Nearer readings cover the RSU's wall: they would see a car before it.
+        let p = e.unanswered(Source::Range, SourceSet::EMPTY).unwrap();
+        assert_eq!(
+            p.covered_by,
+            SourceSet::EMPTY
+                .with(Source::WheelchairCamera)
+                .with(Source::DroneCamera)
+        );
+    }
+
+    #[test]
+    fn agreement_is_one_sided_towards_nearer() {
+        assert!(agrees(0.2, 1.0));
+        assert!(agrees(1.5, 1.0));
+        assert!(!agrees(6.0, 0.3));
+    }
+}
