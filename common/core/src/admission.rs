@@ -22,7 +22,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::policy::{Measurement, Rejection};
+use crate::measurement::{Measurement, Rejection};
 use crate::source::Source;
 use crate::units::TimeNs;
 
@@ -41,16 +41,15 @@ pub struct Plausibility {
     /// Focal length of the drone camera (px; RoboMaster: 1400).
     pub drone_camera_focal_px: f64,
     /// Smallest bounding box (px) a detection is trusted at. With the
-    /// defaults a camera's largest distance is 0.24 · 1400 / 16 = 21 m; the
-    /// recorded run's cameras report at most 1.9 m, the simulator's 1.5 m; a
-    /// 1-px box (336 m) is refused.
+    /// defaults a camera's largest distance is 0.24 · 1400 / 16 = 21 m, far
+    /// beyond what the cameras see; a 1-px box (336 m) is refused.
     pub min_box_px: f64,
     /// Largest magnitude of a sender-supplied approach speed (m/s). The
     /// published estimator clips at 3.5 m/s.
     pub max_speed_mps: f64,
     /// Largest magnitude of a sender-supplied acceleration (m/s²). The
     /// published estimator's `Δv/Δt` over two 30 Hz frames reaches
-    /// 3.5 / 0.02 = 175 m/s² (the recorded run has 155 m/s²).
+    /// 3.5 / 0.02 = 175 m/s².
     pub max_accel_mps2: f64,
 }
 

@@ -23,15 +23,13 @@
 use serde::{Deserialize, Serialize};
 
 use crate::danger::{Danger, DangerParams, DangerVariant, Kinematics, Verdict};
+pub use crate::kinematics::MAX_APPROACH_SPEED;
 use crate::source::{PerSource, Source, SourceSet};
 use crate::tracking::{Outcome, TrackError, TrackEstimate, Tracker, TrackingConfig};
 use crate::units::{Meters, MetersPerSecond, MetersPerSecond2, TimeNs};
 
 /// Length of the trailing mean applied to the fused dangers (published: 20 ticks).
 pub const SMOOTHING_TICKS: usize = 20;
-
-/// The robots' top speed, the upper clip of every approach speed (m/s).
-pub const MAX_APPROACH_SPEED: f64 = 3.5;
 
 /// What one source contributes to one tick.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

@@ -12,9 +12,11 @@
 use serde::{Deserialize, Serialize};
 
 use crate::danger::Kinematics;
-use crate::fusion::MAX_APPROACH_SPEED;
 use crate::source::Source;
 use crate::units::{Meters, MetersPerSecond, MetersPerSecond2, TimeNs};
+
+/// The robots' top speed, the upper clip of every approach speed (m/s).
+pub const MAX_APPROACH_SPEED: f64 = 3.5;
 
 /// Most samples a smoothing window may hold.
 pub const MAX_WINDOW: usize = 16;

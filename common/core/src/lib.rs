@@ -37,6 +37,7 @@ pub mod clock_offset;
 pub mod danger;
 pub mod fusion;
 pub mod kinematics;
+pub mod measurement;
 pub mod metrics;
 pub mod policy;
 pub mod safety;

@@ -15,9 +15,9 @@
 //!   prediction). A camera's
 //!   scale error (a wrong assumed width or focal length) is the same on
 //!   every frame of a run, so it is a state the filter learns against the
-//!   other sources, not white noise: counted as white noise it made the
-//!   filter distrust each frame several times more than the box jitter
-//!   warrants, and so doubt the speed of a standing car by 0.2 m/s.
+//!   other sources, not white noise (counted as white noise it would make
+//!   the filter distrust each frame several times more than the box jitter
+//!   warrants).
 //!   `w ~ N(0, σ²)` with σ from the sensor's white-noise model
 //!   ([`SensorNoise`]) evaluated at the *predicted* distance (a camera's σ
 //!   grows with d², so judging a 336 m reading at its own distance would
@@ -37,12 +37,9 @@
 //!   the newest sample (counted `reinitialised`). A source that has already
 //!   disagreed beyond its noise (health below 1) may be the one that is
 //!   wrong: its gated samples neither count nor restart the track, just as
-//!   its weight in the track is lowered. On the recorded run a drone camera
-//!   reading 0.3–0.4 m long (health 0.02) restarted the track at its own
-//!   distance at 7.40 s; the new track's speed ran to 2.9 m/s while it was
-//!   pulled back to the RSU, and that error, absorbed as −2.5 to −7 m/s² of
-//!   acceleration, made the track follow both local sensors out to 2.6 m
-//!   after they lost the car at 7.9 s. A track that no trusted source
+//!   its weight in the track is lowered (a track restarted on a
+//!   miscalibrated camera's distance carries a wrong speed for long after;
+//!   see docs/tracking.md). A track that no trusted source
 //!   overthrows still ends after [`TrackingConfig::max_coast_ms`] without
 //!   an accepted sample, and the policy's per-source vetoes never depend on
 //!   it.
@@ -66,7 +63,7 @@ use nalgebra::{Matrix5, Vector5};
 use serde::{Deserialize, Serialize};
 
 use crate::danger::Kinematics;
-use crate::fusion::MAX_APPROACH_SPEED;
+use crate::kinematics::MAX_APPROACH_SPEED;
 use crate::source::{PerSource, Source, SourceSet};
 use crate::units::{Meters, MetersPerSecond, MetersPerSecond2, Seconds, TimeNs};
 
@@ -133,9 +130,9 @@ impl SensorNoise {
     /// table, `RangeSensorModel::sigma_fraction` of the simulator,
     /// `crossing_data::scenario`) and the RSU reports their minimum: 0.701
     /// times one reading's σ, 1.029 of them short ([`MIN_OF_FOUR_SIGMA`],
-    /// [`MIN_OF_FOUR_MEAN`]). Left uncorrected, the shortfall held a car
-    /// standing 2.5 m away (RSU alone) at the threshold for as long as it
-    /// stood. The RSU's own veto still judges its raw reading (the policy's
+    /// [`MIN_OF_FOUR_MEAN`]). The track removes the shortfall: left in, it
+    /// makes a standing car look closer than it is, for as long as it
+    /// stands. The RSU's own veto still judges its raw reading (the policy's
     /// per-source rule); only the track is unbiased.
     pub const RANGE: SensorNoise = SensorNoise {
         sigma_fraction: 0.035,
@@ -198,7 +195,7 @@ impl SensorNoise {
 }
 
 /// Settings of the tracking filter (`[policy.tracking]`). Every default
-/// says where its number comes from; none was fitted to the recorded run.
+/// says where its number comes from; none is fitted to a recording.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct TrackingConfig {
@@ -212,9 +209,8 @@ pub struct TrackingConfig {
     /// simulator's busiest scene, `stop_and_go`, changes its acceleration
     /// by 1.5, 1.5, 1.0 and 1.0 m/s² in 9 s; a white jerk of density
     /// `q = Σ Δa² / T = 6.5 / 9` gives the acceleration the same mean
-    /// square increments. (4.5, which let the acceleration's 1σ random walk
-    /// cover a 1.5 m/s² step within 0.5 s, kept the speed of a standing car
-    /// uncertain by 0.2–0.45 m/s and the car dangerous.)
+    /// square increments (a larger density keeps the speed of a standing
+    /// car uncertain, hence dangerous; see docs/tracking.md).
     pub jerk_psd: f64,
     /// σ of the speed of a new track (m/s). Default 3.5, the robots' top
     /// speed (`MAX_APPROACH_SPEED`): a new track knows nothing of the speed,
