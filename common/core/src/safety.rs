@@ -17,6 +17,7 @@ use serde::Serialize;
 
 use crate::danger::{DangerParams, Kinematics, Verdict};
 use crate::metrics::Confusion;
+pub use crate::policy::last_per_tick;
 use crate::policy::{Decider, Decision, Measurement, PolicyConfig};
 use crate::units::TimeNs;
 
@@ -142,18 +143,6 @@ pub fn assess(
     r.recall = confusion.recall();
     r.confusion = confusion;
     r
-}
-
-/// Keeps the last decision of each tick, in tick order.
-pub fn last_per_tick(decisions: &[Decision]) -> Vec<Decision> {
-    let mut out: Vec<Decision> = Vec::with_capacity(decisions.len());
-    for d in decisions {
-        match out.last_mut() {
-            Some(l) if l.tick == d.tick => *l = *d,
-            _ => out.push(*d),
-        }
-    }
-    out
 }
 
 /// Runs a fresh live [`Decider`] over `events` (arrival time, measurement;

@@ -105,6 +105,8 @@ impl Decider {
         Ok(Self::new(cfg))
     }
 
+    /// The per-tick state of a decider with no history: both engines
+    /// empty, no hold, no settling, no mode.
     fn fresh_state(cfg: &PolicyConfig) -> TickState {
         let engine = |members| {
             FusionEngine::with_tracking(
@@ -285,6 +287,10 @@ impl Decider {
         Ok((tick, admitted))
     }
 
+    /// Records an admitted sample at admitted time `t` into its source's
+    /// slot, delivered into `tick`: its gap-free run (a gap longer than the
+    /// deadline restarts the estimator, rule 4), its kinematics, whether its
+    /// speed is known and may support CROSS, and the tick's raw samples.
     fn record_delivery(&mut self, m: &Measurement, t: TimeNs, tick: Tick) {
         let deadline = self.cfg.deadlines.of(m.source);
         let slot = &mut self.slots[m.source];
@@ -326,6 +332,8 @@ impl Decider {
         slot.tick_samples.push(tick, t, m.distance.0);
     }
 
+    /// Rule 9: the grid restarts at `target`, every sample is forgotten, and
+    /// WAIT is emitted at once.
     fn clock_fault(&mut self, target: Tick, out: &mut impl Extend<Decision>) {
         self.slots = PerSource(Source::ALL.map(Slot::new));
         self.pending = Self::fresh_state(&self.cfg);
@@ -335,6 +343,7 @@ impl Decider {
         emit(out, d);
     }
 
+    /// The WAIT decision of a clock fault on tick `t` ([`Mode::ClockFault`]).
     fn fault_decision(&mut self, t: Tick) -> Decision {
         let mut st = self.committed.clone();
         if st.mode != Some(Mode::ClockFault) {
@@ -363,6 +372,8 @@ impl Decider {
         time.saturating_add_ns(Self::ms_ns(self.cfg.tick_grace_ms) + 2 * TICK_NS)
     }
 
+    /// Decides every tick after the current one up to `target`, in order;
+    /// a gap beyond `max_catchup_ticks` is a clock fault instead.
     fn advance_to(&mut self, target: Tick, out: &mut impl Extend<Decision>) {
         let Some(current) = self.current else {
             self.current = Some(target);
@@ -388,6 +399,8 @@ impl Decider {
         }
     }
 
+    /// Recomputes the current tick after an event changed what it rests on,
+    /// as its next revision.
     fn revise(&mut self, out: &mut impl Extend<Decision>) {
         let Some(t) = self.current else {
             return;

@@ -128,3 +128,15 @@ impl DeciderCounters {
         self.rejected[s][r.index()]
     }
 }
+
+/// Keeps the last decision of each tick, in tick order.
+pub fn last_per_tick(decisions: &[Decision]) -> Vec<Decision> {
+    let mut out: Vec<Decision> = Vec::with_capacity(decisions.len());
+    for d in decisions {
+        match out.last_mut() {
+            Some(l) if l.tick == d.tick => *l = *d,
+            _ => out.push(*d),
+        }
+    }
+    out
+}

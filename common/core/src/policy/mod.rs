@@ -41,12 +41,13 @@
 //!   silence past it as WAIT.
 //!
 //! The fusions themselves are [`crate::fusion`]'s; per-source kinematics for
-//! raw measurements are [`crate::kinematics`]'s.//!
+//! raw measurements are [`crate::kinematics`]'s.
+//!
 //! The rules are numbered as in docs/safety.md ("The live policy in plain
 //! words"); each has its function in this module's files:
 //! * `config.rs` — [`PolicyConfig`] and its validation (rule 11);
 //! * `decision.rs` — what a tick decides: [`Mode`], [`Decision`],
-//!   [`SourceUse`], [`DeciderCounters`];
+//!   [`SourceUse`], [`DeciderCounters`], [`last_per_tick`];
 //! * `decider.rs` — the [`Decider`] state machine: events, the tick grid,
 //!   clock faults (rule 9), revisions;
 //! * `slot.rs` — what the decider keeps of each source between ticks;
@@ -68,4 +69,4 @@ mod tests;
 pub use crate::measurement::{Measurement, Rejection};
 pub use config::{ConfigError, Deadlines, Degraded, PolicyConfig, SpeedIntervals};
 pub use decider::Decider;
-pub use decision::{DeciderCounters, Decision, Mode, SourceUse};
+pub use decision::{last_per_tick, DeciderCounters, Decision, Mode, SourceUse};

@@ -113,7 +113,7 @@ fn run(d: &mut Decider, until_ms: i64, drone_until_ms: i64) -> Vec<Decision> {
 }
 
 fn last_per_tick(v: &[Decision]) -> Vec<Decision> {
-    crate::safety::last_per_tick(v)
+    super::last_per_tick(v)
 }
 
 #[test]
