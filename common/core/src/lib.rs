@@ -38,6 +38,7 @@ pub mod danger;
 pub mod evidence;
 pub mod fusion;
 pub mod kinematics;
+pub mod measurement;
 pub mod metrics;
 pub mod policy;
 pub mod safety;
