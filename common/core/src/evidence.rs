@@ -3,10 +3,12 @@
 //! The decider judges a source's newest sample; this module keeps what that
 //! alone would forget (docs/safety.md, "What the decider remembers"):
 //!
-//! * **every recent sample counts**: the nearest reading among a source's
-//!   samples of the last window, each moved towards the wheelchair at the
-//!   worst-case speed for its age, so that a second publisher's far samples
-//!   on the same key cannot hide an honest close one;
+//! * **every sample counts, not only the newest**: the nearest reading
+//!   among a source's samples of the current tick and, within a window, of
+//!   every other epoch than the newest sample's, each moved towards the
+//!   wheelchair at the worst-case speed for its age, so that a second
+//!   publisher's far samples on the same key cannot hide an honest close
+//!   one (within one epoch a newer sample answers an older one);
 //! * **two epochs interleaving on one key** (A, B, A) are detected and
 //!   counted: such a source may veto but supports no CROSS for a while;
 //! * **a car outlives its source's silence**: the last place each source
@@ -61,8 +63,8 @@ impl Placement {
 
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 struct SourceEvidence {
-    /// Ring of (admitted time, raw distance), newest at `next - 1`.
-    recent: [(TimeNs, f64); RECENT],
+    /// Ring of (admitted time, raw distance, epoch), newest at `next - 1`.
+    recent: [(TimeNs, f64, u64); RECENT],
     len: usize,
     next: usize,
     /// The epoch of the newest sample and the one before it.
@@ -77,7 +79,6 @@ struct SourceEvidence {
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Evidence {
     sources: PerSource<SourceEvidence>,
-    interleavings: PerSource<u64>,
 }
 
 impl Evidence {
@@ -86,7 +87,7 @@ impl Evidence {
     /// epoch before the current one (two publishers interleaving).
     pub fn record(&mut self, s: Source, epoch: u64, t: TimeNs, d: f64) -> bool {
         let e = &mut self.sources[s];
-        e.recent[e.next] = (t, d);
+        e.recent[e.next] = (t, d, epoch);
         e.next = (e.next + 1) % RECENT;
         e.len = (e.len + 1).min(RECENT);
         let back = e.epoch != Some(epoch) && e.previous_epoch == Some(epoch);
@@ -96,37 +97,45 @@ impl Evidence {
         }
         if back {
             e.interleaved_at = Some(t);
-            self.interleavings[s] += 1;
         }
         back
     }
 
-    /// The nearest place any sample of `s` admitted within `window_ns`
-    /// before `now` puts the car at `now`: its raw distance moved towards
-    /// the wheelchair at `worst_case_speed` for its age. `None` without one.
+    /// The nearest place a sample of `s` puts the car at `now`: its raw
+    /// distance moved towards the wheelchair at `worst_case_speed` for its
+    /// age, over the samples admitted after `tick_start` and, within
+    /// `window_ns` before `now`, those of another epoch than the newest.
+    /// Returns that distance and the sample's admitted time.
     pub fn nearest_recent(
         &self,
         s: Source,
         now: TimeNs,
+        tick_start: TimeNs,
         window_ns: i64,
         worst_case_speed: f64,
-    ) -> Option<f64> {
+    ) -> Option<(f64, TimeNs)> {
+        let e = &self.sources[s];
+        let newest_epoch = e.epoch?;
+        e.recent[..e.len]
+            .iter()
+            .filter(|&&(t, _, epoch)| {
+                let age = now.saturating_since(t).max(0);
+                t > tick_start || (epoch != newest_epoch && age <= window_ns)
+            })
+            .map(|&(t, d, _)| {
+                let age = now.saturating_since(t).max(0) as f64 * 1e-9;
+                ((d - worst_case_speed * age).max(0.0), t)
+            })
+            .reduce(|a, b| if b.0 < a.0 { b } else { a })
+    }
+
+    /// The raw distance of the sample of `s` admitted at `t`, if kept.
+    pub fn raw_at(&self, s: Source, t: TimeNs) -> Option<f64> {
         let e = &self.sources[s];
         e.recent[..e.len]
             .iter()
-            .filter_map(|&(t, d)| {
-                let age = now.saturating_since(t);
-                (0..=window_ns)
-                    .contains(&age.max(0))
-                    .then(|| (d - worst_case_speed * age.max(0) as f64 * 1e-9).max(0.0))
-            })
-            .reduce(f64::min)
-    }
-
-    /// The nearest raw distance among the samples of `s` admitted within
-    /// `window_ns` before `now` (no worst case in time).
-    pub fn nearest_raw(&self, s: Source, now: TimeNs, window_ns: i64) -> Option<f64> {
-        self.nearest_recent(s, now, window_ns, 0.0)
+            .find(|x| x.0 == t)
+            .map(|x| x.1)
     }
 
     /// Whether `s` went back to an earlier epoch within `hold_ns` before `now`.
@@ -134,11 +143,6 @@ impl Evidence {
         self.sources[s]
             .interleaved_at
             .is_some_and(|t| now.saturating_since(t) <= hold_ns)
-    }
-
-    /// Interleavings counted per source since the start.
-    pub fn interleavings(&self) -> PerSource<u64> {
-        self.interleavings
     }
 
     /// Places the car as each fresh source sees it on this tick: `seen[s]`
@@ -194,12 +198,30 @@ mod tests {
         let mut e = Evidence::default();
         e.record(Source::Range, 1, ms(0), 0.3);
         e.record(Source::Range, 2, ms(1), 6.0);
-        let n = e.nearest_recent(Source::Range, ms(10), 150_000_000, 3.5).unwrap();
-        assert!((n - (0.3 - 3.5 * 0.010)).abs() < 1e-9, "{n}");
-        // Outside the window only the newer sample is left.
+        let (n, at) = e
+            .nearest_recent(Source::Range, ms(30), ms(20), 150_000_000, 3.5)
+            .unwrap();
+        assert!((n - (0.3 - 3.5 * 0.030)).abs() < 1e-9, "{n}");
+        assert_eq!(at, ms(0));
+        // Outside the window the other epoch's sample no longer counts, and
+        // the newest is not of this tick.
         assert!(e
-            .nearest_recent(Source::Range, TimeNs(150_500_000), 150_000_000, 3.5)
-            .is_some_and(|d| d > 5.0));
+            .nearest_recent(Source::Range, ms(160), ms(150), 150_000_000, 3.5)
+            .is_none());
+        // Within one epoch a newer sample answers an older one, except in
+        // the same tick: both count there.
+        let mut e = Evidence::default();
+        e.record(Source::Range, 1, ms(0), 0.3);
+        e.record(Source::Range, 1, ms(100), 6.0);
+        assert!(e
+            .nearest_recent(Source::Range, ms(110), ms(100), 150_000_000, 3.5)
+            .is_none());
+        e.record(Source::Range, 1, ms(112), 0.4);
+        e.record(Source::Range, 1, ms(115), 6.0);
+        let (n, at) = e
+            .nearest_recent(Source::Range, ms(120), ms(110), 150_000_000, 0.0)
+            .unwrap();
+        assert_eq!((n, at), (0.4, ms(112)));
     }
 
     #[test]
@@ -208,10 +230,9 @@ mod tests {
         assert!(!e.record(Source::Range, 1, ms(0), 1.0));
         assert!(!e.record(Source::Range, 2, ms(100), 1.0)); // a restart
         assert!(!e.record(Source::Range, 2, ms(200), 1.0));
-        assert_eq!(e.interleavings()[Source::Range], 0);
+        assert!(!e.interleaving(Source::Range, ms(200), 1_000_000_000));
         assert!(e.record(Source::Range, 1, ms(201), 6.0)); // back to epoch 1
         assert!(e.record(Source::Range, 2, ms(300), 1.0));
-        assert_eq!(e.interleavings()[Source::Range], 2);
         assert!(e.interleaving(Source::Range, ms(900), 1_000_000_000));
         assert!(!e.interleaving(Source::Range, ms(1400), 1_000_000_000));
         assert!(!e.interleaving(Source::WheelchairCamera, ms(300), 1_000_000_000));

@@ -25,6 +25,14 @@ macro_rules! quantity {
             pub fn is_finite(self) -> bool {
                 self.0.is_finite()
             }
+            /// The smaller of two values (`f64::min`: a NaN loses).
+            pub fn min(self, other: Self) -> Self {
+                $name(self.0.min(other.0))
+            }
+            /// The larger of two values (`f64::max`: a NaN loses).
+            pub fn max(self, other: Self) -> Self {
+                $name(self.0.max(other.0))
+            }
         }
 
         impl std::fmt::Display for $name {

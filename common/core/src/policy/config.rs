@@ -128,6 +128,45 @@ impl SpeedIntervals {
     }
 }
 
+/// Per source, the longest age at which a sample may still support CROSS,
+/// in milliseconds (`[policy.support_ages]`): twice the nominal period.
+///
+/// An honest sensor reports every period; a sample older than two periods
+/// means its source has gone quiet, and silence is no evidence of a clear
+/// road (docs/safety.md, rule 7). Such a sample still vetoes while fresh.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SupportAges {
+    /// RSU (10 Hz nominal: two periods).
+    pub range_ms: u32,
+    /// Wheelchair camera (30 Hz nominal: two frames).
+    pub wheelchair_camera_ms: u32,
+    /// Drone camera (30 Hz nominal: two frames).
+    pub drone_camera_ms: u32,
+}
+
+impl Default for SupportAges {
+    fn default() -> Self {
+        SupportAges {
+            range_ms: 200,
+            wheelchair_camera_ms: 67,
+            drone_camera_ms: 67,
+        }
+    }
+}
+
+impl SupportAges {
+    /// The age bound of `s` in nanoseconds.
+    pub fn of(&self, s: Source) -> i64 {
+        ms_of(
+            s,
+            self.range_ms,
+            self.wheelchair_camera_ms,
+            self.drone_camera_ms,
+        )
+    }
+}
+
 /// Everything that shapes the decisions; loaded from the agent's TOML file.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -143,6 +182,9 @@ pub struct PolicyConfig {
     pub deadlines: Deadlines,
     /// Longest sample interval across which a speed counts as known.
     pub speed_intervals: SpeedIntervals,
+    /// Longest age at which a sample still supports CROSS; also the window
+    /// of a source's recent samples judged together.
+    pub support_ages: SupportAges,
     /// Fallback when the drone is lost.
     pub degraded: Degraded,
     /// Ticks a WAIT is held after any dangerous tick (published: 10). The
@@ -182,6 +224,7 @@ impl Default for PolicyConfig {
             fusion: FusionMethod::Distance,
             deadlines: Deadlines::default(),
             speed_intervals: SpeedIntervals::default(),
+            support_ages: SupportAges::default(),
             degraded: Degraded::default(),
             hold_wait_ticks: 10,
             tick_grace_ms: 5,
@@ -209,6 +252,10 @@ pub enum ConfigError {
     /// A speed interval of 0 ms: no speed could ever be known.
     #[error("speed interval of {0} must be at least 1 ms")]
     ZeroSpeedInterval(Source),
+    /// A support age of 0 ms (nothing could ever support CROSS) or longer
+    /// than the source's deadline.
+    #[error("support age of {0} must be at least 1 ms and at most its deadline")]
+    SupportAge(Source),
     /// A WAIT hold of 0 ticks.
     #[error("hold_wait_ticks must be at least 1")]
     ZeroHold,
@@ -245,6 +292,9 @@ impl PolicyConfig {
             }
             if self.speed_intervals.of(s) == 0 {
                 return Err(ConfigError::ZeroSpeedInterval(s));
+            }
+            if self.support_ages.of(s) == 0 || self.support_ages.of(s) > self.deadlines.of(s) {
+                return Err(ConfigError::SupportAge(s));
             }
         }
         if self.hold_wait_ticks == 0 {

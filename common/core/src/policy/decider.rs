@@ -5,7 +5,8 @@
 //! decides is `Decider::compute`'s, in `rules.rs`.
 
 use crate::admission;
-use crate::danger::{Danger, Verdict};
+use crate::danger::{Danger, Kinematics, Verdict};
+use crate::evidence::Evidence;
 use crate::fusion::{FusionConfig, FusionEngine, FusionMethod, FusionOptions};
 use crate::kinematics::{EstimatorConfig, KinematicsEstimator};
 use crate::measurement::{Measurement, Rejection};
@@ -65,6 +66,19 @@ pub struct Decider {
     pub(super) pending: TickState,
     pub(super) last: Option<Decision>,
     pub(super) counters: DeciderCounters,
+    /// What each source has shown beyond its newest sample.
+    pub(super) evidence: Evidence,
+}
+
+/// A sender's kinematics are claims: the state judged is never safer than
+/// the receiver's own differences of the same distances (the nearer
+/// distance, the higher speed and acceleration).
+fn no_safer_than(claimed: Kinematics, own: Kinematics) -> Kinematics {
+    Kinematics {
+        distance: claimed.distance.min(own.distance),
+        speed: claimed.speed.max(own.speed),
+        acceleration: claimed.acceleration.max(own.acceleration),
+    }
 }
 
 /// Writes one decision into the caller's sink (no allocation once it has
@@ -89,6 +103,7 @@ impl Decider {
             pending: state,
             last: None,
             counters: DeciderCounters::default(),
+            evidence: Evidence::default(),
         }
     }
 
@@ -225,6 +240,7 @@ impl Decider {
     pub fn forget_source(&mut self, source: Source, now: TimeNs, out: &mut impl Extend<Decision>) {
         self.on_clock(now, out);
         self.slots[source] = Slot::new(source);
+        self.evidence.forget(source);
         self.revise(out);
     }
 
@@ -292,6 +308,9 @@ impl Decider {
     /// deadline restarts the estimator, rule 4), its kinematics, whether its
     /// speed is known and may support CROSS, and the tick's raw samples.
     fn record_delivery(&mut self, m: &Measurement, t: TimeNs, tick: Tick) {
+        if self.evidence.record(m.source, m.epoch, t, m.distance.0) {
+            self.counters.interleaved[m.source] += 1;
+        }
         let deadline = self.cfg.deadlines.of(m.source);
         let slot = &mut self.slots[m.source];
         slot.order.record(m.epoch, m.seq, t);
@@ -309,9 +328,10 @@ impl Decider {
             }
             None => (t, 0),
         };
-        let state = match m.kinematics {
-            Some(k) => Some(k),
-            None => slot.estimator.push(t, m.distance).ok(),
+        let own = slot.estimator.push(t, m.distance).ok();
+        let state = match (m.kinematics, own) {
+            (Some(claimed), Some(own)) => Some(no_safer_than(claimed, own)),
+            (claimed, own) => claimed.or(own),
         };
         let Some(k) = state else {
             slot.run = Some((first, t, n));
@@ -336,6 +356,7 @@ impl Decider {
     /// WAIT is emitted at once.
     fn clock_fault(&mut self, target: Tick, out: &mut impl Extend<Decision>) {
         self.slots = PerSource(Source::ALL.map(Slot::new));
+        self.evidence = Evidence::default();
         self.pending = Self::fresh_state(&self.cfg);
         self.current = Some(target);
         self.committed = self.pending.clone();

@@ -117,6 +117,12 @@ pub struct DeciderCounters {
     pub estimator_resets: PerSource<u64>,
     /// Per source: ticks (first versions) on which it vetoed CROSS.
     pub vetoes: PerSource<u64>,
+    /// Per source: samples that went back to the epoch before the current
+    /// one (two publishers interleaving on one key).
+    pub interleaved: PerSource<u64>,
+    /// Per source: ticks (first versions) on which the car it last saw,
+    /// with the source silent and no covering source reporting, vetoed.
+    pub unanswered: PerSource<u64>,
     /// Ticks (first versions) where nothing vetoed but no fresh local
     /// source with a known speed supported CROSS.
     pub unsupported: u64,

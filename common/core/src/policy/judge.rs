@@ -5,10 +5,14 @@
 
 use crate::danger::{Danger, DangerParams, Kinematics};
 use crate::fusion::{SourceInput, TickInput};
-use crate::source::{Source, SourceSet};
-use crate::units::{Meters, MetersPerSecond, MetersPerSecond2, Tick, TimeNs};
+use crate::source::{PerSource, Source, SourceSet};
+use crate::units::{Meters, MetersPerSecond, MetersPerSecond2, Tick, TimeNs, TICK_NS};
 
 use super::decider::Decider;
+
+/// How long a source that interleaved two epochs on its key supports no
+/// CROSS after the last interleaving (ns).
+const INTERLEAVE_HOLD_NS: i64 = 1_000_000_000;
 use super::slot::Latest;
 
 /// How each source was judged on one tick.
@@ -24,6 +28,15 @@ pub(super) struct Judged {
     /// Rule 7: the fresh local sources with a known speed that, on their
     /// own, say CROSS.
     pub(super) supports: SourceSet,
+    /// Per fresh source: the tick's instant and the nearest place its
+    /// recent samples put the car at it (where it is placed, rule 6a).
+    pub(super) seen: PerSource<Option<(TimeNs, f64)>>,
+    /// Per fresh source: the admitted time of the sample its judgement rests
+    /// on (the nearest of its recent samples; the hold counts from it).
+    pub(super) origin: PerSource<Option<TimeNs>>,
+    /// Rule 6a: the silent sources whose last car no covering source has
+    /// answered for, and that car's worst case is a veto.
+    pub(super) unanswered: SourceSet,
 }
 
 impl Judged {
@@ -99,7 +112,6 @@ impl Decider {
     /// Judges every source on its own at instant `time` (rules 3 to 7);
     /// fills the engines' input with every fresh source's state.
     pub(super) fn judge(&self, time: TimeNs, t: Tick, input: &mut TickInput) -> Judged {
-        let p = &self.cfg.danger;
         let mut j = Judged::default();
         for s in Source::ALL {
             let slot = &self.slots[s];
@@ -113,22 +125,70 @@ impl Decider {
                 state: Some(l.k),
                 delivered: slot.delivered_at == Some(t),
             };
-            let (nearest, judged) = worst_case_in_time(&l, self.cfg.worst_case_speed, age);
-            if vetoes(p, &judged, l.speed_known) {
+            self.judge_fresh(s, &l, time, age, &mut j);
+        }
+        for s in Source::ALL {
+            if self.unanswered_vetoes(s, time, j.fresh) {
                 j.vetoes = j.vetoes.with(s);
-                if safe_when_taken(p, nearest, &judged) {
-                    j.aged_vetoes = j.aged_vetoes.with(s);
-                }
-            } else if self.supports(s, &l) {
-                j.supports = j.supports.with(s);
+                j.aged_vetoes = j.aged_vetoes.with(s);
+                j.unanswered = j.unanswered.with(s);
             }
         }
         j
     }
 
+    /// Rules 5 to 7 for one fresh source: every recent sample counts (the
+    /// nearest of them, each at the worst case in time), then veto or support.
+    fn judge_fresh(&self, s: Source, l: &Latest, time: TimeNs, age: i64, j: &mut Judged) {
+        let p = &self.cfg.danger;
+        let v = self.cfg.worst_case_speed;
+        let window = self.cfg.support_ages.of(s);
+        let (mut nearest, mut judged) = worst_case_in_time(l, v, age);
+        j.origin[s] = Some(l.time);
+        let tick_start = time.saturating_add_ns(-TICK_NS);
+        if let Some((d, at)) = self.evidence.nearest_recent(s, time, tick_start, window, v) {
+            if d < judged.distance.0 {
+                judged.distance = Meters(d);
+                j.origin[s] = Some(at);
+                nearest = nearest.min(self.evidence.raw_at(s, at).unwrap_or(d));
+            }
+        }
+        j.seen[s] = Some((time, judged.distance.0));
+        if vetoes(p, &judged, l.speed_known) {
+            j.vetoes = j.vetoes.with(s);
+            if safe_when_taken(p, nearest, &judged) {
+                j.aged_vetoes = j.aged_vetoes.with(s);
+            }
+        } else if self.supports(s, l, time, age) {
+            j.supports = j.supports.with(s);
+        }
+    }
+
+    /// Rule 6a: a silent source's last car, moved towards the wheelchair at
+    /// the worst-case speed since, vetoes while no source that agreed with
+    /// it reports (a car seen does not vanish with its sensor).
+    fn unanswered_vetoes(&self, s: Source, time: TimeNs, fresh: SourceSet) -> bool {
+        let Some(placed) = self.evidence.unanswered(s, fresh) else {
+            return false;
+        };
+        let v = self.cfg.worst_case_speed;
+        let judged = Kinematics {
+            distance: Meters(placed.worst_at(time, v)),
+            speed: MetersPerSecond(v),
+            acceleration: MetersPerSecond2(0.0),
+        };
+        vetoes(&self.cfg.danger, &judged, true)
+    }
+
     /// Rule 7, the support of one source that does not veto: a local source
-    /// (never the drone), not veto-only, whose speed may support CROSS.
-    fn supports(&self, s: Source, l: &Latest) -> bool {
-        l.speed_supports && s != Source::DroneCamera && !self.veto_only.contains(s)
+    /// (never the drone), not veto-only, whose speed may support CROSS, its
+    /// sample not overdue (at most its support age old) and its key not
+    /// shared by two interleaving epochs.
+    fn supports(&self, s: Source, l: &Latest, time: TimeNs, age: i64) -> bool {
+        l.speed_supports
+            && s != Source::DroneCamera
+            && !self.veto_only.contains(s)
+            && age <= self.cfg.support_ages.of(s)
+            && !self.evidence.interleaving(s, time, INTERLEAVE_HOLD_NS)
     }
 }

@@ -67,6 +67,6 @@ mod slot;
 mod tests;
 
 pub use crate::measurement::{Measurement, Rejection};
-pub use config::{ConfigError, Deadlines, Degraded, PolicyConfig, SpeedIntervals};
+pub use config::{ConfigError, Deadlines, Degraded, PolicyConfig, SpeedIntervals, SupportAges};
 pub use decider::Decider;
 pub use decision::{last_per_tick, DeciderCounters, Decision, Mode, SourceUse};

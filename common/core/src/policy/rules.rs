@@ -42,6 +42,7 @@ impl Decider {
             sources: PerSource::default(),
         };
         let j = self.judge(time, t, &mut input);
+        self.evidence.place(&j.seen);
         let drone_ok = self.drone_feeds(&j);
         self.withhold_feeds(drone_ok, &mut input);
         let (full, local) = self.step_engines(t, &input);
@@ -204,8 +205,8 @@ impl Decider {
         // sample is the source's newest, and a newer sample answers it.
         let mut until = t.plus(i64::from(self.cfg.hold_wait_ticks));
         for s in deciding.iter().filter(|&s| !j.aged_vetoes.contains(s)) {
-            if let Some(l) = self.slots[s].latest {
-                let expiry = l.time.saturating_add_ns(self.cfg.deadlines.of(s));
+            if let Some(origin) = j.origin[s] {
+                let expiry = origin.saturating_add_ns(self.cfg.deadlines.of(s));
                 until = until.max(Tick::containing(expiry));
             }
         }
@@ -266,6 +267,9 @@ impl Decider {
         self.counters.decisions += 1;
         for s in j.vetoes.iter() {
             self.counters.vetoes[s] += 1;
+        }
+        for s in j.unanswered.iter() {
+            self.counters.unanswered[s] += 1;
         }
         if !j.vetoed() && !j.supported() && mode != Mode::NoFreshSource {
             self.counters.unsupported += 1;

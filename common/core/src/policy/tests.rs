@@ -482,8 +482,14 @@ fn the_sample_after_a_long_interval_supports_no_cross() {
     let gap = |t: i64| (1600..1800).contains(&t);
     let (d, ticks) = rsu_every_100ms(2500, |t| (!gap(t)).then(|| m(Source::Range, 0, t, 5.0)));
     let at = |t_ms| ticks.iter().find(|x| x.time == ms(t_ms)).unwrap();
-    // Still fresh in the gap, and its speed from before still known.
-    assert_eq!(at(1790).verdict, Verdict::Cross, "{:?}", at(1790));
+    // Still fresh in the gap, its speed from before still known, and it
+    // supports CROSS up to its support age (200 ms, two periods) ...
+    assert_eq!(at(1700).verdict, Verdict::Cross, "{:?}", at(1700));
+    // ... and no longer: overdue data is no evidence of a clear road.
+    for t in (1710..=1790).step_by(10) {
+        assert_eq!(at(t).verdict, Verdict::Wait, "{:?}", at(t));
+        assert_eq!(at(t).mode, Mode::SingleSensor);
+    }
     // The sample of 1.8 s supports nothing (a WAIT for want of data, no
     // hold) until the next regular sample.
     for t in (1800..=1890).step_by(10) {
