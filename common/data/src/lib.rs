@@ -13,7 +13,10 @@
 //! * [`safety_cases`] — the live policy run over the recorded run and every
 //!   simulated scene, judged by the core's truth-based safety metric;
 //! * [`hazard_scripts`] — the hand-made single-fault hazards as timed wire
-//!   messages with their truth (published by `sim-bridge inject`).
+//!   messages with their truth (published by `sim-bridge inject`);
+//! * [`safety_fuzz`] — the single-fault safety fuzzer: random faulty scripts
+//!   over the simulator's scenes, judged by the truth, unsafe ones shrunk
+//!   and saved as regression cases.
 //!
 //! File formats and numbers about runs: it reads and writes files but opens
 //! no socket and makes no decision of its own (the decisions are
@@ -28,6 +31,7 @@ pub mod hazard_scripts;
 pub mod record;
 pub mod replay_streams;
 pub mod safety_cases;
+pub mod safety_fuzz;
 pub mod scenario;
 pub mod score;
 pub mod segments;
