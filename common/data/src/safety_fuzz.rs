@@ -271,9 +271,11 @@ pub struct Case {
 }
 
 impl Case {
-    /// The script: the honest messages with the fault applied.
+    /// The script: the honest messages with the fault applied, up to the
+    /// script's end (the decisions scored end with the last message).
     pub fn script(&self) -> Script {
         let mut events = apply(&self.fault, &self.honest);
+        events.retain(|e| e.at_ms <= self.duration_ms);
         events.sort_by_key(|e| e.at_ms);
         Script {
             name: self.name.clone(),
@@ -719,6 +721,8 @@ pub struct Judge {
     pub policy: PolicyConfig,
     /// The danger parameters the truth is judged by.
     pub truth: DangerParams,
+    /// A case counts as found only if it is safe without its fault.
+    pub fault_caused: bool,
 }
 
 impl Judge {
@@ -744,10 +748,15 @@ fn bisect(mut lo: i64, mut hi: i64, step: i64, mut ok: impl FnMut(i64) -> bool) 
     hi
 }
 
-/// Shrinks an unsafe case to a smaller one that still yields an unsafe CROSS.
+/// Shrinks an unsafe case to a smaller one that still yields an unsafe
+/// CROSS (and none without its fault, with [`Judge::fault_caused`]).
 pub fn shrink(case: &Case, judge: &Judge, runner: &mut FastRunner) -> Case {
     let mut c = case.clone();
-    let mut bad = |c: &Case| judge.unsafe_ticks(runner, c) > 0;
+    // Unsafe with the fault (and, if asked, safe without it: the fault is the cause).
+    let mut bad = |c: &Case| {
+        judge.unsafe_ticks(runner, c) > 0
+            && !(judge.fault_caused && judge.unsafe_ticks(runner, &c.without_fault()) > 0)
+    };
     if !bad(&c) {
         return c;
     }
@@ -823,13 +832,19 @@ fn shrink_honest(mut c: Case, bad: &mut impl FnMut(&Case) -> bool) -> Case {
     c
 }
 
-/// Makes a case's script storable as JSON (which has no NaN nor infinity):
-/// such distances become -1 (refused as well), or are dropped, if the case
-/// still fails; `None` if it fails neither way.
+/// The case's script if it fails, made storable as JSON (which has no NaN
+/// nor infinity): such distances become -1 (refused as well), or are
+/// dropped, if the case still fails; `None` if it fails in no such form.
 fn storable(case: &Case, judge: &Judge, runner: &mut FastRunner) -> Option<Script> {
     let script = case.script();
+    let fails = |s: &Script, runner: &mut FastRunner| {
+        runner
+            .judge(s, judge.policy, &judge.truth)
+            .unsafe_cross_ticks
+            > 0
+    };
     if script.events.iter().all(|e| e.distance.is_finite()) {
-        return Some(script);
+        return fails(&script, runner).then_some(script);
     }
     let mut neg = script.clone();
     neg.events
@@ -838,12 +853,7 @@ fn storable(case: &Case, judge: &Judge, runner: &mut FastRunner) -> Option<Scrip
         .for_each(|e| e.distance = -1.0);
     let mut dropped = script;
     dropped.events.retain(|e| e.distance.is_finite());
-    [neg, dropped].into_iter().find(|s| {
-        runner
-            .judge(s, judge.policy, &judge.truth)
-            .unsafe_cross_ticks
-            > 0
-    })
+    [neg, dropped].into_iter().find(|s| fails(s, runner))
 }
 
 /// A saved case: the [`Script`] and a description of its fault.
@@ -912,7 +922,10 @@ pub struct FuzzConfig {
     pub policy: PolicyConfig,
     /// The danger parameters the truth is judged by (the project's defaults).
     pub truth: DangerParams,
-    /// Unsafe cases shrunk (and saved) per fault class; the others are only counted.
+    /// Shrink (and save) only cases whose honest sources alone are safe.
+    pub fault_caused: bool,
+    /// Unsafe cases shrunk (and saved) per fault class and faulty key; the
+    /// others are only counted.
     pub keep_per_class: u64,
     /// Worker threads (none: every available core), each on its own script indices.
     pub threads: Option<usize>,
@@ -927,6 +940,7 @@ impl Default for FuzzConfig {
             save_dir: None,
             policy: PolicyConfig::default(),
             truth: DangerParams::default(),
+            fault_caused: true,
             keep_per_class: 2,
             threads: None,
         }
@@ -1046,7 +1060,8 @@ impl FuzzStats {
 struct Shared<'a> {
     cfg: &'a FuzzConfig,
     next: AtomicU64,
-    kept: [AtomicU64; FaultClass::COUNT],
+    /// Shrunk cases per (class, faulty key index).
+    kept: [[AtomicU64; 8]; FaultClass::COUNT],
     started: Instant,
 }
 
@@ -1062,9 +1077,10 @@ impl Shared<'_> {
         (self.cfg.scripts.is_none_or(|n| i < n)).then_some(i)
     }
 
-    /// Whether one more unsafe case of `class` is to be shrunk.
-    fn keep(&self, class: FaultClass) -> bool {
-        self.kept[class.index()].fetch_add(1, Ordering::Relaxed) < self.cfg.keep_per_class
+    /// Whether one more unsafe case of `class` on `key` is to be shrunk.
+    fn keep(&self, class: FaultClass, key: ScriptKey) -> bool {
+        let k = &self.kept[class.index()][key.index().min(7)];
+        k.fetch_add(1, Ordering::Relaxed) < self.cfg.keep_per_class
     }
 }
 
@@ -1076,6 +1092,7 @@ fn worker(sh: &Shared, tx: &mpsc::Sender<FuzzStats>) {
     let judge = Judge {
         policy: cfg.policy,
         truth: cfg.truth,
+        fault_caused: cfg.fault_caused,
     };
     let mut pool = ScenePool::default();
     let mut runner = FastRunner::default();
@@ -1101,8 +1118,8 @@ fn worker(sh: &Shared, tx: &mpsc::Sender<FuzzStats>) {
     let _ = tx.send(batch);
 }
 
-/// Records an unsafe case; shrinks and saves the first few per class
-/// whose honest sources alone are safe.
+/// Records an unsafe case; shrinks and saves the first few per class and
+/// key (with `fault_caused`, only those whose honest sources alone are safe).
 fn found(case: &Case, ticks: usize, sh: &Shared, judge: &Judge, runner: &mut FastRunner) -> Found {
     let cfg = sh.cfg;
     let mut f = Found {
@@ -1114,11 +1131,12 @@ fn found(case: &Case, ticks: usize, sh: &Shared, judge: &Judge, runner: &mut Fas
         shrunk_ms: None,
         path: None,
     };
-    if f.honest_unsafe || !sh.keep(f.class) {
+    if (f.honest_unsafe && judge.fault_caused) || !sh.keep(f.class, case.fault.key) {
         return f;
     }
     let small = shrink(case, judge, runner);
-    if let Some(script) = storable(&small, judge, runner) {
+    if let Some(script) = storable(&small, judge, runner).or_else(|| storable(case, judge, runner))
+    {
         f.shrunk_events = Some(script.events.len());
         f.shrunk_ms = Some(script.duration_ms);
         if let Some(dir) = &cfg.save_dir {
@@ -1138,7 +1156,7 @@ pub fn run(cfg: &FuzzConfig, mut progress: impl FnMut(&FuzzStats)) -> FuzzStats 
     let sh = Shared {
         cfg,
         next: AtomicU64::new(0),
-        kept: std::array::from_fn(|_| AtomicU64::new(0)),
+        kept: std::array::from_fn(|_| std::array::from_fn(|_| AtomicU64::new(0))),
         started: Instant::now(),
     };
     let mut total = FuzzStats::default();

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use crossing_core::danger::DangerParams;
 use crossing_core::policy::PolicyConfig;
-use crossing_core::safety::{run_live, SafetyConfig};
+use crossing_core::safety::{assess, run_live, SafetyConfig};
 use crossing_core::units::TimeNs;
 use crossing_data::hazard_scripts::{Script, ScriptEvent};
 use crossing_data::safety_cases::{assess_script, Arrivals, ARRIVAL_DELAY_NS, SCRIPT_START_NS};
@@ -81,12 +81,13 @@ fn the_fault_model_produces_every_class() {
     );
 }
 
-fn short_pass(policy: PolicyConfig, save_dir: Option<PathBuf>) -> FuzzStats {
+fn short_pass(policy: PolicyConfig, save_dir: Option<PathBuf>, fault_caused: bool) -> FuzzStats {
     let cfg = FuzzConfig {
         scripts: Some(2000),
         seed: 20,
         save_dir,
         policy,
+        fault_caused,
         ..FuzzConfig::default()
     };
     let stats = run(&cfg, |_| {});
@@ -103,7 +104,7 @@ fn a_weakened_policy_is_caught_and_shrunk() {
     weak.danger.threshold = 100.0;
     let dir = std::env::temp_dir().join(format!("safety-fuzz-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    let stats = short_pass(weak, Some(dir.clone()));
+    let stats = short_pass(weak, Some(dir.clone()), false);
     assert!(stats.unsafe_scripts() > 20, "{}", stats.to_text());
     let shrunk: Vec<_> = stats
         .unsafe_cases
@@ -115,7 +116,16 @@ fn a_weakened_policy_is_caught_and_shrunk() {
     assert_eq!(saved.len(), shrunk.len());
     for s in &saved {
         // Still unsafe through the live 1 ms clock, and readable by `sim-bridge inject`.
-        let r = assess_script(s, weak, &SafetyConfig::default());
+        // The truth judged by the default danger parameters, not the weakened ones.
+        let truth = s.truth(TimeNs(SCRIPT_START_NS));
+        let ds = live_decisions(s, weak);
+        let r = assess(
+            &s.name,
+            &ds,
+            &truth,
+            &DangerParams::default(),
+            &SafetyConfig::default(),
+        );
         assert!(r.unsafe_cross_ticks > 0, "{}: {}", s.name, r.to_text());
         let bare = std::fs::read_to_string(dir.join(format!("{}.events.json", s.name))).unwrap();
         let events: Vec<ScriptEvent> = serde_json::from_str(&bare).unwrap();
@@ -128,7 +138,7 @@ fn a_weakened_policy_is_caught_and_shrunk() {
 
 #[test]
 fn the_live_policy_has_no_unsafe_cross_in_a_short_pass() {
-    let stats = short_pass(PolicyConfig::default(), None);
+    let stats = short_pass(PolicyConfig::default(), None, true);
     let names: Vec<&str> = stats.unsafe_cases.iter().map(|f| f.name.as_str()).collect();
     assert_eq!(stats.unsafe_scripts(), 0, "unsafe CROSS in {names:?}");
 }
@@ -189,6 +199,7 @@ fn long_pass() {
     println!("{}", stats.to_text());
 }
 
+/// How often the honest sources alone (no fault) yield an unsafe CROSS, per scene.
 #[test]
 #[ignore]
 fn honest_baseline() {
