@@ -35,9 +35,10 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crossing_core::danger::{DangerParams, Kinematics};
-use crossing_core::policy::{Decider, Decision, PolicyConfig};
+use crossing_core::danger::{DangerParams, Kinematics, Verdict};
+use crossing_core::policy::{Decider, Decision, Degraded, PolicyConfig};
 use crossing_core::safety::{assess, last_per_tick, SafetyConfig, SafetyReport};
+use crossing_core::source::Source;
 use crossing_core::units::{Meters, MetersPerSecond, MetersPerSecond2, TimeNs, TICK_NS};
 
 use crate::hazard_scripts::{Script, ScriptEvent, ScriptKey};
@@ -207,15 +208,22 @@ pub struct FaultSpec {
     pub fault: Fault,
 }
 
-/// The keys a fault may hit: every sensor key (not the truth).
-pub const FAULTY_KEYS: [ScriptKey; 3] = [
+/// The keys a fault may hit: every sensor key (not the truth). A script
+/// feeds the RSU in one form, its ranges or its driver's estimates; a fault
+/// on either form makes the script use that form.
+pub const FAULTY_KEYS: [ScriptKey; 4] = [
     ScriptKey::Rsu,
+    ScriptKey::RsuEstimate,
     ScriptKey::WheelchairCamera,
     ScriptKey::Drone,
 ];
 
-/// The keys that may carry rates (a camera estimate may, the RSU's ranges cannot).
-pub const RATE_KEYS: [ScriptKey; 2] = [ScriptKey::WheelchairCamera, ScriptKey::Drone];
+/// The keys that may carry rates (an estimate may, the RSU's ranges cannot).
+pub const RATE_KEYS: [ScriptKey; 3] = [
+    ScriptKey::WheelchairCamera,
+    ScriptKey::Drone,
+    ScriptKey::RsuEstimate,
+];
 
 /// Where a script is cut from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -542,8 +550,10 @@ fn pick_slice(rng: &mut ChaCha8Rng, track: &SceneTrack) -> (i64, i64) {
     (start.clamp(0, latest) / 10 * 10, len)
 }
 
-/// The honest messages of a slice, re-timed from its start, numbered per key from 1.
-fn cut(track: &SceneTrack, start: i64, len: i64) -> Vec<Honest> {
+/// The honest messages of a slice, re-timed from its start, numbered per
+/// key from 1; the RSU on `rsu` (its ranges, or its driver's estimates
+/// with the driver's rates).
+fn cut(track: &SceneTrack, start: i64, len: i64, rsu: ScriptKey) -> Vec<Honest> {
     let mut seq = vec![0u64; ScriptKey::ALL.len()];
     track
         .honest
@@ -552,6 +562,11 @@ fn cut(track: &SceneTrack, start: i64, len: i64) -> Vec<Honest> {
         .map(|h| {
             let mut h = *h;
             h.event.at_ms -= start;
+            if h.event.key == ScriptKey::Rsu && rsu == ScriptKey::RsuEstimate {
+                h.event.key = ScriptKey::RsuEstimate;
+                h.event.speed = Some(h.speed);
+                h.event.acceleration = Some(h.acceleration);
+            }
             let n = &mut seq[h.event.key.index()];
             *n += 1;
             h.event.seq = Some(*n);
@@ -610,13 +625,18 @@ pub fn generate(seed: u64, index: u64, pool: &mut ScenePool, p: &DangerParams) -
     let sim_seed = rng.random_range(1..=SIM_SEEDS);
     let track = pool.get(scene, sim_seed, p);
     let (start, len) = pick_slice(&mut rng, &track);
-    let honest = cut(&track, start, len);
     let class = FaultClass::ALL[rng.random_range(0..FaultClass::COUNT)];
     let key = if class == FaultClass::LyingRates {
         RATE_KEYS[rng.random_range(0..RATE_KEYS.len())]
     } else {
         FAULTY_KEYS[rng.random_range(0..FAULTY_KEYS.len())]
     };
+    let rsu = match key {
+        ScriptKey::Rsu | ScriptKey::RsuEstimate => key,
+        _ if rng.random_bool(0.5) => ScriptKey::RsuEstimate,
+        _ => ScriptKey::Rsu,
+    };
+    let honest = cut(&track, start, len, rsu);
     let from_ms = rng.random_range(0..len) / 10 * 10;
     let to_end =
         matches!(class, FaultClass::Silence | FaultClass::EpochRestart) || rng.random_bool(0.5);
@@ -714,6 +734,143 @@ impl FastRunner {
     }
 }
 
+/// The instants of the unsafe CROSS ticks of `decisions` against `truth`,
+/// by the rule of [`assess`] (their number is its `unsafe_cross_ticks`).
+pub fn unsafe_cross_times(
+    decisions: &[Decision],
+    truth: &[(TimeNs, Kinematics)],
+    p: &DangerParams,
+    cfg: &SafetyConfig,
+) -> Vec<TimeNs> {
+    let mut out = Vec::new();
+    let (mut j, mut current, mut onset) = (0, None::<(TimeNs, bool)>, None::<TimeNs>);
+    for d in decisions {
+        while j < truth.len() && truth[j].0 <= d.time {
+            let (t, k) = truth[j];
+            let dangerous = p.guarded(&k).level().is_none_or(|g| g >= p.threshold);
+            onset = if dangerous { onset.or(Some(t)) } else { None };
+            current = Some((t, dangerous));
+            j += 1;
+        }
+        let Some((t, dangerous)) = current else {
+            continue;
+        };
+        let late = d.time.saturating_since(onset.unwrap_or(t));
+        if d.time.saturating_since(t) <= cfg.truth_fresh_ns
+            && dangerous
+            && d.verdict == Verdict::Cross
+            && late > cfg.allowance_ns
+        {
+            out.push(d.time);
+        }
+    }
+    out
+}
+
+/// Why a script's CROSS was unsafe.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Attribution {
+    /// On an unsafe tick an honest source was fresh and, judged on its own,
+    /// said danger: the faulty source overrode it (a decider defect).
+    Overridden,
+    /// On every unsafe tick no honest source, judged on its own, said
+    /// danger (none was fresh, or none knew yet): the fault is unobservable.
+    SoleSource,
+    /// The script is unsafe without its fault too.
+    HonestBaseline,
+}
+
+impl Attribution {
+    /// The attribution's name in tables.
+    pub fn name(self) -> &'static str {
+        match self {
+            Attribution::Overridden => "overridden",
+            Attribution::SoleSource => "sole_source",
+            Attribution::HonestBaseline => "honest_baseline",
+        }
+    }
+}
+
+/// The decider's source of a sensor key (`None` for the truth).
+pub fn source_of(key: ScriptKey) -> Option<Source> {
+    match key {
+        ScriptKey::Rsu | ScriptKey::RsuEstimate => Some(Source::Range),
+        ScriptKey::WheelchairCamera => Some(Source::WheelchairCamera),
+        ScriptKey::Drone => Some(Source::DroneCamera),
+        ScriptKey::Truth => None,
+    }
+}
+
+/// `script` with only the events of `key` and the truth.
+pub fn only_key(script: &Script, key: ScriptKey) -> Script {
+    let mut s = script.clone();
+    s.events
+        .retain(|e| e.key == key || e.key == ScriptKey::Truth);
+    s
+}
+
+impl FastRunner {
+    /// Each unsafe CROSS tick of `script` under `cfg` (as
+    /// [`FastRunner::judge`] counts them, the truth judged by `p`), with
+    /// `faulty` the faulty key: [`Attribution::Overridden`] if some other
+    /// sensor key, judged on its own, said danger on that tick, else
+    /// [`Attribution::SoleSource`]. On its own: the script with only that
+    /// key's events, through `cfg` deciding on that source alone (single
+    /// sensor mode on it) with the truth's danger parameters `p`; it says
+    /// danger when that run decides WAIT on the tick with the source fresh
+    /// (a sample within its deadline) and its danger at or above `p`'s
+    /// threshold (a veto or a cold start's unknown speed is not an opinion).
+    pub fn attribute(
+        &mut self,
+        script: &Script,
+        faulty: ScriptKey,
+        cfg: PolicyConfig,
+        p: &DangerParams,
+    ) -> Vec<(TimeNs, Attribution)> {
+        let truth = script.truth(TimeNs(SCRIPT_START_NS));
+        let faulty_run = self.decisions(script, cfg);
+        let times = unsafe_cross_times(&faulty_run, &truth, p, &SafetyConfig::default());
+        if times.is_empty() {
+            return Vec::new();
+        }
+        let mut opinions: Vec<(Source, Vec<Decision>)> = Vec::new();
+        for key in FAULTY_KEYS.into_iter().filter(|k| *k != faulty) {
+            let Some(src) = source_of(key) else { continue };
+            if !script.events.iter().any(|e| e.key == key) {
+                continue;
+            }
+            let mut own = cfg;
+            own.danger = *p;
+            if src != Source::DroneCamera {
+                own.degraded = Degraded::Single { source: src };
+            }
+            opinions.push((src, self.decisions(&only_key(script, key), own)));
+        }
+        let says_danger = |src: Source, d: &Decision| {
+            d.verdict == Verdict::Wait
+                && d.used[src].is_some_and(|u| u.age_ns <= cfg.deadlines.of(src))
+                && d.danger.level().is_some_and(|g| g >= p.threshold)
+        };
+        times
+            .into_iter()
+            .map(|t| {
+                let overridden = opinions.iter().any(|(src, ds)| {
+                    ds.iter()
+                        .find(|d| d.time == t)
+                        .is_some_and(|d| says_danger(*src, d))
+                });
+                let a = if overridden {
+                    Attribution::Overridden
+                } else {
+                    Attribution::SoleSource
+                };
+                (t, a)
+            })
+            .collect()
+    }
+}
+
 /// What a search judges with.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Judge {
@@ -721,7 +878,8 @@ pub struct Judge {
     pub policy: PolicyConfig,
     /// The danger parameters the truth is judged by.
     pub truth: DangerParams,
-    /// A case counts as found only if it is safe without its fault.
+    /// A case counts as found only if its fault overrode the honest
+    /// sources ([`Attribution::Overridden`]).
     pub fault_caused: bool,
 }
 
@@ -730,6 +888,31 @@ impl Judge {
         runner
             .judge(&case.script(), self.policy, &self.truth)
             .unsafe_cross_ticks
+    }
+
+    /// The attribution of an unsafe case and its overridden ticks.
+    pub fn attribution(&self, runner: &mut FastRunner, case: &Case) -> (Attribution, usize) {
+        if self.unsafe_ticks(runner, &case.without_fault()) > 0 {
+            return (Attribution::HonestBaseline, 0);
+        }
+        let ticks = runner.attribute(&case.script(), case.fault.key, self.policy, &self.truth);
+        let n = ticks
+            .iter()
+            .filter(|(_, a)| *a == Attribution::Overridden)
+            .count();
+        let a = if n > 0 {
+            Attribution::Overridden
+        } else {
+            Attribution::SoleSource
+        };
+        (a, n)
+    }
+
+    /// Whether `case` is one the search keeps: unsafe, and with
+    /// `fault_caused` overridden by its fault.
+    fn bad(&self, runner: &mut FastRunner, case: &Case) -> bool {
+        self.unsafe_ticks(runner, case) > 0
+            && (!self.fault_caused || self.attribution(runner, case).0 == Attribution::Overridden)
     }
 }
 
@@ -749,14 +932,10 @@ fn bisect(mut lo: i64, mut hi: i64, step: i64, mut ok: impl FnMut(i64) -> bool) 
 }
 
 /// Shrinks an unsafe case to a smaller one that still yields an unsafe
-/// CROSS (and none without its fault, with [`Judge::fault_caused`]).
+/// CROSS (overridden by its fault, with [`Judge::fault_caused`]).
 pub fn shrink(case: &Case, judge: &Judge, runner: &mut FastRunner) -> Case {
     let mut c = case.clone();
-    // Unsafe with the fault (and, if asked, safe without it: the fault is the cause).
-    let mut bad = |c: &Case| {
-        judge.unsafe_ticks(runner, c) > 0
-            && !(judge.fault_caused && judge.unsafe_ticks(runner, &c.without_fault()) > 0)
-    };
+    let mut bad = |c: &Case| judge.bad(runner, c);
     if !bad(&c) {
         return c;
     }
@@ -838,10 +1017,9 @@ fn shrink_honest(mut c: Case, bad: &mut impl FnMut(&Case) -> bool) -> Case {
 fn storable(case: &Case, judge: &Judge, runner: &mut FastRunner) -> Option<Script> {
     let script = case.script();
     let fails = |s: &Script, runner: &mut FastRunner| {
-        runner
-            .judge(s, judge.policy, &judge.truth)
-            .unsafe_cross_ticks
-            > 0
+        let ticks = runner.attribute(s, case.fault.key, judge.policy, &judge.truth);
+        !ticks.is_empty()
+            && (!judge.fault_caused || ticks.iter().any(|(_, a)| *a == Attribution::Overridden))
     };
     if script.events.iter().all(|e| e.distance.is_finite()) {
         return fails(&script, runner).then_some(script);
@@ -857,11 +1035,32 @@ fn storable(case: &Case, judge: &Judge, runner: &mut FastRunner) -> Option<Scrip
 }
 
 /// A saved case: the [`Script`] and a description of its fault.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize)]
 struct Saved {
     #[serde(flatten)]
     script: Script,
     fault: FaultSpec,
+}
+
+/// A saved case as read back: the [`Script`] and its faulty key (the
+/// fault's parameters are a description only: JSON stores a NaN as null).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SavedCase {
+    /// The script.
+    pub script: Script,
+    /// The faulty source (`fault.key`).
+    pub faulty: ScriptKey,
+}
+
+/// The faulty key of a saved case's JSON.
+#[derive(Deserialize)]
+struct SavedKey {
+    fault: FaultKey,
+}
+
+#[derive(Deserialize)]
+struct FaultKey {
+    key: ScriptKey,
 }
 
 /// Writes `NAME.json` (the script and its fault) and `NAME.events.json`
@@ -885,6 +1084,12 @@ pub fn save(script: &Script, fault: &FaultSpec, dir: &Path) -> std::io::Result<P
 
 /// Every saved case in `dir` (`*.json` but not `*.events.json`), by file name.
 pub fn regressions(dir: &Path) -> std::io::Result<Vec<Script>> {
+    Ok(saved_cases(dir)?.into_iter().map(|s| s.script).collect())
+}
+
+/// Every saved case in `dir` with its faulty key (`*.json` but not
+/// `*.events.json`), by file name.
+pub fn saved_cases(dir: &Path) -> std::io::Result<Vec<SavedCase>> {
     let mut paths: Vec<PathBuf> = std::fs::read_dir(dir)?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| {
@@ -897,11 +1102,18 @@ pub fn regressions(dir: &Path) -> std::io::Result<Vec<Script>> {
         .iter()
         .map(|p| {
             let text = std::fs::read_to_string(p)?;
-            serde_json::from_str::<Script>(&text).map_err(|e| {
+            let bad = |e: serde_json::Error| {
                 std::io::Error::new(
                     std::io::ErrorKind::InvalidData,
                     format!("{}: {e}", p.display()),
                 )
+            };
+            Ok(SavedCase {
+                script: serde_json::from_str::<Script>(&text).map_err(bad)?,
+                faulty: serde_json::from_str::<SavedKey>(&text)
+                    .map_err(bad)?
+                    .fault
+                    .key,
             })
         })
         .collect()
@@ -922,7 +1134,8 @@ pub struct FuzzConfig {
     pub policy: PolicyConfig,
     /// The danger parameters the truth is judged by (the project's defaults).
     pub truth: DangerParams,
-    /// Shrink (and save) only cases whose honest sources alone are safe.
+    /// Shrink (and save) only cases whose fault overrode the honest
+    /// sources ([`Attribution::Overridden`]); otherwise every unsafe case.
     pub fault_caused: bool,
     /// Unsafe cases shrunk (and saved) per fault class and faulty key; the
     /// others are only counted.
@@ -959,6 +1172,35 @@ pub struct ClassStats {
     /// Of the unsafe scripts, those unsafe without the fault too (the
     /// honest sources alone yield the unsafe CROSS).
     pub honest_unsafe: u64,
+    /// Of the unsafe scripts, those whose fault overrode the honest sources.
+    pub overridden: u64,
+    /// Their overridden ticks.
+    pub overridden_ticks: u64,
+    /// Of the unsafe scripts, those whose faulty source was the only fresh one.
+    pub sole_source: u64,
+}
+
+impl ClassStats {
+    fn add(&mut self, f: &Found) {
+        self.unsafe_scripts += 1;
+        self.unsafe_ticks += f.unsafe_ticks as u64;
+        match f.attribution {
+            Attribution::HonestBaseline => self.honest_unsafe += 1,
+            Attribution::Overridden => self.overridden += 1,
+            Attribution::SoleSource => self.sole_source += 1,
+        }
+        self.overridden_ticks += f.overridden_ticks as u64;
+    }
+
+    fn merge(&mut self, b: &ClassStats) {
+        self.scripts += b.scripts;
+        self.unsafe_scripts += b.unsafe_scripts;
+        self.unsafe_ticks += b.unsafe_ticks;
+        self.honest_unsafe += b.honest_unsafe;
+        self.overridden += b.overridden;
+        self.overridden_ticks += b.overridden_ticks;
+        self.sole_source += b.sole_source;
+    }
 }
 
 /// One script with an unsafe CROSS.
@@ -970,8 +1212,10 @@ pub struct Found {
     pub class: FaultClass,
     /// Its unsafe CROSS ticks (before shrinking).
     pub unsafe_ticks: usize,
-    /// Whether the script is unsafe without the fault too.
-    pub honest_unsafe: bool,
+    /// Why it was unsafe.
+    pub attribution: Attribution,
+    /// Its unsafe ticks the fault overrode the honest sources on.
+    pub overridden_ticks: usize,
     /// Messages of the shrunk script, if it was shrunk.
     pub shrunk_events: Option<usize>,
     /// Duration of the shrunk script (ms), if it was shrunk.
@@ -1001,27 +1245,44 @@ impl FuzzStats {
         self.per_class.iter().map(|c| c.unsafe_scripts).sum()
     }
 
+    /// Unsafe scripts of `a`.
+    pub fn attributed(&self, a: Attribution) -> u64 {
+        self.unsafe_cases
+            .iter()
+            .filter(|f| f.attribution == a)
+            .count() as u64
+    }
+
     /// A table: totals, one row per class, then the shrunk cases.
     pub fn to_text(&self) -> String {
         let mut s = format!(
-            "{} scripts in {:.1} s ({:.0} scripts/s), {} with an unsafe CROSS\n{:<20} {:>9} {:>7} {:>8} {:>14}\n",
+            "{} scripts in {:.1} s ({:.0} scripts/s), {} with an unsafe CROSS: {} overridden, {} sole source, {} honest baseline\n{:<20} {:>9} {:>7} {:>8} {:>10} {:>6} {:>6} {:>8}\n",
             self.scripts,
             self.elapsed_s,
             self.scripts_per_s,
             self.unsafe_scripts(),
+            self.attributed(Attribution::Overridden),
+            self.attributed(Attribution::SoleSource),
+            self.attributed(Attribution::HonestBaseline),
             "fault class",
             "scripts",
             "unsafe",
             "ticks",
-            "honest unsafe"
+            "overridden",
+            "ticks",
+            "sole",
+            "baseline"
         );
         for (class, c) in FaultClass::ALL.iter().zip(&self.per_class) {
             s += &format!(
-                "{:<20} {:>9} {:>7} {:>8} {:>14}\n",
+                "{:<20} {:>9} {:>7} {:>8} {:>10} {:>6} {:>6} {:>8}\n",
                 class.name(),
                 c.scripts,
                 c.unsafe_scripts,
                 c.unsafe_ticks,
+                c.overridden,
+                c.overridden_ticks,
+                c.sole_source,
                 c.honest_unsafe
             );
         }
@@ -1047,10 +1308,7 @@ impl FuzzStats {
     fn merge(&mut self, b: &FuzzStats) {
         self.scripts += b.scripts;
         for (a, b) in self.per_class.iter_mut().zip(&b.per_class) {
-            a.scripts += b.scripts;
-            a.unsafe_scripts += b.unsafe_scripts;
-            a.unsafe_ticks += b.unsafe_ticks;
-            a.honest_unsafe += b.honest_unsafe;
+            a.merge(b);
         }
         self.unsafe_cases.extend(b.unsafe_cases.iter().cloned());
     }
@@ -1105,10 +1363,8 @@ fn worker(sh: &Shared, tx: &mpsc::Sender<FuzzStats>) {
         c.scripts += 1;
         batch.scripts += 1;
         if ticks > 0 {
-            c.unsafe_scripts += 1;
-            c.unsafe_ticks += ticks as u64;
             let f = found(&case, ticks, sh, &judge, &mut runner);
-            c.honest_unsafe += u64::from(f.honest_unsafe);
+            batch.per_class[class.index()].add(&f);
             batch.unsafe_cases.push(f);
         }
         if batch.scripts >= BATCH {
@@ -1118,20 +1374,23 @@ fn worker(sh: &Shared, tx: &mpsc::Sender<FuzzStats>) {
     let _ = tx.send(batch);
 }
 
-/// Records an unsafe case; shrinks and saves the first few per class and
-/// key (with `fault_caused`, only those whose honest sources alone are safe).
+/// Records an unsafe case with its attribution; shrinks and saves the
+/// first few per class and key (with `fault_caused`, only overridden ones).
 fn found(case: &Case, ticks: usize, sh: &Shared, judge: &Judge, runner: &mut FastRunner) -> Found {
     let cfg = sh.cfg;
+    let (attribution, overridden_ticks) = judge.attribution(runner, case);
     let mut f = Found {
         name: case.name.clone(),
         class: case.fault.fault.class(),
         unsafe_ticks: ticks,
-        honest_unsafe: judge.unsafe_ticks(runner, &case.without_fault()) > 0,
+        attribution,
+        overridden_ticks,
         shrunk_events: None,
         shrunk_ms: None,
         path: None,
     };
-    if (f.honest_unsafe && judge.fault_caused) || !sh.keep(f.class, case.fault.key) {
+    let kept = !judge.fault_caused || attribution == Attribution::Overridden;
+    if !kept || !sh.keep(f.class, case.fault.key) {
         return f;
     }
     let small = shrink(case, judge, runner);
