@@ -339,15 +339,13 @@ impl Decider {
         };
         let n = n.saturating_add(1);
         slot.run = Some((first, t, n));
-        let est = EstimatorConfig::published(m.source);
-        let merge = est.merge_within_ns;
+        let merge = EstimatorConfig::published(m.source).merge_within_ns;
         slot.latest = Some(Latest {
             time: t,
             seq: m.seq,
             k,
             raw: m.distance.0,
             speed_known: n >= 2 && t.saturating_since(first) >= merge,
-            young: (n as usize) < est.window,
             speed_supports: n >= 2 && t.saturating_since(first) >= merge && interval_ok,
         });
         slot.delivered_at = Some(tick);

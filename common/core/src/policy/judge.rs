@@ -54,34 +54,23 @@ impl Judged {
 /// Rule 5, the worst case in time: the nearer of the raw and the smoothed
 /// distance (a trailing mean must not hide a close reading), reduced by
 /// `worst_case_speed × age` (the car may have come this much closer since).
-/// Returns that nearer distance and the kinematics to judge: an unknown
-/// speed (rule 4) is judged as no speed and no acceleration (it only
-/// vetoes by distance and never supports); a young speed, from fewer
-/// samples than the estimator's window, as no lower than the worst case
-/// (`worst_case_speed`, the acceleration term saturated at `accel_high`):
-/// two noisy readings can make a close car look slow.
-fn worst_case_in_time(
-    l: &Latest,
-    p: &DangerParams,
-    worst_case_speed: f64,
-    age: i64,
-) -> (f64, Kinematics) {
+/// Returns that nearer distance and the kinematics to judge; an unknown
+/// speed (rule 4) is judged as no speed and no acceleration.
+fn worst_case_in_time(l: &Latest, worst_case_speed: f64, age: i64) -> (f64, Kinematics) {
     let nearest = l.raw.min(l.k.distance.0);
     let worst = (nearest - worst_case_speed * age as f64 * 1e-9).max(0.0);
-    let (speed, acceleration) = if !l.speed_known {
-        (0.0, 0.0)
-    } else if l.young {
-        (
-            l.k.speed.0.max(worst_case_speed),
-            l.k.acceleration.0.max(p.accel_high),
-        )
-    } else {
-        (l.k.speed.0, l.k.acceleration.0)
-    };
     let judged = Kinematics {
         distance: Meters(worst),
-        speed: MetersPerSecond(speed),
-        acceleration: MetersPerSecond2(acceleration),
+        speed: if l.speed_known {
+            l.k.speed
+        } else {
+            MetersPerSecond(0.0)
+        },
+        acceleration: if l.speed_known {
+            l.k.acceleration
+        } else {
+            MetersPerSecond2(0.0)
+        },
     };
     (nearest, judged)
 }
@@ -154,7 +143,7 @@ impl Decider {
         let p = &self.cfg.danger;
         let v = self.cfg.worst_case_speed;
         let window = self.cfg.support_ages.of(s);
-        let (mut nearest, mut judged) = worst_case_in_time(l, p, v, age);
+        let (mut nearest, mut judged) = worst_case_in_time(l, v, age);
         j.origin[s] = Some(l.time);
         let tick_start = time.saturating_add_ns(-TICK_NS);
         if let Some((d, at)) = self.evidence.nearest_recent(s, time, tick_start, window, v) {

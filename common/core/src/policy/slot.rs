@@ -19,9 +19,6 @@ pub(super) struct Latest {
     /// The raw measured distance (the estimator's smoothed one may be larger).
     pub(super) raw: f64,
     pub(super) speed_known: bool,
-    /// The speed is known but rests on fewer samples than the estimator's
-    /// trailing window: it is judged no lower than the worst case.
-    pub(super) young: bool,
     /// The speed may support CROSS: known, and the interval before this
     /// sample within the source's speed interval (after a longer one it is
     /// biased low: it may still veto, never support).

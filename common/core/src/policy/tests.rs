@@ -750,24 +750,17 @@ fn config_validation_refuses_zero_deadlines_and_holds() {
 fn worst_case_in_time_shrinks_old_distances() {
     // RSU reading 1.8 m, car standing: fresh it is safe; 350 ms old it
     // may be 1.8 - 3.5 * 0.35 = 0.575 m away; at 0.4 s it would be stale.
-    // (Its first five samples are a young run, judged at the worst-case
-    // speed: counted from the sixth.)
     let mut d = Decider::new(PolicyConfig::default());
     let mut s = Sink::default();
-    let mut young_vetoes = 0;
     for t in (0..=1000).step_by(10) {
         s.clock(&mut d, t);
         if t % 100 == 0 {
             s.feed(&mut d, &m(Source::Range, t as u64, t, 1.8), t)
                 .unwrap();
         }
-        if t == 500 {
-            young_vetoes = d.counters().vetoes[Source::Range];
-        }
     }
     assert_eq!(d.last_decision().unwrap().verdict, Verdict::Cross);
-    assert!(young_vetoes > 0, "a young run at 1.8 m is judged at 3.5 m/s");
-    let v0 = d.counters().vetoes[Source::Range] - young_vetoes;
+    let v0 = d.counters().vetoes[Source::Range];
     // Now a 340 ms silence: the judged distance falls to 0.61 m: still above
     // min_distance (0.5); at 1.7 m it would fall below and veto.
     let mut d2 = Decider::new(PolicyConfig::default());
