@@ -70,12 +70,13 @@ pub struct Decider {
     pub(super) evidence: Evidence,
 }
 
-/// A sender's kinematics are claims: the state judged is never safer than
-/// the receiver's own differences of the same distances (the nearer
-/// distance, the higher speed and acceleration).
+/// A sender's rates are claims: the speed and acceleration judged are never
+/// lower than the receiver's own differences of the same distances. The
+/// distance is the sender's own reading (the judgement also takes the raw
+/// one; the receiver's trailing mean of it lags).
 fn no_safer_than(claimed: Kinematics, own: Kinematics) -> Kinematics {
     Kinematics {
-        distance: claimed.distance.min(own.distance),
+        distance: claimed.distance,
         speed: claimed.speed.max(own.speed),
         acceleration: claimed.acceleration.max(own.acceleration),
     }
