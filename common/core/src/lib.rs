@@ -35,8 +35,10 @@
 pub mod admission;
 pub mod clock_offset;
 pub mod danger;
+pub mod evidence;
 pub mod fusion;
 pub mod kinematics;
+pub mod measurement;
 pub mod metrics;
 pub mod policy;
 pub mod safety;

@@ -1,0 +1,194 @@
+//! Every source judged on its own, each tick: fresh or not, its distance
+//! taken at the worst case in time, whether it vetoes CROSS and whether it
+//! supports it (docs/safety.md, rules 3 to 7). A veto needs no agreement and
+//! no fusion; the fusions only decide among sources that no one vetoes.
+
+use crate::danger::{Danger, DangerParams, Kinematics};
+use crate::fusion::{SourceInput, TickInput};
+use crate::source::{PerSource, Source, SourceSet};
+use crate::units::{Meters, MetersPerSecond, MetersPerSecond2, Tick, TimeNs, TICK_NS};
+
+use super::decider::Decider;
+
+/// How long a source that interleaved two epochs on its key supports no
+/// CROSS after the last interleaving (ns).
+const INTERLEAVE_HOLD_NS: i64 = 1_000_000_000;
+use super::slot::Latest;
+
+/// How each source was judged on one tick.
+#[derive(Debug, Clone, Copy, Default)]
+pub(super) struct Judged {
+    /// Rule 3: the sources whose newest sample is within its deadline.
+    pub(super) fresh: SourceSet,
+    /// Rule 6: the fresh sources that, on their own, make the tick WAIT.
+    pub(super) vetoes: SourceSet,
+    /// The vetoes that only the worst case in time made: the sample, judged
+    /// at its own age origin, was safe.
+    pub(super) aged_vetoes: SourceSet,
+    /// Rule 7: the fresh local sources with a known speed that, on their
+    /// own, say CROSS.
+    pub(super) supports: SourceSet,
+    /// Per fresh source: the tick's instant and the nearest place its
+    /// recent samples put the car at it (where it is placed, rule 6a).
+    pub(super) seen: PerSource<Option<(TimeNs, f64)>>,
+    /// Per fresh source: the admitted time of the sample its judgement rests
+    /// on (the nearest of its recent samples; the hold counts from it).
+    pub(super) origin: PerSource<Option<TimeNs>>,
+    /// Rule 6a: the silent sources whose last car no covering source has
+    /// answered for, and that car's worst case is a veto.
+    pub(super) unanswered: SourceSet,
+}
+
+impl Judged {
+    /// Some fresh source vetoes CROSS (rule 6).
+    pub(super) fn vetoed(&self) -> bool {
+        !self.vetoes.is_empty()
+    }
+
+    /// Some fresh local source supports CROSS (rule 7).
+    pub(super) fn supported(&self) -> bool {
+        !self.supports.is_empty()
+    }
+}
+
+/// Rule 5, the worst case in time: the nearer of the raw and the smoothed
+/// distance (a trailing mean must not hide a close reading), reduced by
+/// `worst_case_speed × age` (the car may have come this much closer since).
+/// Returns that nearer distance and the kinematics to judge; an unknown
+/// speed (rule 4) is judged as no speed and no acceleration.
+fn worst_case_in_time(l: &Latest, worst_case_speed: f64, age: i64) -> (f64, Kinematics) {
+    let nearest = l.raw.min(l.k.distance.0);
+    let worst = (nearest - worst_case_speed * age as f64 * 1e-9).max(0.0);
+    let judged = Kinematics {
+        distance: Meters(worst),
+        speed: if l.speed_known {
+            l.k.speed
+        } else {
+            MetersPerSecond(0.0)
+        },
+        acceleration: if l.speed_known {
+            l.k.acceleration
+        } else {
+            MetersPerSecond2(0.0)
+        },
+    };
+    (nearest, judged)
+}
+
+/// Rule 6, the veto: the judged distance at or below `min_distance`, or the
+/// guarded danger at or above the threshold (or undefined).
+fn vetoes(p: &DangerParams, judged: &Kinematics, speed_known: bool) -> bool {
+    let worst = judged.distance.0;
+    // Skip the logarithm where the answer is known: at or below
+    // min_distance it is a veto; with no speed and no acceleration
+    // the guarded danger is 0.
+    let g = if worst <= p.min_distance {
+        Danger::Level(f64::INFINITY)
+    } else if !speed_known {
+        Danger::Level(0.0)
+    } else {
+        p.guarded(judged)
+    };
+    worst <= p.min_distance || g.level().is_none_or(|x| x.is_nan() || x >= p.threshold)
+}
+
+/// Whether a vetoing sample was safe when taken: beyond `min_distance`
+/// and below the threshold at its own distance (the judged kinematics
+/// with the worst case in time taken back out). Only on the veto path.
+fn safe_when_taken(p: &DangerParams, nearest: f64, judged: &Kinematics) -> bool {
+    if nearest <= p.min_distance || nearest.is_nan() {
+        return false;
+    }
+    let at_origin = Kinematics {
+        distance: Meters(nearest),
+        ..*judged
+    };
+    p.guarded(&at_origin)
+        .level()
+        .is_some_and(|x| x < p.threshold)
+}
+
+impl Decider {
+    /// Judges every source on its own at instant `time` (rules 3 to 7);
+    /// fills the engines' input with every fresh source's state.
+    pub(super) fn judge(&self, time: TimeNs, t: Tick, input: &mut TickInput) -> Judged {
+        let mut j = Judged::default();
+        for s in Source::ALL {
+            let slot = &self.slots[s];
+            let Some(l) = slot.latest else { continue };
+            let age = time.saturating_since(l.time).max(0);
+            if age > self.cfg.deadlines.of(s) {
+                continue;
+            }
+            j.fresh = j.fresh.with(s);
+            input.sources[s] = SourceInput {
+                state: Some(l.k),
+                delivered: slot.delivered_at == Some(t),
+            };
+            self.judge_fresh(s, &l, time, age, &mut j);
+        }
+        for s in Source::ALL {
+            if self.unanswered_vetoes(s, time, j.fresh) {
+                j.vetoes = j.vetoes.with(s);
+                j.aged_vetoes = j.aged_vetoes.with(s);
+                j.unanswered = j.unanswered.with(s);
+            }
+        }
+        j
+    }
+
+    /// Rules 5 to 7 for one fresh source: every recent sample counts (the
+    /// nearest of them, each at the worst case in time), then veto or support.
+    fn judge_fresh(&self, s: Source, l: &Latest, time: TimeNs, age: i64, j: &mut Judged) {
+        let p = &self.cfg.danger;
+        let v = self.cfg.worst_case_speed;
+        let window = self.cfg.support_ages.of(s);
+        let (mut nearest, mut judged) = worst_case_in_time(l, v, age);
+        j.origin[s] = Some(l.time);
+        let tick_start = time.saturating_add_ns(-TICK_NS);
+        if let Some((d, at)) = self.evidence.nearest_recent(s, time, tick_start, window, v) {
+            if d < judged.distance.0 {
+                judged.distance = Meters(d);
+                j.origin[s] = Some(at);
+                nearest = nearest.min(self.evidence.raw_at(s, at).unwrap_or(d));
+            }
+        }
+        j.seen[s] = Some((time, judged.distance.0));
+        if vetoes(p, &judged, l.speed_known) {
+            j.vetoes = j.vetoes.with(s);
+            if safe_when_taken(p, nearest, &judged) {
+                j.aged_vetoes = j.aged_vetoes.with(s);
+            }
+        } else if self.supports(s, l, time, age) {
+            j.supports = j.supports.with(s);
+        }
+    }
+
+    /// Rule 6a: a silent source's last car, moved towards the wheelchair at
+    /// the worst-case speed since, vetoes while no source that agreed with
+    /// it reports (a car seen does not vanish with its sensor).
+    fn unanswered_vetoes(&self, s: Source, time: TimeNs, fresh: SourceSet) -> bool {
+        let Some(placed) = self.evidence.unanswered(s, fresh) else {
+            return false;
+        };
+        let v = self.cfg.worst_case_speed;
+        let judged = Kinematics {
+            distance: Meters(placed.worst_at(time, v)),
+            speed: MetersPerSecond(v),
+            acceleration: MetersPerSecond2(0.0),
+        };
+        vetoes(&self.cfg.danger, &judged, true)
+    }
+
+    /// Rule 7, the support of one source that does not veto: a local source
+    /// (never the drone), not veto-only, whose speed may support CROSS, its
+    /// sample not overdue (at most its support age old) and its key not
+    /// shared by two interleaving epochs.
+    fn supports(&self, s: Source, l: &Latest, time: TimeNs, age: i64) -> bool {
+        l.speed_supports
+            && s != Source::DroneCamera
+            && !self.veto_only.contains(s)
+            && age <= self.cfg.support_ages.of(s)
+            && !self.evidence.interleaving(s, time, INTERLEAVE_HOLD_NS)
+    }
+}
