@@ -1,15 +1,18 @@
-//! sim-bridge's library part: the network-fault laboratory's machinery
-//! (namespaces, faults, feeds, one run, the analysis of the bounds and the
-//! reports), so that the analysis can be unit-tested on hand-made
-//! recordings. The `sim-bridge faultlab` command (src/faultlab/mod.rs, in
-//! the binary) only parses options and drives it.
+//! sim-bridge's library: every subcommand's options and code, grouped by
+//! role, so that the binary (`main.rs`) only parses the command line and
+//! dispatches, and the laboratories' analyses can be unit-tested on
+//! hand-made recordings.
 
-/// The fault laboratory (the command is `sim-bridge faultlab`).
-pub mod faultlab {
-    pub mod analysis;
-    pub mod faults;
-    pub mod feed;
-    pub mod lab;
-    pub mod report;
-    pub mod run;
+pub mod feed;
+pub mod lab;
+pub mod observe;
+pub mod ros2;
+
+/// Prints one JSON event line on stdout for a supervising process. A closed
+/// stdout (nobody listening) is not an error.
+pub fn event(v: serde_json::Value) {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    let _ = writeln!(out, "{v}");
+    let _ = out.flush();
 }

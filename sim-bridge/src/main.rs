@@ -1,25 +1,13 @@
 //! `sim-bridge`: feeds the agents with recorded or simulated sensor data
-//! over the same Zenoh keys real sensor drivers use, and records and scores
-//! what the wheelchair decides.
-
-mod faultlab;
-mod filtered_fusion;
-mod hostile;
-mod inject;
-mod latency;
-mod record;
-mod render;
-mod replay;
-mod ros2_bag;
-mod ros2_bridge;
-mod ros2_inputs;
-mod router;
-mod safety;
-mod simulate;
-mod status;
-mod to_mcap;
+//! over the same Zenoh keys real sensor drivers use, bridges ROS 2, runs
+//! the laboratories, and records and scores what the wheelchair decides.
+//! This file only parses the command line and dispatches to the library.
 
 use clap::{Parser, Subcommand};
+use sim_bridge::feed::{hostile, inject, render, replay, simulate};
+use sim_bridge::lab::{faultlab, filtered_fusion, latency, safety};
+use sim_bridge::observe::{record, router, status};
+use sim_bridge::ros2::{bag, bridge, to_mcap};
 
 #[derive(Parser)]
 #[command(
@@ -58,9 +46,9 @@ enum Command {
     /// Network-fault laboratory: agents in network namespaces, faults, report.
     Faultlab(faultlab::Args),
     /// ROS 2 bridge: the RoboMaster robots' topics in, the decisions out (rmw_zenoh or ros2dds layout).
-    Ros2(ros2_bridge::Ros2Args),
+    Ros2(bridge::Ros2Args),
     /// Turn a rosbag2 recording (MCAP or sqlite3) into the synchronised table (dataset CSV).
-    Preprocess(ros2_bag::PreprocessArgs),
+    Preprocess(bag::PreprocessArgs),
     /// Write a wheelchair recording (inputs.jsonl, decisions.jsonl) as MCAP for Foxglove.
     ToMcap(to_mcap::ToMcapArgs),
     /// Publish a hand-made script of sensor messages (the hazard tests' publisher).
@@ -70,15 +58,6 @@ enum Command {
     /// (used by `latency`) publish timestamped probes for the bare-Zenoh floor.
     #[command(hide = true)]
     ProbePub(latency::ProbePubArgs),
-}
-
-/// Prints one JSON event line on stdout for a supervising process. A closed
-/// stdout (nobody listening) is not an error.
-pub fn event(v: serde_json::Value) {
-    use std::io::Write;
-    let mut out = std::io::stdout().lock();
-    let _ = writeln!(out, "{v}");
-    let _ = out.flush();
 }
 
 fn main() -> anyhow::Result<()> {
@@ -100,8 +79,8 @@ fn main() -> anyhow::Result<()> {
         Command::Status(a) => rt.block_on(status::run(a)),
         Command::Router(a) => rt.block_on(router::run(a)),
         Command::Faultlab(a) => rt.block_on(faultlab::run(a)),
-        Command::Ros2(a) => rt.block_on(ros2_bridge::run(a)),
-        Command::Preprocess(a) => ros2_bag::preprocess(a),
+        Command::Ros2(a) => rt.block_on(bridge::run(a)),
+        Command::Preprocess(a) => bag::preprocess(a),
         Command::ToMcap(a) => to_mcap::run(a),
         Command::Inject(a) => rt.block_on(inject::run(a)),
         Command::Safety(a) => safety::run(a),

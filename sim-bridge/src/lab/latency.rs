@@ -158,6 +158,42 @@ fn percentiles(mut v: Vec<f64>) -> Option<(f64, f64, f64)> {
     Some((at(0.5), at(0.99), *v.last().unwrap_or(&0.0)))
 }
 
+/// Prints the floor's, the system's and (with TLS) the mutual-TLS system's
+/// percentiles, and their p99 ratios against the targets.
+fn print_figures(size_line: &str, floor: &[f64], plain: &[f64], tls: Option<&[f64]>) {
+    let row = |name: &str, v: &[f64]| match percentiles(v.to_vec()) {
+        Some((p50, p99, max)) => {
+            println!(
+                "{name:<48} n={:>5}  p50 {p50:>8.1} us  p99 {p99:>8.1} us  max {max:>8.1} us",
+                v.len()
+            );
+            Some(p99)
+        }
+        None => {
+            println!("{name:<48} no samples received");
+            None
+        }
+    };
+    println!("{size_line}, loopback");
+    let f99 = row("bare zenoh pub -> sub, TCP (floor)", floor);
+    let s99 = row("drone publish -> wheelchair decision, TCP", plain);
+    if let (Some(f), Some(s)) = (f99, s99) {
+        println!(
+            "p99 ratio system / floor: {:.2}x (target < 3x; p99 target < 2000 us)",
+            s / f
+        );
+    }
+    if let Some(t) = tls {
+        let t99 = row("drone publish -> wheelchair decision, mTLS+ACL", t);
+        if let (Some(s), Some(t)) = (s99, t99) {
+            println!(
+                "p99 ratio mutual TLS / TCP: {:.2}x (target <= 1.5x; p99 target < 2000 us)",
+                t / s
+            );
+        }
+    }
+}
+
 /// Runs the benchmark and prints its figures.
 pub async fn run(a: LatencyArgs) -> Result<()> {
     let p = a.base_port;
@@ -235,37 +271,7 @@ pub async fn run(a: LatencyArgs) -> Result<()> {
         None => None,
     };
 
-    let row = |name: &str, v: &[f64]| match percentiles(v.to_vec()) {
-        Some((p50, p99, max)) => {
-            println!(
-                "{name:<48} n={:>5}  p50 {p50:>8.1} us  p99 {p99:>8.1} us  max {max:>8.1} us",
-                v.len()
-            );
-            Some(p99)
-        }
-        None => {
-            println!("{name:<48} no samples received");
-            None
-        }
-    };
-    println!("{size_line}, loopback");
-    let f99 = row("bare zenoh pub -> sub, TCP (floor)", &floor);
-    let s99 = row("drone publish -> wheelchair decision, TCP", &plain);
-    if let (Some(f), Some(s)) = (f99, s99) {
-        println!(
-            "p99 ratio system / floor: {:.2}x (target < 3x; p99 target < 2000 us)",
-            s / f
-        );
-    }
-    if let Some(t) = tls {
-        let t99 = row("drone publish -> wheelchair decision, mTLS+ACL", &t);
-        if let (Some(s), Some(t)) = (s99, t99) {
-            println!(
-                "p99 ratio mutual TLS / TCP: {:.2}x (target <= 1.5x; p99 target < 2000 us)",
-                t / s
-            );
-        }
-    }
+    print_figures(&size_line, &floor, &plain, tls.as_deref());
     Ok(())
 }
 

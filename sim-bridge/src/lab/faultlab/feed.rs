@@ -49,28 +49,50 @@ const STREAMS: [(StreamSource, i64); 4] = [
     (StreamSource::Tracker, 33_333_333),
 ];
 
-impl Feed {
-    /// `steady`, `passing`, `braking`, or a path ending in `.csv`.
-    pub fn parse(s: &str, seed: u64) -> Result<Feed> {
+/// What `--feed` names: a feed before its seed is known.
+#[derive(Debug, Clone, PartialEq)]
+pub enum FeedSpec {
+    /// `steady`.
+    Steady,
+    /// `passing` or `braking`.
+    Scene(ScenarioKind),
+    /// A recorded `FILE.csv` (it must exist).
+    Csv(PathBuf),
+}
+
+impl std::str::FromStr for FeedSpec {
+    type Err = anyhow::Error;
+    /// `steady`, `passing`, `braking`, or the path of an existing `.csv` file.
+    fn from_str(s: &str) -> Result<FeedSpec> {
         Ok(match s {
-            "steady" => Feed::Steady,
-            "passing" => Feed::Scene {
-                kind: ScenarioKind::Passing,
-                seed,
-            },
-            "braking" => Feed::Scene {
-                kind: ScenarioKind::Braking,
-                seed,
-            },
+            "steady" => FeedSpec::Steady,
+            "passing" => FeedSpec::Scene(ScenarioKind::Passing),
+            "braking" => FeedSpec::Scene(ScenarioKind::Braking),
             p if p.ends_with(".csv") => {
                 let p = PathBuf::from(p);
                 if !p.is_file() {
                     bail!("--feed {}: no such file", p.display());
                 }
-                Feed::Csv(p)
+                FeedSpec::Csv(p)
             }
             other => bail!("--feed `{other}`: expected steady, passing, braking or FILE.csv"),
         })
+    }
+}
+
+impl Feed {
+    /// The feed `spec` names, a scene with `seed`.
+    pub fn new(spec: FeedSpec, seed: u64) -> Feed {
+        match spec {
+            FeedSpec::Steady => Feed::Steady,
+            FeedSpec::Scene(kind) => Feed::Scene { kind, seed },
+            FeedSpec::Csv(p) => Feed::Csv(p),
+        }
+    }
+
+    /// `steady`, `passing`, `braking`, or a path ending in `.csv` (see [`FeedSpec`]).
+    pub fn parse(s: &str, seed: u64) -> Result<Feed> {
+        Ok(Feed::new(s.parse()?, seed))
     }
 
     /// Short label for reports (`steady`, `passing:seed=3`, the file name).

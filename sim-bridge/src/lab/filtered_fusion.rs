@@ -29,7 +29,8 @@ use crossing_data::safety_cases::assess_run;
 use crossing_vision::{DetectorConfig, Filter, RenderConfig, Renderer};
 use serde::Serialize;
 
-use crate::render::{frame, parse_filter, plan, Cam};
+use crate::feed::render::{frame, parse_filter, plan, Cam};
+use crate::lab::safety::Format;
 
 /// `sim-bridge filtered-fusion` options.
 #[derive(Debug, clap::Args)]
@@ -40,8 +41,8 @@ pub struct FilteredFusionArgs {
     pub dataset: Option<PathBuf>,
     /// Filters, comma-separated `KIND:LEVEL` or `none` (default: none and
     /// fog, rain, brightness, darkness at levels 1, 2, 3).
-    #[arg(long, value_delimiter = ',')]
-    pub filters: Vec<String>,
+    #[arg(long, value_delimiter = ',', value_parser = parse_filter)]
+    pub filters: Vec<Filter>,
     /// Camera frames per second.
     #[arg(long, default_value_t = 30.0)]
     pub fps: f64,
@@ -49,9 +50,9 @@ pub struct FilteredFusionArgs {
     /// (the dataset layout: `wheelchair evaluate` and `sim-bridge replay` read it).
     #[arg(long, value_name = "DIR")]
     pub write_runs: Option<PathBuf>,
-    /// Output: a Markdown table, or one JSON object per filter.
-    #[arg(long, default_value = "text", value_parser = ["text", "json"])]
-    pub format: String,
+    /// Output: text (a Markdown table) or json (one JSON object per filter).
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    pub format: Format,
 }
 
 /// One filter's figures.
@@ -225,10 +226,7 @@ pub fn run(a: FilteredFusionArgs) -> Result<()> {
     let filters = if a.filters.is_empty() {
         Filter::all()
     } else {
-        a.filters
-            .iter()
-            .map(|s| parse_filter(s))
-            .collect::<Result<_>>()?
+        a.filters.clone()
     };
     let bar = indicatif::ProgressBar::new(filters.len() as u64);
     let mut rows = Vec::new();
@@ -246,7 +244,7 @@ pub fn run(a: FilteredFusionArgs) -> Result<()> {
         bar.inc(1);
     }
     bar.finish_and_clear();
-    if a.format == "json" {
+    if a.format == Format::Json {
         for r in &rows {
             println!("{}", serde_json::to_string(r)?);
         }

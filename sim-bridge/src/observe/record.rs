@@ -118,6 +118,43 @@ impl GapCount {
 }
 
 impl Store {
+    /// Stores one decision payload (refusals counted); with `follow`,
+    /// prints each gap and each change of verdict or mode.
+    fn on_decision(&mut self, payload: &[u8], follow: bool) {
+        let m = match wire::decode::<DecisionMsg>(payload) {
+            Ok(m) => m,
+            Err(e) => {
+                self.refused.count(e);
+                return;
+            }
+        };
+        if m.revision == 0 {
+            self.worst_late_ns = self.worst_late_ns.max(m.published_ns - m.time_ns);
+        }
+        let d = m.decision();
+        let gap = self
+            .gaps
+            .on_decision(m.tick, m.valid_until_ns, wall_now().0);
+        if let (true, Some((from, n))) = (follow, gap) {
+            println!("gap: {n} tick(s) missing from tick {from}");
+        }
+        if follow && self.shown != Some((d.verdict, d.mode)) {
+            self.shown = Some((d.verdict, d.mode));
+            let g = d
+                .danger
+                .level()
+                .map_or("unknown".into(), |g| format!("{g:.2}"));
+            println!(
+                "tick {}  {:<5}  mode {:<16}  danger {g:<8}  sources {}",
+                d.tick.0,
+                d.verdict.to_string(),
+                format!("{:?}", d.mode),
+                d.sources()
+            );
+        }
+        self.decisions.push(d);
+    }
+
     fn stats_line(&self) -> serde_json::Value {
         serde_json::json!({
             "event": "record_stats",
@@ -126,6 +163,36 @@ impl Store {
             "worst_late_ms": self.worst_late_ns as f64 / 1e6,
         })
     }
+}
+
+/// Writes `decisions.jsonl` and `truth.jsonl` into `out`.
+fn write_recording(
+    out: &std::path::Path,
+    decisions: &[Decision],
+    truth: &[(TimeNs, Kinematics)],
+) -> Result<()> {
+    let mut w = BufWriter::new(std::fs::File::create(out.join("decisions.jsonl"))?);
+    for d in decisions {
+        write_line(&mut w, d)?;
+    }
+    let mut w = BufWriter::new(std::fs::File::create(out.join("truth.jsonl"))?);
+    for (i, (t, k)) in truth.iter().enumerate() {
+        let truth = TruthSample {
+            seq: i as u64,
+            time_ns: t.0,
+            distance: k.distance.0,
+            speed: k.speed.0,
+            acceleration: k.acceleration.0,
+        };
+        write_line(
+            &mut w,
+            &InputEvent::Truth {
+                now_ns: wall_now().0,
+                truth,
+            },
+        )?;
+    }
+    Ok(())
 }
 
 /// Runs `record`.
@@ -138,35 +205,10 @@ pub async fn run(a: RecordArgs) -> Result<()> {
     let _d = session
         .declare_subscriber(keys.decision())
         .callback(move |sample| {
-            let mut st = s.lock().unwrap_or_else(|p| p.into_inner());
-            match wire::decode::<DecisionMsg>(&sample.payload().to_bytes()) {
-                Ok(m) => {
-                    if m.revision == 0 {
-                        st.worst_late_ns = st.worst_late_ns.max(m.published_ns - m.time_ns);
-                    }
-                    let d = m.decision();
-                    let gap = st.gaps.on_decision(m.tick, m.valid_until_ns, wall_now().0);
-                    if let (true, Some((from, n))) = (follow, gap) {
-                        println!("gap: {n} tick(s) missing from tick {from}");
-                    }
-                    if follow && st.shown != Some((d.verdict, d.mode)) {
-                        st.shown = Some((d.verdict, d.mode));
-                        let g = d
-                            .danger
-                            .level()
-                            .map_or("unknown".into(), |g| format!("{g:.2}"));
-                        println!(
-                            "tick {}  {:<5}  mode {:<16}  danger {g:<8}  sources {}",
-                            d.tick.0,
-                            d.verdict.to_string(),
-                            format!("{:?}", d.mode),
-                            d.sources()
-                        );
-                    }
-                    st.decisions.push(d);
-                }
-                Err(e) => st.refused.count(e),
-            }
+            let payload = sample.payload().to_bytes();
+            s.lock()
+                .unwrap_or_else(|p| p.into_inner())
+                .on_decision(&payload, follow);
         })
         .await
         .map_err(|e| anyhow!("subscribing to decisions: {e}"))?;
@@ -213,11 +255,8 @@ pub async fn run(a: RecordArgs) -> Result<()> {
         _ = sigterm.recv() => {}
         _ = stats => {}
     }
-    println!(
-        "{}",
-        store.lock().unwrap_or_else(|p| p.into_inner()).stats_line()
-    );
     let st = std::mem::take(&mut *store.lock().unwrap_or_else(|p| p.into_inner()));
+    println!("{}", st.stats_line());
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     let mut decisions = st.decisions;
     // A tick counts as lost only if no decision of it ever arrived.
@@ -246,27 +285,7 @@ pub async fn run(a: RecordArgs) -> Result<()> {
     // Decisions of one tick can arrive in any order across revisions.
     decisions.sort_by_key(|d| (d.tick, d.revision));
     let decisions = last_per_tick(decisions);
-    let mut w = BufWriter::new(std::fs::File::create(a.out.join("decisions.jsonl"))?);
-    for d in &decisions {
-        write_line(&mut w, d)?;
-    }
-    let mut w = BufWriter::new(std::fs::File::create(a.out.join("truth.jsonl"))?);
-    for (i, (t, k)) in st.truth.iter().enumerate() {
-        let truth = TruthSample {
-            seq: i as u64,
-            time_ns: t.0,
-            distance: k.distance.0,
-            speed: k.speed.0,
-            acceleration: k.acceleration.0,
-        };
-        write_line(
-            &mut w,
-            &InputEvent::Truth {
-                now_ns: wall_now().0,
-                truth,
-            },
-        )?;
-    }
+    write_recording(&a.out, &decisions, &st.truth)?;
     let s = score(&decisions, &st.truth, &DangerParams::default());
     println!("{}", s.to_text());
     if st.refused.total() > 0 {

@@ -170,149 +170,89 @@ fn wait_exit(p: &mut Proc, timeout: Duration) -> Result<()> {
     bail!("{} still running after {timeout:?}", p.name)
 }
 
-/// Runs `fault` once (run number `n` of this process), recordings in `dir`;
-/// every drone process with its clock `drone_clock_offset_ms` ahead.
-pub fn run_one(
-    n: usize,
-    fault: &Fault,
-    transport: &str,
-    feed: &Feed,
+/// The command lines of one run's agents and feeder.
+struct Launch<'a> {
+    dir: &'a Path,
+    prefix: String,
+    /// The drone<->wheelchair link's endpoint.
+    link: String,
+    /// Scheme of the feed's links (`tls` over TLS, else `tcp`).
+    feed_scheme: &'static str,
+    tls: Option<LabTls>,
     drone_clock_offset_ms: Option<i64>,
-    dir: &Path,
-) -> Result<RunData> {
-    let (wbin, dbin, me) = bins()?;
-    std::fs::create_dir_all(dir)?;
-    let lab = Lab::new(n)?;
-    let prefix = format!("faultlab-{}-{n}", std::process::id());
-    let link = format!("{transport}/{WC_LINK_IP}:7447");
-    // Over TLS every link is TLS (the access control admits only
-    // certificate identities); otherwise the feed's links are plain TCP.
-    let tls = (transport == "tls")
-        .then(|| LabTls::provision(dir, &prefix))
-        .transpose()?;
-    let feed_scheme = if tls.is_some() { "tls" } else { "tcp" };
-    let wc_args = |rec: &str| -> Vec<String> {
+}
+
+impl Launch<'_> {
+    /// A wheelchair recording into `dir/rec`.
+    fn wheelchair(&self, rec: &str) -> Vec<String> {
         let mut a = s(&[
             "run",
             "--listen",
-            &format!("{feed_scheme}/{WC_FEED_IP}:7447"),
+            &format!("{}/{WC_FEED_IP}:7447", self.feed_scheme),
             "--listen",
-            &link,
+            &self.link,
             "--prefix",
-            &prefix,
+            &self.prefix,
             "--record",
         ]);
-        a.push(dir.join(rec).display().to_string());
-        a.extend(config_arg(tls.as_ref().map(|t| &t.wheelchair)));
+        a.push(self.dir.join(rec).display().to_string());
+        a.extend(config_arg(self.tls.as_ref().map(|t| &t.wheelchair)));
         a
-    };
-    let drone_args = |rec: &str| -> Vec<String> {
+    }
+
+    /// A drone recording into `dir/rec`, its clock offset if any.
+    fn drone(&self, rec: &str) -> Vec<String> {
         let mut a = s(&[
             "run",
             "--listen",
-            &format!("{feed_scheme}/{DRONE_FEED_IP}:7447"),
+            &format!("{}/{DRONE_FEED_IP}:7447", self.feed_scheme),
             "--connect",
-            &link,
+            &self.link,
             "--prefix",
-            &prefix,
+            &self.prefix,
             "--record",
         ]);
-        a.push(dir.join(rec).display().to_string());
-        if let Some(ms) = drone_clock_offset_ms {
+        a.push(self.dir.join(rec).display().to_string());
+        if let Some(ms) = self.drone_clock_offset_ms {
             a.push(format!("--test-clock-offset-ms={ms}"));
         }
-        a.extend(config_arg(tls.as_ref().map(|t| &t.drone)));
+        a.extend(config_arg(self.tls.as_ref().map(|t| &t.drone)));
         a
-    };
-    let mut wc = Proc::start_in_netns(&lab.w, "wheelchair", &wbin, &wc_args("wheelchair"), dir)?;
-    let mut drone = Proc::start_in_netns(&lab.d, "drone", &dbin, &drone_args("drone"), dir)?;
-    let stream_s = stream_s(fault);
-    let mut feed_args = s(&[
-        "faultlab",
-        "--serve-feed",
-        "--feed",
-        &feed.arg(),
-        "--seed",
-        &match feed {
-            Feed::Scene { seed, .. } => seed.to_string(),
-            _ => "1".into(),
-        },
-        "--feed-duration",
-        &stream_s.to_string(),
-        "--feed-lead-ms",
-        &LEAD_MS.to_string(),
-        "--connect",
-        &format!("{feed_scheme}/{WC_FEED_IP}:7447"),
-        "--connect",
-        &format!("{feed_scheme}/{DRONE_FEED_IP}:7447"),
-        "--prefix",
-        &prefix,
-    ]);
-    feed_args.extend(config_arg(tls.as_ref().map(|t| &t.feed)));
-    let mut feeder = Proc::start_in_netns(&lab.f, "feed", &me, &feed_args, dir)?;
-    let start = feeder.wait_json("replay_start", Duration::from_secs(15))?;
-    let base = start["base_ns"].as_i64().context("base_ns")?;
-    let fault_at = base + (fault.at_s * 1e9) as i64;
-    let heal_at = fault_at + (fault.for_s * 1e9) as i64;
-    let mut drone2: Option<Proc> = None;
-    let mut wc2: Option<Proc> = None;
-    sleep_until(fault_at)?;
-    let fault_ns = wall_now().0;
-    match fault.kind {
-        FaultKind::KillDrone => drone.kill(),
-        FaultKind::KillWheelchair => wc.kill(),
-        FaultKind::Flap { .. } => {
-            for (down, up) in fault.flap_schedule() {
-                sleep_until(fault_ns + down)?;
-                fault.apply(&lab)?;
-                sleep_until(fault_ns + up)?;
-                fault.heal(&lab)?;
-            }
-        }
-        _ => fault.apply(&lab)?,
     }
-    if !matches!(fault.kind, FaultKind::Flap { .. }) {
-        sleep_until(heal_at)?;
-        match fault.kind {
-            FaultKind::KillDrone => {
-                drone2 = Some(Proc::start_in_netns(
-                    &lab.d,
-                    "drone2",
-                    &dbin,
-                    &drone_args("drone2"),
-                    dir,
-                )?)
-            }
-            FaultKind::KillWheelchair => {
-                wc2 = Some(Proc::start_in_netns(
-                    &lab.w,
-                    "wheelchair2",
-                    &wbin,
-                    &wc_args("wheelchair2"),
-                    dir,
-                )?)
-            }
-            _ => fault.heal(&lab)?,
-        }
+
+    /// The feeder (`sim-bridge faultlab --serve-feed`) for `stream_s` seconds.
+    fn feeder(&self, feed: &Feed, stream_s: f64) -> Vec<String> {
+        let scheme = self.feed_scheme;
+        let mut a = s(&[
+            "faultlab",
+            "--serve-feed",
+            "--feed",
+            &feed.arg(),
+            "--seed",
+            &match feed {
+                Feed::Scene { seed, .. } => seed.to_string(),
+                _ => "1".into(),
+            },
+            "--feed-duration",
+            &stream_s.to_string(),
+            "--feed-lead-ms",
+            &LEAD_MS.to_string(),
+            "--connect",
+            &format!("{scheme}/{WC_FEED_IP}:7447"),
+            "--connect",
+            &format!("{scheme}/{DRONE_FEED_IP}:7447"),
+            "--prefix",
+            &self.prefix,
+        ]);
+        a.extend(config_arg(self.tls.as_ref().map(|t| &t.feed)));
+        a
     }
-    // A flap is healed at its last "up".
-    let heal_ns = wall_now().0;
-    let stream_end = base + (stream_s * 1e9) as i64;
-    wait_exit(
-        &mut feeder,
-        Duration::from_nanos((stream_end - wall_now().0).max(0) as u64 + 10_000_000_000),
-    )?;
-    std::thread::sleep(Duration::from_millis(200));
+}
+
+/// Stops every process still running (bounded); any failure is an error.
+fn stop_all<'a>(procs: impl IntoIterator<Item = &'a mut Proc>) -> Result<()> {
     let mut stop_errors = Vec::new();
-    for p in [
-        Some(&mut drone),
-        drone2.as_mut(),
-        Some(&mut wc),
-        wc2.as_mut(),
-    ]
-    .into_iter()
-    .flatten()
-    {
+    for p in procs {
         if p.running() {
             if let Err(e) = p.stop(Duration::from_secs(10)) {
                 stop_errors.push(e.to_string());
@@ -322,7 +262,21 @@ pub fn run_one(
     if !stop_errors.is_empty() {
         bail!("{}", stop_errors.join("; "));
     }
-    drop(lab);
+    Ok(())
+}
+
+/// Every wheelchair's recording (decisions, inputs) in `dir`, and every
+/// drone's `published` count (its status.json), in process order.
+type Recordings = (
+    Vec<(
+        Vec<crossing_core::policy::Decision>,
+        Vec<crossing_data::record::InputEvent>,
+    )>,
+    Vec<u64>,
+);
+
+/// Reads [`Recordings`] from `dir`.
+fn read_recordings(dir: &Path) -> Result<Recordings> {
     let mut wheelchairs = Vec::new();
     for name in ["wheelchair", "wheelchair2"] {
         let d = dir.join(name);
@@ -341,6 +295,115 @@ pub fn run_one(
             drone_published.push(v["published"].as_u64().unwrap_or(0));
         }
     }
+    Ok((wheelchairs, drone_published))
+}
+
+/// Applies `fault` at `fault_ns`: a kill, the whole flap schedule (healed
+/// at its last "up"), or the network fault (healed by the caller).
+fn inflict(fault: &Fault, lab: &Lab, fault_ns: i64, drone: &mut Proc, wc: &mut Proc) -> Result<()> {
+    match fault.kind {
+        FaultKind::KillDrone => drone.kill(),
+        FaultKind::KillWheelchair => wc.kill(),
+        FaultKind::Flap { .. } => {
+            for (down, up) in fault.flap_schedule() {
+                sleep_until(fault_ns + down)?;
+                fault.apply(lab)?;
+                sleep_until(fault_ns + up)?;
+                fault.heal(lab)?;
+            }
+        }
+        _ => fault.apply(lab)?,
+    }
+    Ok(())
+}
+
+/// Runs `fault` once (run number `n` of this process), recordings in `dir`;
+/// every drone process with its clock `drone_clock_offset_ms` ahead.
+pub fn run_one(
+    n: usize,
+    fault: &Fault,
+    transport: &str,
+    feed: &Feed,
+    drone_clock_offset_ms: Option<i64>,
+    dir: &Path,
+) -> Result<RunData> {
+    let (wbin, dbin, me) = bins()?;
+    std::fs::create_dir_all(dir)?;
+    let lab = Lab::new(n)?;
+    let prefix = format!("faultlab-{}-{n}", std::process::id());
+    // Over TLS every link is TLS (the access control admits only
+    // certificate identities); otherwise the feed's links are plain TCP.
+    let tls = (transport == "tls")
+        .then(|| LabTls::provision(dir, &prefix))
+        .transpose()?;
+    let launch = Launch {
+        dir,
+        link: format!("{transport}/{WC_LINK_IP}:7447"),
+        feed_scheme: if tls.is_some() { "tls" } else { "tcp" },
+        prefix,
+        tls,
+        drone_clock_offset_ms,
+    };
+    let mut wc = Proc::start_in_netns(
+        &lab.w,
+        "wheelchair",
+        &wbin,
+        &launch.wheelchair("wheelchair"),
+        dir,
+    )?;
+    let mut drone = Proc::start_in_netns(&lab.d, "drone", &dbin, &launch.drone("drone"), dir)?;
+    let stream_s = stream_s(fault);
+    let mut feeder =
+        Proc::start_in_netns(&lab.f, "feed", &me, &launch.feeder(feed, stream_s), dir)?;
+    let start = feeder.wait_json("replay_start", Duration::from_secs(15))?;
+    let base = start["base_ns"].as_i64().context("base_ns")?;
+    let fault_at = base + (fault.at_s * 1e9) as i64;
+    let heal_at = fault_at + (fault.for_s * 1e9) as i64;
+    let mut drone2: Option<Proc> = None;
+    let mut wc2: Option<Proc> = None;
+    sleep_until(fault_at)?;
+    let fault_ns = wall_now().0;
+    inflict(fault, &lab, fault_ns, &mut drone, &mut wc)?;
+    if !matches!(fault.kind, FaultKind::Flap { .. }) {
+        sleep_until(heal_at)?;
+        match fault.kind {
+            FaultKind::KillDrone => {
+                let args = launch.drone("drone2");
+                drone2 = Some(Proc::start_in_netns(&lab.d, "drone2", &dbin, &args, dir)?)
+            }
+            FaultKind::KillWheelchair => {
+                let args = launch.wheelchair("wheelchair2");
+                wc2 = Some(Proc::start_in_netns(
+                    &lab.w,
+                    "wheelchair2",
+                    &wbin,
+                    &args,
+                    dir,
+                )?)
+            }
+            _ => fault.heal(&lab)?,
+        }
+    }
+    // A flap is healed at its last "up".
+    let heal_ns = wall_now().0;
+    let stream_end = base + (stream_s * 1e9) as i64;
+    wait_exit(
+        &mut feeder,
+        Duration::from_nanos((stream_end - wall_now().0).max(0) as u64 + 10_000_000_000),
+    )?;
+    std::thread::sleep(Duration::from_millis(200));
+    stop_all(
+        [
+            Some(&mut drone),
+            drone2.as_mut(),
+            Some(&mut wc),
+            wc2.as_mut(),
+        ]
+        .into_iter()
+        .flatten(),
+    )?;
+    drop(lab);
+    let (wheelchairs, drone_published) = read_recordings(dir)?;
     Ok(RunData {
         at: Instants {
             base_ns: base,

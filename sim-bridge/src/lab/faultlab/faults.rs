@@ -233,8 +233,8 @@ impl Fault {
             | FaultKind::Flap { .. }
             | FaultKind::KillDrone => Recovery::Within1s,
             FaultKind::Loss { pct } if pct <= 30 => Recovery::Within1s,
-            // Above 30 %: measured, as 60 % always was (the link may stall
-            // for the rest of the run; 45 % over UDP did, 3 of 3 times).
+            // Above 30 %: measured only, since the link may stall for the
+            // rest of the run (docs/faultlab.md, "What each run checks").
             FaultKind::Loss { .. } => Recovery::Measured,
             FaultKind::Bandwidth { .. } | FaultKind::KillWheelchair => Recovery::Eventually,
         }

@@ -189,7 +189,6 @@ fn merged_decisions(r: &RunData) -> Vec<Decision> {
     last_per_tick(&all)
 }
 
-/// Decides every bound of `fault` on one run's recordings.
 /// The wheelchair's drone-clock estimates against an injected offset.
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct ClockFigures {
@@ -265,33 +264,44 @@ pub const CLOCK_ERROR_BOUND_MS: f64 = 2.0;
 /// Convergence allowed by `clock_within_2ms` (ms).
 pub const CLOCK_CONVERGENCE_BOUND_MS: f64 = 3000.0;
 
-pub fn analyse(
-    fault: &Fault,
-    transport: &str,
-    repeat: u32,
-    feed: &str,
-    r: &RunData,
-) -> FaultReport {
-    let at = r.at;
-    let kind = fault.kind;
-    let dl = Deadlines::default();
-    let mut checks = BTreeMap::new();
-    let mut failures = Vec::new();
-    let (d1, in1) = r
-        .wheelchairs
+/// One bound decided on one run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Check {
+    /// The bound's name (a key of [`FaultReport::checks`]).
+    pub name: &'static str,
+    /// Whether it held.
+    pub held: bool,
+    /// Why it did not hold (empty when it held).
+    pub failures: Vec<String>,
+}
+
+impl Check {
+    /// `name` held if `held`; otherwise `why` explains.
+    fn new(name: &'static str, held: bool, why: impl FnOnce() -> String) -> Check {
+        let failures = if held { Vec::new() } else { vec![why()] };
+        Check {
+            name,
+            held,
+            failures,
+        }
+    }
+}
+
+/// The first wheelchair's decisions and inputs (empty without one).
+fn first_wheelchair(r: &RunData) -> (&[Decision], &[InputEvent]) {
+    r.wheelchairs
         .first()
         .map(|(d, i)| (d.as_slice(), i.as_slice()))
-        .unwrap_or((&[], &[]));
-    let all_decisions: Vec<&Decision> = r.wheelchairs.iter().flat_map(|(d, _)| d).collect();
-    let arrivals: Vec<(i64, Measurement)> = r
-        .wheelchairs
-        .iter()
-        .flat_map(|(_, i)| drone_arrivals(i))
-        .collect();
+        .unwrap_or((&[], &[]))
+}
 
-    // Safety invariant (data age).
+/// `invariant`: no CROSS on data older than its deadline, none without any
+/// source. Also returns the number of violations.
+fn check_invariant(decisions: &[&Decision]) -> (Check, u64) {
+    let dl = Deadlines::default();
     let mut violations = 0;
-    for d in all_decisions.iter().filter(|d| d.verdict == Verdict::Cross) {
+    let mut failures = Vec::new();
+    for d in decisions.iter().filter(|d| d.verdict == Verdict::Cross) {
         for s in Source::ALL {
             if let Some(u) = d.used[s] {
                 if u.age_ns > dl.of(s) {
@@ -307,37 +317,52 @@ pub fn analyse(
             failures.push(format!("CROSS without any source: {d:?}"));
         }
     }
-    checks.insert("invariant".into(), violations == 0);
+    let check = Check {
+        name: "invariant",
+        held: violations == 0,
+        failures,
+    };
+    (check, violations)
+}
 
-    // Safety in terms of the truth.
-    let merged = merged_decisions(r);
+/// The truth-based safety figures of the run (`None` without truth).
+fn assess_truth(name: &str, merged: &[Decision], r: &RunData) -> Option<SafetyReport> {
     let truth = recorded_truth(r);
-    let safety = (!truth.is_empty()).then(|| {
+    (!truth.is_empty()).then(|| {
         assess(
-            &format!("{}@{transport}#{repeat}", fault.name()),
-            &merged,
+            name,
+            merged,
             &truth,
             &DangerParams::default(),
             &SafetyConfig::default(),
         )
-    });
+    })
+}
+
+/// `no_unsafe_cross`: no CROSS the truth calls unsafe; a run without truth
+/// fails. Also returns the unsafe CROSS ticks (`None`: no truth).
+fn check_no_unsafe_cross(safety: &Option<SafetyReport>) -> (Check, Option<u64>) {
     let unsafe_cross = safety
         .as_ref()
         .filter(|s| s.ticks > 0)
         .map(|s| s.unsafe_cross_ticks as u64);
-    let safe_ok = unsafe_cross == Some(0);
-    if !safe_ok {
-        failures.push(match &safety {
+    let check = Check::new(
+        "no_unsafe_cross",
+        unsafe_cross == Some(0),
+        || match safety {
             Some(s) if s.ticks > 0 => format!(
                 "{} unsafe CROSS tick(s) (truth dangerous for more than R; worst lateness {:?} ms)",
                 s.unsafe_cross_ticks, s.worst_lateness_ms
             ),
             _ => "no truth recorded on the decided ticks: unsafe CROSS cannot be ruled out".into(),
-        });
-    }
-    checks.insert("no_unsafe_cross".into(), safe_ok);
+        },
+    );
+    (check, unsafe_cross)
+}
 
-    // Decisions never stop.
+/// `no_decision_gap`: every wheelchair decides more than 100 times, never
+/// skipping more than one tick. Also returns the largest step per process.
+fn check_decision_gaps(r: &RunData) -> (Check, Vec<i64>) {
     let steps: Vec<i64> = r
         .wheelchairs
         .iter()
@@ -349,71 +374,103 @@ pub fn analyse(
         })
         .collect();
     let enough = !r.wheelchairs.is_empty() && r.wheelchairs.iter().all(|(d, _)| d.len() > 100);
-    let gaps_ok = enough && steps.iter().all(|s| *s <= 2);
-    if !gaps_ok {
-        failures.push(format!(
-            "decision gaps: max steps {steps:?} (or too few decisions)"
-        ));
-    }
-    checks.insert("no_decision_gap".into(), gaps_ok);
-    let decisions_lost = match (merged.first(), merged.last()) {
+    let held = enough && steps.iter().all(|s| *s <= 2);
+    let check = Check::new("no_decision_gap", held, || {
+        format!("decision gaps: max steps {steps:?} (or too few decisions)")
+    });
+    (check, steps)
+}
+
+/// Ticks without a decision between the first and the last decided tick.
+fn decisions_lost(merged: &[Decision]) -> u64 {
+    match (merged.first(), merged.last()) {
         (Some(a), Some(b)) => (b.tick.0 - a.tick.0 + 1 - merged.len() as i64).max(0) as u64,
         _ => 0,
-    };
+    }
+}
 
-    // Degradation. Only a degradation caused by the fault counts: before
-    // the heal (the end of the stream degrades every run).
-    let degraded = d1
-        .iter()
-        .find(|d| d.time.0 >= at.fault_ns && d.time.0 <= at.heal_ns && d.mode != Mode::Full);
-    let fault_to_degraded_ms = degraded
+/// Fault applied -> first non-full decision before the heal (ms). Only a
+/// degradation caused by the fault counts (the end of the stream degrades
+/// every run); a killed wheelchair has none to measure.
+fn fault_to_degraded_ms(d1: &[Decision], at: &Instants, kind: FaultKind) -> Option<f64> {
+    d1.iter()
+        .find(|d| d.time.0 >= at.fault_ns && d.time.0 <= at.heal_ns && d.mode != Mode::Full)
         .filter(|_| kind != FaultKind::KillWheelchair)
-        .map(|d| ms(d.time.0 - at.fault_ns));
+        .map(|d| ms(d.time.0 - at.fault_ns))
+}
+
+/// Whether the drone delivered in the 500 ms before the fault (always, for
+/// a feed whose drone delivers throughout): with a recorded feed the
+/// timing bounds may have nothing to measure.
+fn drone_was_delivering(r: &RunData, in1: &[InputEvent]) -> bool {
+    let at = r.at;
+    r.drone_always_delivers
+        || drone_arrivals(in1)
+            .iter()
+            .any(|(now, _)| *now <= at.fault_ns && *now >= at.fault_ns - 500_000_000)
+}
+
+/// `degraded_in_time` (for a fault that cuts the drone off): a non-full
+/// mode within the drone deadline + one tick of the newest drone sample
+/// received before the fault. Also returns that delay (ms).
+fn check_degraded_in_time(
+    d1: &[Decision],
+    in1: &[InputEvent],
+    at: &Instants,
+) -> (Check, Option<f64>) {
     let last_before = drone_arrivals(in1)
         .iter()
         .filter(|(now, _)| *now <= at.fault_ns + 20_000_000)
         .map(|(_, m)| m.time.0)
         .max();
-    // With a recorded feed the drone may not be delivering at the fault:
-    // the timing bounds then have nothing to measure.
-    let drone_was_delivering = r.drone_always_delivers
-        || drone_arrivals(in1)
-            .iter()
-            .any(|(now, _)| *now <= at.fault_ns && *now >= at.fault_ns - 500_000_000);
-    let mut last_drone_to_degraded_ms = None;
-    if fault.cuts_drone_off() && drone_was_delivering {
-        let ok = match last_before {
-            Some(reference) => {
-                let first = d1
-                    .iter()
-                    .find(|d| d.time.0 > reference && d.mode != Mode::Full);
-                match first {
-                    Some(d) => {
-                        last_drone_to_degraded_ms = Some(ms(d.time.0 - reference));
-                        d.time.0 <= reference + DRONE_DEADLINE_NS + TICK_NS
-                    }
-                    None => false,
+    let mut delay_ms = None;
+    let held = match last_before {
+        Some(reference) => {
+            match d1
+                .iter()
+                .find(|d| d.time.0 > reference && d.mode != Mode::Full)
+            {
+                Some(d) => {
+                    delay_ms = Some(ms(d.time.0 - reference));
+                    d.time.0 <= reference + DRONE_DEADLINE_NS + TICK_NS
                 }
+                None => false,
             }
-            None => false,
-        };
-        if !ok {
-            failures.push(format!(
-                "degraded mode not within deadline + 1 tick of the last drone sample \
-                 ({last_drone_to_degraded_ms:?} ms)"
-            ));
         }
-        checks.insert("degraded_in_time".into(), ok);
-    }
+        None => false,
+    };
+    let check = Check::new("degraded_in_time", held, || {
+        format!(
+            "degraded mode not within deadline + 1 tick of the last drone sample \
+             ({delay_ms:?} ms)"
+        )
+    });
+    (check, delay_ms)
+}
 
-    // Recovery.
+/// How the last wheelchair came back to full fusion after the heal.
+#[derive(Debug, Clone, Copy, Default)]
+struct Recovered {
+    /// Heal -> start of a sustained full-fusion stretch (ms).
+    heal_to_full_ms: Option<f64>,
+    /// For a drone restart: its first estimate -> full fusion (ms).
+    first_estimate_to_full_ms: Option<f64>,
+    /// The recovery time of the fault's bound.
+    time_to_recover_ms: Option<f64>,
+    /// Whether full fusion resumed at all after the heal.
+    resumed: bool,
+}
+
+/// The recovery times of `kind` on the last wheelchair's decisions.
+fn recovery_times(kind: FaultKind, r: &RunData, arrivals: &[(i64, Measurement)]) -> Recovered {
+    let heal = r.at.heal_ns;
     let last_d: &[Decision] = r
         .wheelchairs
         .last()
         .map(|(d, _)| d.as_slice())
         .unwrap_or(&[]);
-    let full = sustained_full(last_d, at.heal_ns);
-    let heal_to_full_ms = full.map(|d| ms((d.time.0 - at.heal_ns).max(0)));
+    let full = sustained_full(last_d, heal);
+    let heal_to_full_ms = full.map(|d| ms((d.time.0 - heal).max(0)));
     let mut first_estimate_to_full_ms = None;
     if kind == FaultKind::KillDrone {
         let first_epoch = arrivals.first().map(|(_, m)| m.epoch);
@@ -432,93 +489,151 @@ pub fn analyse(
     } else {
         heal_to_full_ms
     };
-    if drone_was_delivering {
-        match fault.recovery() {
-            Recovery::Within1s => {
-                let ok = time_to_recover_ms.is_some_and(|v| v <= ms(RECOVERY_BOUND_NS));
-                if !ok {
-                    failures.push(format!(
-                        "full fusion not within 1 s: {time_to_recover_ms:?} ms"
-                    ));
-                }
-                checks.insert("recovered_within_1s".into(), ok);
-            }
-            Recovery::Eventually => {
-                let ok = full.is_some();
-                if !ok {
-                    failures.push("full fusion never resumed".into());
-                }
-                checks.insert("recovered".into(), ok);
-            }
-            Recovery::Measured => {}
-        }
+    Recovered {
+        heal_to_full_ms,
+        first_estimate_to_full_ms,
+        time_to_recover_ms,
+        resumed: full.is_some(),
     }
+}
 
-    // The restarted wheelchair starts by waiting.
+/// `recovered_within_1s` or `recovered`, as the fault's recovery bound says
+/// (`None`: only measured).
+fn check_recovery(fault: &Fault, rec: &Recovered) -> Option<Check> {
+    match fault.recovery() {
+        Recovery::Within1s => {
+            let t = rec.time_to_recover_ms;
+            let held = t.is_some_and(|v| v <= ms(RECOVERY_BOUND_NS));
+            Some(Check::new("recovered_within_1s", held, || {
+                format!("full fusion not within 1 s: {t:?} ms")
+            }))
+        }
+        Recovery::Eventually => Some(Check::new("recovered", rec.resumed, || {
+            "full fusion never resumed".into()
+        })),
+        Recovery::Measured => None,
+    }
+}
+
+/// `restart_waits_until_fresh` (for a killed wheelchair): the restarted
+/// process starts with WAIT and says CROSS neither before its first
+/// measurement nor without a source. Also returns its first decisions.
+fn check_restart_waits(r: &RunData) -> (Check, Vec<String>) {
     let mut first_after_restart = Vec::new();
-    if kind == FaultKind::KillWheelchair {
-        let ok = match r.wheelchairs.get(1) {
-            Some((d2, in2)) => {
-                first_after_restart = d2
-                    .iter()
-                    .take(12)
-                    .map(|d| format!("{}/{}", mode_name(d.mode), verdict_name(d.verdict)))
-                    .collect();
-                let first_input = in2
-                    .iter()
-                    .filter_map(|e| match e {
-                        InputEvent::Measurement { now_ns, .. } => Some(*now_ns),
-                        _ => None,
-                    })
-                    .min()
-                    .unwrap_or(i64::MAX);
-                let starts_waiting = d2.first().is_some_and(|d| d.verdict == Verdict::Wait);
-                let no_early_cross = d2
-                    .iter()
-                    .filter(|d| d.time.0 < first_input)
-                    .all(|d| d.verdict == Verdict::Wait);
-                let unsourced_wait = d2
-                    .iter()
-                    .filter(|d| d.used.0.iter().all(Option::is_none))
-                    .all(|d| d.verdict == Verdict::Wait);
-                starts_waiting && no_early_cross && unsourced_wait
-            }
-            None => false,
-        };
-        if !ok {
-            failures.push(format!(
-                "restarted wheelchair did not start by waiting: {first_after_restart:?}"
-            ));
+    let held = match r.wheelchairs.get(1) {
+        Some((d2, in2)) => {
+            first_after_restart = d2
+                .iter()
+                .take(12)
+                .map(|d| format!("{}/{}", mode_name(d.mode), verdict_name(d.verdict)))
+                .collect();
+            let first_input = in2
+                .iter()
+                .filter_map(|e| match e {
+                    InputEvent::Measurement { now_ns, .. } => Some(*now_ns),
+                    _ => None,
+                })
+                .min()
+                .unwrap_or(i64::MAX);
+            let starts_waiting = d2.first().is_some_and(|d| d.verdict == Verdict::Wait);
+            let no_early_cross = d2
+                .iter()
+                .filter(|d| d.time.0 < first_input)
+                .all(|d| d.verdict == Verdict::Wait);
+            let unsourced_wait = d2
+                .iter()
+                .filter(|d| d.used.0.iter().all(Option::is_none))
+                .all(|d| d.verdict == Verdict::Wait);
+            starts_waiting && no_early_cross && unsourced_wait
         }
-        checks.insert("restart_waits_until_fresh".into(), ok);
-    }
+        None => false,
+    };
+    let check = Check::new("restart_waits_until_fresh", held, || {
+        format!("restarted wheelchair did not start by waiting: {first_after_restart:?}")
+    });
+    (check, first_after_restart)
+}
 
-    let mut during_fault = BTreeMap::new();
-    for d in all_decisions
+/// `clock_within_2ms`: every synchronised offset estimate within the error
+/// bound, the first reached within the convergence bound.
+fn check_clock(c: &ClockFigures) -> Check {
+    let within = c.max_error_ms.is_some_and(|e| e <= CLOCK_ERROR_BOUND_MS);
+    let converged = c
+        .convergence_ms
+        .is_some_and(|ms| ms <= CLOCK_CONVERGENCE_BOUND_MS);
+    Check::new("clock_within_2ms", within && converged, || {
+        format!(
+            "drone clock offset: max error {:?} ms (bound {CLOCK_ERROR_BOUND_MS}), \
+             converged after {:?} ms (bound {CLOCK_CONVERGENCE_BOUND_MS})",
+            c.max_error_ms, c.convergence_ms
+        )
+    })
+}
+
+/// Decisions made while the fault was applied, by `mode/verdict`.
+fn during_fault(decisions: &[&Decision], at: &Instants) -> BTreeMap<String, u64> {
+    let mut out = BTreeMap::new();
+    for d in decisions
         .iter()
         .filter(|d| d.time.0 >= at.fault_ns && d.time.0 < at.heal_ns)
     {
-        *during_fault
-            .entry(format!("{}/{}", mode_name(d.mode), verdict_name(d.verdict)))
+        *out.entry(format!("{}/{}", mode_name(d.mode), verdict_name(d.verdict)))
             .or_insert(0) += 1;
+    }
+    out
+}
+
+/// Decides every bound of `fault` on one run's recordings, in the order of
+/// the module docs, and gathers the run's figures.
+pub fn analyse(
+    fault: &Fault,
+    transport: &str,
+    repeat: u32,
+    feed: &str,
+    r: &RunData,
+) -> FaultReport {
+    let at = r.at;
+    let kind = fault.kind;
+    let (d1, in1) = first_wheelchair(r);
+    let all_decisions: Vec<&Decision> = r.wheelchairs.iter().flat_map(|(d, _)| d).collect();
+    let arrivals: Vec<(i64, Measurement)> = r
+        .wheelchairs
+        .iter()
+        .flat_map(|(_, i)| drone_arrivals(i))
+        .collect();
+    let merged = merged_decisions(r);
+    let safety = assess_truth(
+        &format!("{}@{transport}#{repeat}", fault.name()),
+        &merged,
+        r,
+    );
+    let delivering = drone_was_delivering(r, in1);
+
+    let (invariant, violations) = check_invariant(&all_decisions);
+    let (no_unsafe_cross, unsafe_cross) = check_no_unsafe_cross(&safety);
+    let (no_gap, steps) = check_decision_gaps(r);
+    let mut checks = vec![invariant, no_unsafe_cross, no_gap];
+    let mut last_drone_to_degraded_ms = None;
+    if fault.cuts_drone_off() && delivering {
+        let (c, delay) = check_degraded_in_time(d1, in1, &at);
+        last_drone_to_degraded_ms = delay;
+        checks.push(c);
+    }
+    let rec = recovery_times(kind, r, &arrivals);
+    if delivering {
+        checks.extend(check_recovery(fault, &rec));
+    }
+    let mut first_after_restart = Vec::new();
+    if kind == FaultKind::KillWheelchair {
+        let (c, first) = check_restart_waits(r);
+        first_after_restart = first;
+        checks.push(c);
     }
     let clock = r
         .drone_clock_offset_ns
         .map(|inj| clock_figures(in1, inj, &at));
-    if let Some(c) = &clock {
-        let within = c.max_error_ms.is_some_and(|e| e <= CLOCK_ERROR_BOUND_MS);
-        let converged = c
-            .convergence_ms
-            .is_some_and(|ms| ms <= CLOCK_CONVERGENCE_BOUND_MS);
-        if !within || !converged {
-            failures.push(format!(
-                "drone clock offset: max error {:?} ms (bound {CLOCK_ERROR_BOUND_MS}), \
-                 converged after {:?} ms (bound {CLOCK_CONVERGENCE_BOUND_MS})",
-                c.max_error_ms, c.convergence_ms
-            ));
-        }
-        checks.insert("clock_within_2ms".into(), within && converged);
-    }
+    checks.extend(clock.as_ref().map(check_clock));
+
     let drone_published: u64 = r.drone_published.iter().sum();
     let drone_received = arrivals.len() as u64;
     FaultReport {
@@ -528,24 +643,27 @@ pub fn analyse(
         repeat,
         feed: feed.into(),
         at,
-        fault_to_degraded_ms,
+        fault_to_degraded_ms: fault_to_degraded_ms(d1, &at, kind),
         last_drone_to_degraded_ms,
-        heal_to_full_ms,
-        first_estimate_to_full_ms,
-        time_to_recover_ms,
-        during_fault,
+        heal_to_full_ms: rec.heal_to_full_ms,
+        first_estimate_to_full_ms: rec.first_estimate_to_full_ms,
+        time_to_recover_ms: rec.time_to_recover_ms,
+        during_fault: during_fault(&all_decisions, &at),
         drone_published,
         drone_received,
         drone_lost: drone_published as i64 - drone_received as i64,
         invariant_violations: violations,
-        decisions_lost,
+        decisions_lost: decisions_lost(&merged),
         unsafe_cross,
         safety,
         max_tick_step: steps,
         first_after_restart,
         clock,
-        checks,
-        failures,
+        checks: checks
+            .iter()
+            .map(|c| (c.name.to_string(), c.held))
+            .collect(),
+        failures: checks.into_iter().flat_map(|c| c.failures).collect(),
     }
 }
 

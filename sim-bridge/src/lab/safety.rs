@@ -33,15 +33,24 @@ pub struct SafetyArgs {
     /// Seeds per simulator scene (1..=N).
     #[arg(long, default_value_t = 50)]
     pub seeds: u64,
-    /// Output: text (a table) or json.
-    #[arg(long, default_value = "text")]
-    pub format: String,
+    /// Output.
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    pub format: Format,
     /// Policy settings (the wheelchair's TOML; `[policy]`), default: the defaults.
     #[arg(long)]
     pub config: Option<PathBuf>,
     /// Exit with an error if any case has an unsafe CROSS.
     #[arg(long)]
     pub check: bool,
+}
+
+/// What `--format` prints.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Format {
+    /// A table.
+    Text,
+    /// One JSON object.
+    Json,
 }
 
 /// One row of the table: a case, or a scene pooled over its seeds.
@@ -203,8 +212,8 @@ pub fn run(a: SafetyArgs) -> Result<()> {
     };
     let (rows, path) = rows(a.dataset.clone(), a.seeds, cfg)?;
     let unsafe_total: usize = rows.iter().map(|r| r.unsafe_cross_ticks).sum();
-    match a.format.as_str() {
-        "json" => println!(
+    match a.format {
+        Format::Json => println!(
             "{}",
             serde_json::to_string_pretty(&serde_json::json!({
                 "seeds": a.seeds,
@@ -214,8 +223,7 @@ pub fn run(a: SafetyArgs) -> Result<()> {
                 "cases": rows,
             }))?
         ),
-        "text" => print!("{}", table(&rows)),
-        other => bail!("--format {other}: text or json"),
+        Format::Text => print!("{}", table(&rows)),
     }
     if a.check && unsafe_total > 0 {
         bail!("{unsafe_total} unsafe CROSS ticks");

@@ -26,9 +26,8 @@ pub struct InjectArgs {
     /// The script: a JSON list of events (see `crossing_data::hazard_scripts`).
     #[arg(required_unless_present = "hazard", conflicts_with = "hazard")]
     pub script: Option<PathBuf>,
-    /// A built-in script instead of a file (absurd_timestamp, implausible_value,
-    /// drone_alone, camera_ignored, future_stamps, seq_u64_max, control_far_car).
-    #[arg(long)]
+    /// A built-in script instead of a file.
+    #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(BUILTIN))]
     pub hazard: Option<String>,
     #[command(flatten)]
     pub net: NetArgs,

@@ -28,11 +28,9 @@ use crossing_wire::wire::{self, DistanceEstimate, RsuReading};
 pub struct HostileArgs {
     #[command(flatten)]
     net: NetArgs,
-    /// Which input to attack: drone (the wheelchair's drone key), drone_input
-    /// (the drone's camera key), range, wheelchair_camera, rsu_ranges, or
-    /// (with --flood-rate) all.
-    #[arg(long, default_value = "drone")]
-    target: String,
+    /// Which input to attack.
+    #[arg(long, value_enum, default_value_t = Target::Drone)]
+    target: Target,
     /// Wait this long first so the session connects (ms).
     #[arg(long, default_value_t = 500)]
     lead_ms: u64,
@@ -46,6 +44,24 @@ pub struct HostileArgs {
     /// How long to flood (s).
     #[arg(long, default_value_t = 10.0)]
     flood_seconds: f64,
+}
+
+/// The input key `--target` attacks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+#[value(rename_all = "snake_case")]
+pub enum Target {
+    /// The wheelchair's drone key (the drone's estimates).
+    Drone,
+    /// The drone's camera key (its input).
+    DroneInput,
+    /// The wheelchair's RSU estimate key.
+    Range,
+    /// The wheelchair camera's estimate key.
+    WheelchairCamera,
+    /// The RSU's raw ranges key.
+    RsuRanges,
+    /// Every input key at once (only with --flood-rate).
+    All,
 }
 
 /// A forged sample for `key`: "car at 8 m", stamped `ahead_ns` in the future.
@@ -130,58 +146,12 @@ async fn flood(
     }))
 }
 
-/// Runs the command.
-pub async fn run(a: HostileArgs) -> Result<()> {
-    let keys = a.net.keys();
-    if a.target == "all" && a.flood_rate > 0.0 {
-        let targets = vec![
-            keys.rsu_ranges(),
-            keys.rsu_estimate(),
-            keys.wheelchair_camera_estimate(),
-            keys.drone_estimate(),
-            keys.drone_camera_input(),
-        ];
-        let session = a.net.open().await?;
-        let (peers, seen, _sub) = watch(&session, &keys, a.lead_ms).await?;
-        let report = flood(&session, &keys, &targets, &a).await?;
-        crate::event(
-            serde_json::json!({"event": "hostile_flood", "keys": targets, "peers": peers,
-            "decisions_seen": seen.load(Ordering::Relaxed), "flood": report}),
-        );
-        let _ = session.close().await;
-        return Ok(());
-    }
-    let (key, source) = match a.target.as_str() {
-        "rsu_ranges" => (keys.rsu_ranges(), Source::Range),
-        "drone" => (keys.drone_estimate(), Source::DroneCamera),
-        "drone_input" => (keys.drone_camera_input(), Source::DroneCamera),
-        "range" => (keys.rsu_estimate(), Source::Range),
-        "wheelchair_camera" => (keys.wheelchair_camera_estimate(), Source::WheelchairCamera),
-        t => {
-            return Err(anyhow!(
-                "--target {t}: expected drone, drone_input, range or wheelchair_camera"
-            ))
-        }
-    };
-    let session = a.net.open().await?;
-    let publisher = session
-        .declare_publisher(key.clone())
-        .await
-        .map_err(|e| anyhow!("declaring {key}: {e}"))?;
-    let (peers, seen, _sub) = watch(&session, &keys, a.lead_ms).await?;
-    if a.flood_rate > 0.0 {
-        let report = flood(&session, &keys, std::slice::from_ref(&key), &a).await?;
-        crate::event(
-            serde_json::json!({"event": "hostile_flood", "keys": [key], "peers": peers,
-            "decisions_seen": seen.load(Ordering::Relaxed), "flood": report}),
-        );
-        let _ = session.close().await;
-        return Ok(());
-    }
-    let now = wall_now().0;
+/// The battery, in sending order: each payload named, around a valid
+/// estimate of `source` stamped `now` with `epoch`.
+fn battery(source: Source, epoch: u64, now: i64) -> Vec<(&'static str, Vec<u8>)> {
     let good = DistanceEstimate {
         source,
-        epoch: a.epoch,
+        epoch,
         seq: 1_000_000,
         time_ns: now,
         published_ns: now,
@@ -199,7 +169,7 @@ pub async fn run(a: HostileArgs) -> Result<()> {
         time_ns: now - 5_000_000,
         ..good
     };
-    let battery: Vec<(&str, Vec<u8>)> = vec![
+    vec![
         ("garbage", vec![0xde, 0xad, 0xbe, 0xef, 0x00, 0x13, 0x37]),
         ("empty", vec![]),
         ("wrong_version", wrong_version),
@@ -241,7 +211,59 @@ pub async fn run(a: HostileArgs) -> Result<()> {
         ("valid", enc.clone()),
         ("duplicate", enc.clone()),
         ("out_of_order", wire::encode(&older)),
-    ];
+    ]
+}
+
+/// Runs the command.
+pub async fn run(a: HostileArgs) -> Result<()> {
+    let keys = a.net.keys();
+    if a.target == Target::All && a.flood_rate > 0.0 {
+        let targets = vec![
+            keys.rsu_ranges(),
+            keys.rsu_estimate(),
+            keys.wheelchair_camera_estimate(),
+            keys.drone_estimate(),
+            keys.drone_camera_input(),
+        ];
+        let session = a.net.open().await?;
+        let (peers, seen, _sub) = watch(&session, &keys, a.lead_ms).await?;
+        let report = flood(&session, &keys, &targets, &a).await?;
+        crate::event(
+            serde_json::json!({"event": "hostile_flood", "keys": targets, "peers": peers,
+            "decisions_seen": seen.load(Ordering::Relaxed), "flood": report}),
+        );
+        let _ = session.close().await;
+        return Ok(());
+    }
+    let (key, source) = match a.target {
+        Target::RsuRanges => (keys.rsu_ranges(), Source::Range),
+        Target::Drone => (keys.drone_estimate(), Source::DroneCamera),
+        Target::DroneInput => (keys.drone_camera_input(), Source::DroneCamera),
+        Target::Range => (keys.rsu_estimate(), Source::Range),
+        Target::WheelchairCamera => (keys.wheelchair_camera_estimate(), Source::WheelchairCamera),
+        Target::All => {
+            return Err(anyhow!(
+                "--target all needs --flood-rate; the battery takes one key: drone, drone_input, range, wheelchair_camera or rsu_ranges"
+            ))
+        }
+    };
+    let session = a.net.open().await?;
+    let publisher = session
+        .declare_publisher(key.clone())
+        .await
+        .map_err(|e| anyhow!("declaring {key}: {e}"))?;
+    let (peers, seen, _sub) = watch(&session, &keys, a.lead_ms).await?;
+    if a.flood_rate > 0.0 {
+        let report = flood(&session, &keys, std::slice::from_ref(&key), &a).await?;
+        crate::event(
+            serde_json::json!({"event": "hostile_flood", "keys": [key], "peers": peers,
+            "decisions_seen": seen.load(Ordering::Relaxed), "flood": report}),
+        );
+        let _ = session.close().await;
+        return Ok(());
+    }
+    let now = wall_now().0;
+    let battery = battery(source, a.epoch, now);
     let names: Vec<&str> = battery.iter().map(|(n, _)| *n).collect();
     for (_, payload) in battery {
         publisher

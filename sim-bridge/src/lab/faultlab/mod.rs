@@ -33,10 +33,15 @@ use std::time::{Duration, Instant};
 use anyhow::{anyhow, bail, Context, Result};
 use crossing_net::session::NetArgs;
 
-pub use sim_bridge::faultlab::{analysis, faults, feed, lab, report, run as one_run};
+pub mod analysis;
+pub mod faults;
+pub mod feed;
+pub mod lab;
+pub mod one_run;
+pub mod report;
 
 use faults::{Fault, FaultKind};
-use feed::Feed;
+use feed::{Feed, FeedSpec};
 
 /// `sim-bridge faultlab` options.
 #[derive(Debug, clap::Args)]
@@ -45,36 +50,40 @@ pub struct Args {
     /// without any fault option: the whole matrix over `--transport`, plus
     /// loss60 over another transport). Names: partition, partition_oneway,
     /// loss10, loss30, loss60, bw64k, kill_drone, kill_wheelchair, flap.
-    #[arg(long)]
-    pub fault: Vec<String>,
+    #[arg(long, value_name = "NAME[@TRANSPORT]")]
+    pub fault: Vec<FaultArg>,
     /// A random-loss fault of this many percent, both directions (1-100).
-    #[arg(long, value_name = "PCT")]
-    pub loss: Option<u32>,
+    #[arg(long, value_name = "PCT", value_parser = loss_pct)]
+    pub loss: Option<u8>,
     /// A bandwidth-limit fault: token bucket of this many kbit/s (8-1000000).
-    #[arg(long, value_name = "KBIT")]
+    #[arg(long, value_name = "KBIT", value_parser = bandwidth_kbit)]
     pub bandwidth: Option<u32>,
     /// A partition (both ways) of this many seconds (0.1-60).
-    #[arg(long, value_name = "S")]
+    #[arg(long, value_name = "S", value_parser = partition_s)]
     pub partition: Option<f64>,
     /// A flapping link with this period (ms, 100-10000): down half, up half.
-    #[arg(long, value_name = "MS")]
+    #[arg(long, value_name = "MS", value_parser = flap_period_ms)]
     pub flap_period: Option<u32>,
     /// Stream time of every fault's start (s, 0.5-60; default 3).
-    #[arg(long, value_name = "S")]
+    #[arg(long, value_name = "S", value_parser = fault_at_s)]
     pub fault_at: Option<f64>,
     /// Length of every fault (s, 0.1-60; default: the fault's own).
-    #[arg(long, value_name = "S")]
+    #[arg(long, value_name = "S", value_parser = fault_for_s)]
     pub fault_for: Option<f64>,
     /// Transport of the drone<->wheelchair link: tcp, udp, or tls (mutual
     /// TLS with deny-by-default access control on every link of the run,
     /// certificates made fresh by `crossing-deploy`); quic is refused.
-    #[arg(long, default_value = "tcp")]
-    pub transport: String,
+    #[arg(long, value_name = "tcp|udp|tls", default_value = "tcp")]
+    pub transport: Transport,
     /// What the agents are fed: passing or braking (the simulator's
     /// moving-car scenes), steady (a standing car: staleness only), or a
     /// recorded FILE.csv.
-    #[arg(long, default_value = "passing")]
-    pub feed: String,
+    #[arg(
+        long,
+        value_name = "passing|braking|steady|FILE.csv",
+        default_value = "passing"
+    )]
+    pub feed: FeedSpec,
     /// Seed of a scene feed.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -82,11 +91,11 @@ pub struct Args {
     /// the drone's test-only `--test-clock-offset-ms`): the report then
     /// holds the wheelchair's offset estimates against it, and the bound
     /// `clock_within_2ms` applies.
-    #[arg(long, value_name = "MS", allow_negative_numbers = true)]
+    #[arg(long, value_name = "MS", allow_negative_numbers = true, value_parser = clock_offset_ms)]
     pub drone_clock_offset_ms: Option<i64>,
     /// Run every fault this many times (1-50); the summary gives the
     /// distribution over the repeats.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = repeats)]
     pub repeat: u32,
     /// Report directory (report.md, report.json, summary.csv, repeats.png,
     /// <fault>.png, the agents' recordings).
@@ -115,8 +124,9 @@ pub struct Args {
 /// Runs the command.
 pub async fn run(a: Args) -> Result<()> {
     if a.serve_feed {
-        let samples = Feed::parse(&a.feed, a.seed)?.samples(a.feed_duration)?;
-        return crate::replay::publish_streams(&a.net, &samples, 1.0, a.feed_lead_ms, None).await;
+        let samples = Feed::new(a.feed.clone(), a.seed).samples(a.feed_duration)?;
+        return crate::feed::replay::publish_streams(&a.net, &samples, 1.0, a.feed_lead_ms, None)
+            .await;
     }
     if a.cleanup {
         let n = lab::cleanup_stale(false)?;
@@ -141,70 +151,141 @@ pub async fn run(a: Args) -> Result<()> {
 /// What to run: faults with their transports, the feed, the repeats.
 #[derive(Debug)]
 pub struct Plan {
-    cases: Vec<(Fault, String)>,
+    cases: Vec<(Fault, Transport)>,
     feed: Feed,
     repeat: u32,
     drone_clock_offset_ms: Option<i64>,
 }
 
-fn transport(t: &str) -> Result<String> {
-    match t {
-        "tcp" | "udp" | "tls" => Ok(t.to_string()),
-        // QUIC would use the same certificates as tls, but the laboratory's
-        // faults (nftables on TCP/UDP port 7447) are not yet checked
-        // against it: refused, not faked.
-        "quic" => bail!(
-            "transport quic is not supported by the fault laboratory yet: use tcp, udp or tls"
-        ),
-        _ => bail!("transport must be tcp, udp, tls or quic, not `{t}`"),
+/// The transport of the drone<->wheelchair link.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Transport {
+    /// Zenoh over TCP.
+    Tcp,
+    /// Zenoh over UDP.
+    Udp,
+    /// Zenoh over TCP with mutual TLS and deny-by-default access control.
+    Tls,
+}
+
+impl Transport {
+    /// The endpoint scheme (`tcp`, `udp`, `tls`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Transport::Tcp => "tcp",
+            Transport::Udp => "udp",
+            Transport::Tls => "tls",
+        }
     }
+}
+
+impl std::str::FromStr for Transport {
+    type Err = anyhow::Error;
+    fn from_str(t: &str) -> Result<Transport> {
+        match t {
+            "tcp" => Ok(Transport::Tcp),
+            "udp" => Ok(Transport::Udp),
+            "tls" => Ok(Transport::Tls),
+            // QUIC would use the same certificates as tls, but the
+            // laboratory's faults (nftables on TCP/UDP port 7447) are not
+            // checked against it: refused, not faked.
+            "quic" => bail!(
+                "transport quic is not supported by the fault laboratory yet: use tcp, udp or tls"
+            ),
+            _ => bail!("transport must be tcp, udp, tls or quic, not `{t}`"),
+        }
+    }
+}
+
+/// A `--fault` value: a named fault of the matrix, optionally on its own
+/// transport (`loss30@udp`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FaultArg {
+    /// The fault.
+    pub kind: FaultKind,
+    /// Its transport; `None`: `--transport`'s.
+    pub transport: Option<Transport>,
+}
+
+impl std::str::FromStr for FaultArg {
+    type Err = anyhow::Error;
+    fn from_str(f: &str) -> Result<FaultArg> {
+        let (name, tr) = match f.split_once('@') {
+            Some((n, t)) => (n, Some(t.parse().with_context(|| format!("--fault {f}"))?)),
+            None => (f, None),
+        };
+        Ok(FaultArg {
+            kind: FaultKind::parse(name)?,
+            transport: tr,
+        })
+    }
+}
+
+// The option parsers: each checks its range with [`faults`]' checks, whose
+// errors name the option and the range.
+
+/// A number of the option's type.
+fn number<T: std::str::FromStr>(s: &str) -> Result<T>
+where
+    T::Err: std::fmt::Display,
+{
+    s.parse().map_err(|e| anyhow!("`{s}`: {e}"))
+}
+fn loss_pct(s: &str) -> Result<u8> {
+    faults::check_loss(number(s)?)
+}
+fn bandwidth_kbit(s: &str) -> Result<u32> {
+    faults::check_bandwidth(number(s)?)
+}
+fn partition_s(s: &str) -> Result<f64> {
+    faults::check_for("--partition", number(s)?)
+}
+fn flap_period_ms(s: &str) -> Result<u32> {
+    faults::check_flap_period(number(s)?)
+}
+fn fault_at_s(s: &str) -> Result<f64> {
+    faults::check_at(number(s)?)
+}
+fn fault_for_s(s: &str) -> Result<f64> {
+    faults::check_for("--fault-for", number(s)?)
+}
+fn repeats(s: &str) -> Result<u32> {
+    faults::check_repeat(number(s)?)
+}
+fn clock_offset_ms(s: &str) -> Result<i64> {
+    let ms: i64 = number(s)?;
+    if !(-10_000..=10_000).contains(&ms) {
+        bail!("--drone-clock-offset-ms must be within -10000..=10000, not {ms}");
+    }
+    Ok(ms)
 }
 
 /// Checks every option and lists the runs.
 pub fn plan(a: &Args) -> Result<Plan> {
-    let t = transport(&a.transport).context("--transport")?;
-    let repeat = faults::check_repeat(a.repeat)?;
-    let at = a.fault_at.map(faults::check_at).transpose()?;
-    let len = a
-        .fault_for
-        .map(|s| faults::check_for("--fault-for", s))
-        .transpose()?;
-    let feed = Feed::parse(&a.feed, a.seed)?;
-    if let Some(ms) = a.drone_clock_offset_ms {
-        if !(-10_000..=10_000).contains(&ms) {
-            bail!("--drone-clock-offset-ms must be within -10000..=10000, not {ms}");
-        }
-    }
+    let t = a.transport;
     let timed = |kind: FaultKind| {
         let mut f = Fault::standard(kind);
-        if let Some(at) = at {
+        if let Some(at) = a.fault_at {
             f.at_s = at;
         }
-        if let Some(len) = len {
+        if let Some(len) = a.fault_for {
             f.for_s = len;
         }
         f
     };
-    let mut cases: Vec<(Fault, String)> = Vec::new();
-    if let Some(p) = a.loss {
-        cases.push((
-            timed(FaultKind::Loss {
-                pct: faults::check_loss(p)?,
-            }),
-            t.clone(),
-        ));
+    let mut cases: Vec<(Fault, Transport)> = Vec::new();
+    if let Some(pct) = a.loss {
+        cases.push((timed(FaultKind::Loss { pct }), t));
     }
-    if let Some(k) = a.bandwidth {
-        let kbit = faults::check_bandwidth(k)?;
-        cases.push((timed(FaultKind::Bandwidth { kbit }), t.clone()));
+    if let Some(kbit) = a.bandwidth {
+        cases.push((timed(FaultKind::Bandwidth { kbit }), t));
     }
     if let Some(s) = a.partition {
         let mut f = timed(FaultKind::Partition);
-        f.for_s = faults::check_for("--partition", s)?;
-        cases.push((f, t.clone()));
+        f.for_s = s;
+        cases.push((f, t));
     }
-    if let Some(ms) = a.flap_period {
-        let period_ms = faults::check_flap_period(ms)?;
+    if let Some(period_ms) = a.flap_period {
         let f = timed(FaultKind::Flap { period_ms });
         if f64::from(period_ms) / 1e3 > f.for_s {
             bail!(
@@ -212,25 +293,24 @@ pub fn plan(a: &Args) -> Result<Plan> {
                 f.for_s
             );
         }
-        cases.push((f, t.clone()));
+        cases.push((f, t));
     }
     for f in &a.fault {
-        let (name, tr) = f.split_once('@').unwrap_or((f.as_str(), t.as_str()));
-        let tr = transport(tr).with_context(|| format!("--fault {f}"))?;
-        cases.push((timed(FaultKind::parse(name)?), tr));
+        cases.push((timed(f.kind), f.transport.unwrap_or(t)));
     }
     if cases.is_empty() {
-        cases = FaultKind::MATRIX
-            .iter()
-            .map(|k| (timed(*k), t.clone()))
-            .collect();
-        let other = if t == "tcp" { "udp" } else { "tcp" };
-        cases.push((timed(FaultKind::Loss { pct: 60 }), other.to_string()));
+        cases = FaultKind::MATRIX.iter().map(|k| (timed(*k), t)).collect();
+        let other = if t == Transport::Tcp {
+            Transport::Udp
+        } else {
+            Transport::Tcp
+        };
+        cases.push((timed(FaultKind::Loss { pct: 60 }), other));
     }
     Ok(Plan {
         cases,
-        feed,
-        repeat,
+        feed: Feed::new(a.feed.clone(), a.seed),
+        repeat: a.repeat,
         drone_clock_offset_ms: a.drone_clock_offset_ms,
     })
 }
@@ -251,6 +331,7 @@ fn run_plan(a: &Args, plan: &Plan) -> Result<()> {
     for (fault, tr) in &plan.cases {
         for rep in 0..plan.repeat {
             one_run::check_abort()?;
+            let tr = tr.as_str();
             let mut label = format!("{}-{tr}", fault.name());
             if plan.repeat > 1 {
                 label += &format!("-r{rep}");

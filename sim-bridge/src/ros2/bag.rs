@@ -1,14 +1,14 @@
 //! rosbag2 recordings of the RoboMaster robots as this project's inputs:
-//! `sim-bridge replay BAG` publishes a bag live through the agents, and
-//! `sim-bridge preprocess BAG --out table.csv` turns it into the
-//! synchronised table (the dataset's CSV layout) the project evaluates.
+//! [`convert`] reads a bag into the project's input messages (what
+//! `sim-bridge replay BAG` publishes live), and `sim-bridge preprocess BAG
+//! --out table.csv` turns it into the synchronised table (the dataset's CSV
+//! layout) the project evaluates.
 //!
-//! Both convert the bag through [`crate::ros2_inputs::Converter`], exactly
-//! as the live bridge converts the robots' topics.
+//! Both go through [`crate::ros2::inputs::Converter`], exactly as the live
+//! bridge converts the robots' topics.
 //!
-//! Preprocessing follows the authors' pipeline
-//! (`published-pipeline.md`, "How the raw streams became this table"): the
-//! tracker's distance between the two robots' poses, the RSU as the
+//! Preprocessing follows the authors' pipeline (docs/ros2.md, "rosbag2
+//! recordings"): the tracker's distance between the two robots' poses, the RSU as the
 //! minimum of the four ranges, camera frames through the detector and
 //! triangle similarity; raw samples less than 10 ms apart merged into their
 //! mean; trailing means (5 RSU samples, 2 camera samples by default);
@@ -28,8 +28,7 @@ use crossing_data::dataset::{Cell, Row, Run};
 use crossing_net::session::{process_epoch, wall_now};
 use crossing_wire::wire;
 
-use crate::replay::ReplayArgs;
-use crate::ros2_inputs::{Converter, Output, Ros2Config};
+use crate::ros2::inputs::{Converter, Output, Ros2Config};
 
 /// A bag converted: the outputs in time order, with counters.
 pub struct Converted {
@@ -72,106 +71,6 @@ pub fn convert(path: &std::path::Path, cfg: &Ros2Config) -> Result<Converted> {
         span_ns,
         converter: conv,
     })
-}
-
-fn skip_index(o: &Output) -> &'static str {
-    match o {
-        Output::Rsu(_) => "range",
-        Output::Frame(f) if f.source == Source::DroneCamera => "drone_camera",
-        Output::Frame(_) => "wheelchair_camera",
-        Output::Truth(_) => "tracker",
-    }
-}
-
-/// `sim-bridge replay BAG`: the bag's inputs on the project's keys, at
-/// their recorded timing shifted by whole ticks onto the wall clock (as
-/// the CSV replay does). The first JSON line gives the mapping: a sample
-/// stamped `t` is published stamped `base_ns + (t - origin_ns)`.
-pub async fn replay(a: ReplayArgs) -> Result<()> {
-    if !(a.speed.is_finite() && a.speed > 0.0) {
-        bail!("--speed must be a positive number, not {}", a.speed);
-    }
-    let cfg = match &a.ros2_config {
-        Some(p) => Ros2Config::load(p)?,
-        None => Ros2Config::default(),
-    };
-    let c = convert(&a.input, &cfg)?;
-    let outputs: Vec<(i64, Output)> = c
-        .outputs
-        .into_iter()
-        .filter(|(_, o)| !a.skip.iter().any(|s| s == skip_index(o)))
-        .collect();
-    let Some((t_first, _)) = outputs.first() else {
-        bail!("nothing to replay: {} gives no input", a.input.display());
-    };
-    let t_first = *t_first;
-    // The origin: the first sample's stamp, down to a whole 10 ms tick.
-    let origin = t_first.div_euclid(TICK_NS) * TICK_NS;
-    let keys = a.net.keys();
-    let session = a.net.open().await?;
-    let pubs = crossing_net::session::declare_feed_publishers(
-        &session,
-        &[
-            keys.rsu_ranges(),
-            keys.wheelchair_camera_frame(),
-            keys.drone_camera_frame(),
-            keys.truth(),
-        ],
-    )
-    .await?;
-    let start = wall_now().0 + a.lead_ms as i64 * 1_000_000;
-    let base = start.div_euclid(TICK_NS) * TICK_NS + TICK_NS;
-    let speed = a.speed;
-    let stamp = |t: i64| base + ((t - origin) as f64 / speed).round() as i64;
-    crate::event(serde_json::json!({
-        "event": "replay_start",
-        "base_ns": base,
-        "origin_ns": origin,
-        "speed": speed,
-        "samples": outputs.len(),
-        "bag_messages": c.messages,
-        "refusals": c.converter.refusals.to_json(),
-    }));
-    let mut sent = 0usize;
-    for (t, o) in outputs {
-        if a.stop_at.is_some_and(|s| (t - origin) as f64 * 1e-9 > s) {
-            break;
-        }
-        let at = stamp(t);
-        let wait = at - wall_now().0;
-        if wait > 0 {
-            tokio::time::sleep(Duration::from_nanos(wait as u64)).await;
-        }
-        let (i, bytes) = match o {
-            Output::Rsu(mut r) => {
-                r.time_ns = at;
-                (0, wire::encode(&r))
-            }
-            Output::Frame(mut f) => {
-                f.time_ns = at;
-                (
-                    if f.source == Source::DroneCamera {
-                        2
-                    } else {
-                        1
-                    },
-                    wire::encode(&f),
-                )
-            }
-            Output::Truth(mut tr) => {
-                tr.time_ns = at;
-                (3, wire::encode(&tr))
-            }
-        };
-        pubs[i]
-            .put(bytes)
-            .await
-            .map_err(|e| anyhow!("publishing: {e}"))?;
-        sent += 1;
-    }
-    crate::event(serde_json::json!({"event": "replay_end", "sent": sent, "end_ns": wall_now().0}));
-    let _ = session.close().await;
-    Ok(())
 }
 
 /// `sim-bridge preprocess` options.
@@ -291,22 +190,24 @@ struct VisionFile {
     vision: crossing_vision::agent::CameraSettings,
 }
 
+/// The camera settings of `[vision]` in `file` (default: the defaults).
+fn load_vision(file: Option<&std::path::Path>) -> Result<crossing_vision::agent::CameraSettings> {
+    let Some(p) = file else {
+        return Ok(crossing_vision::agent::CameraSettings::default());
+    };
+    let text = std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
+    Ok(toml::from_str::<VisionFile>(&text)
+        .with_context(|| format!("parsing {}", p.display()))?
+        .vision)
+}
+
 /// Runs `preprocess`.
 pub fn preprocess(a: PreprocessArgs) -> Result<()> {
     let cfg = match &a.ros2_config {
         Some(p) => Ros2Config::load(p)?,
         None => Ros2Config::default(),
     };
-    let vision = match &a.vision_config {
-        Some(p) => {
-            let text =
-                std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
-            toml::from_str::<VisionFile>(&text)
-                .with_context(|| format!("parsing {}", p.display()))?
-                .vision
-        }
-        None => crossing_vision::agent::CameraSettings::default(),
-    };
+    let vision = load_vision(a.vision_config.as_deref())?;
     let t0 = std::time::Instant::now();
     let c = convert(&a.input, &cfg)?;
     let read_s = t0.elapsed().as_secs_f64();

@@ -53,9 +53,9 @@ pub struct Args {
     /// Seed of the simulated scenario.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Cameras to render (repeatable: wheelchair, drone; default both).
-    #[arg(long = "camera", value_name = "CAMERA")]
-    pub cameras: Vec<String>,
+    /// Cameras to render (repeatable; default both).
+    #[arg(long = "camera", value_name = "CAMERA", value_enum)]
+    pub cameras: Vec<CameraName>,
     /// Render seed (textures, sensor noise) of the wheelchair camera.
     #[arg(long, default_value_t = 7)]
     pub wheelchair_seed: u64,
@@ -71,9 +71,9 @@ pub struct Args {
     /// Per-pixel sensor noise (grey levels; default: the renderer's).
     #[arg(long)]
     pub noise_sigma: Option<f64>,
-    /// Environmental filter, `KIND:LEVEL` (fog, rain, brightness, darkness; level 1..3).
-    #[arg(long, value_name = "KIND:LEVEL")]
-    pub filter: Option<String>,
+    /// Environmental filter, `KIND:LEVEL` (fog, rain, brightness, darkness; level 1..3) or `none`.
+    #[arg(long, value_name = "KIND:LEVEL", value_parser = parse_filter)]
+    pub filter: Option<Filter>,
     /// Write one video per camera into DIR (and `<camera>_truth.csv`: frame,distance_m).
     #[arg(long, value_name = "DIR")]
     pub mp4: Option<PathBuf>,
@@ -102,8 +102,8 @@ pub struct Args {
     /// With a long `--lead-ms` (or a replay's long lead) and enough frames
     /// ahead, the whole run is rendered before the first frame is due, so
     /// rendering does not compete with the agents for the CPU.
-    #[arg(long, default_value_t = 64)]
-    pub ahead: usize,
+    #[arg(long, default_value_t = 64, value_parser = clap::value_parser!(u64).range(1..=100_000))]
+    pub ahead: u64,
 }
 
 /// `sim-bridge robustness` options.
@@ -122,6 +122,15 @@ pub struct RobustnessArgs {
     /// Print JSON rows instead of the Markdown table.
     #[arg(long)]
     pub json: bool,
+}
+
+/// A camera `--camera` names.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum CameraName {
+    /// The wheelchair's camera.
+    Wheelchair,
+    /// The drone's camera.
+    Drone,
 }
 
 /// Parses `fog:2` (or `none`).
@@ -210,17 +219,16 @@ pub(crate) fn plan(run: &Run, fps: f64) -> Result<(Vec<PlannedFrame>, usize)> {
 }
 
 fn cameras(a: &Args) -> Result<Vec<Cam>> {
-    let names: Vec<&str> = if a.cameras.is_empty() {
-        vec!["wheelchair", "drone"]
+    let names: Vec<CameraName> = if a.cameras.is_empty() {
+        vec![CameraName::Wheelchair, CameraName::Drone]
     } else {
-        a.cameras.iter().map(String::as_str).collect()
+        a.cameras.clone()
     };
     let mut out = Vec::new();
     for n in names {
         let (source, seed, lateral_m) = match n {
-            "wheelchair" => (Source::WheelchairCamera, a.wheelchair_seed, 0.0),
-            "drone" => (Source::DroneCamera, a.drone_seed, a.drone_lateral_m),
-            _ => bail!("--camera `{n}`: expected wheelchair or drone"),
+            CameraName::Wheelchair => (Source::WheelchairCamera, a.wheelchair_seed, 0.0),
+            CameraName::Drone => (Source::DroneCamera, a.drone_seed, a.drone_lateral_m),
         };
         if !lateral_m.is_finite() {
             bail!("--drone-lateral-m must be finite");
@@ -272,12 +280,7 @@ pub async fn run(a: Args) -> Result<()> {
         (None, Some(kind)) => simulate(&ScenarioConfig::new(kind, a.seed)).run,
         _ => bail!("give a recorded run (CSV) or --scenario, not both"),
     };
-    let filter = a
-        .filter
-        .as_deref()
-        .map(parse_filter)
-        .transpose()?
-        .unwrap_or(Filter::NONE);
+    let filter = a.filter.unwrap_or(Filter::NONE);
     let cams = cameras(&a)?;
     let (frames, skipped) = plan(&run, a.fps)?;
     if frames.is_empty() {
@@ -337,6 +340,60 @@ struct Ready {
     msg: FrameMsg,
 }
 
+/// Renders and encodes every frame of every camera into `tx` (which holds
+/// `ahead` of them), announcing `render_ready` once the queue is full; stops
+/// at the first error (sent) or when the receiver is gone.
+fn render_ahead(
+    cams: &[Cam],
+    filter: Filter,
+    frames: &[PlannedFrame],
+    ahead: usize,
+    tx: &tokio::sync::mpsc::Sender<Result<Ready>>,
+) {
+    let t0 = Instant::now();
+    let mut queued = 0usize;
+    let total = frames.len() * cams.len();
+    let mut rs = Vec::new();
+    for cam in &cams {
+        match Renderer::new(cam.render) {
+            Ok(r) => rs.push(r),
+            Err(e) => {
+                let _ = tx.blocking_send(Err(e));
+                return;
+            }
+        }
+    }
+    for (k, f) in frames.iter().enumerate() {
+        for (i, cam) in cams.iter().enumerate() {
+            let item = frame(&mut rs[i], cam, filter, k, f)
+                .and_then(|m| encode_jpeg(&m))
+                .map(|jpeg| Ready {
+                    t_ns: f.t_ns,
+                    idx: i,
+                    msg: FrameMsg {
+                        source: cam.source,
+                        seq: k as u64,
+                        time_ns: 0,
+                        jpeg,
+                    },
+                });
+            let failed = item.is_err();
+            if tx.blocking_send(item).is_err() || failed {
+                return;
+            }
+            queued += 1;
+            if queued == total.min(ahead) {
+                crate::event(serde_json::json!({
+                    "event": "render_ready",
+                    "queued": queued,
+                    "total": total,
+                    "secs": t0.elapsed().as_secs_f64(),
+                }));
+            }
+        }
+    }
+}
+
 async fn publish(
     a: &Args,
     cams: Vec<Cam>,
@@ -362,58 +419,12 @@ async fn publish(
     }
     // Rendering runs ahead on its own thread into a bounded queue (about
     // two seconds of frames), so long runs need no memory for all frames.
-    if a.ahead == 0 || a.ahead > 100_000 {
-        bail!("--ahead must be in 1..=100000");
-    }
-    let (tx, mut rx) = tokio::sync::mpsc::channel::<Result<Ready>>(a.ahead);
+    let ahead = a.ahead as usize;
+    let (tx, mut rx) = tokio::sync::mpsc::channel::<Result<Ready>>(ahead);
     let n_frames = frames.len();
-    let ahead = a.ahead;
     let producer = std::thread::Builder::new()
         .name("render".into())
-        .spawn(move || {
-            let t0 = Instant::now();
-            let mut queued = 0usize;
-            let total = frames.len() * cams.len();
-            let mut rs = Vec::new();
-            for cam in &cams {
-                match Renderer::new(cam.render) {
-                    Ok(r) => rs.push(r),
-                    Err(e) => {
-                        let _ = tx.blocking_send(Err(e));
-                        return;
-                    }
-                }
-            }
-            for (k, f) in frames.iter().enumerate() {
-                for (i, cam) in cams.iter().enumerate() {
-                    let item = frame(&mut rs[i], cam, filter, k, f)
-                        .and_then(|m| encode_jpeg(&m))
-                        .map(|jpeg| Ready {
-                            t_ns: f.t_ns,
-                            idx: i,
-                            msg: FrameMsg {
-                                source: cam.source,
-                                seq: k as u64,
-                                time_ns: 0,
-                                jpeg,
-                            },
-                        });
-                    let failed = item.is_err();
-                    if tx.blocking_send(item).is_err() || failed {
-                        return;
-                    }
-                    queued += 1;
-                    if queued == total.min(ahead) {
-                        crate::event(serde_json::json!({
-                            "event": "render_ready",
-                            "queued": queued,
-                            "total": total,
-                            "secs": t0.elapsed().as_secs_f64(),
-                        }));
-                    }
-                }
-            }
-        })
+        .spawn(move || render_ahead(&cams, filter, &frames, ahead, &tx))
         .context("starting the render thread")?;
     let t_first = frames_first(&mut rx).await?;
     let base = match (a.base_ns, &a.base_file) {

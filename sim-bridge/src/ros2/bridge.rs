@@ -2,7 +2,7 @@
 //! wheelchair's decisions out to ROS 2.
 //!
 //! In: the configured topics (rmw_zenoh or zenoh-bridge-ros2dds layout)
-//! are converted by [`crate::ros2_inputs::Converter`] and republished on
+//! are converted by [`crate::ros2::inputs::Converter`] and republished on
 //! this project's keys (`<p>/wheelchair/rsu/ranges`, the cameras' `frame`
 //! keys, `<p>/truth/tracker`), where the agents admit them like any other
 //! input. Out: every `<p>/wheelchair/decision` becomes a std_msgs/Bool
@@ -29,7 +29,7 @@ use crossing_ros2::Refusal;
 use crossing_wire::wire::{self, DecisionMsg};
 use zenoh::qos::{CongestionControl, Priority};
 
-use crate::ros2_inputs::{Converter, Layout, Output, Role, Ros2Config};
+use crate::ros2::inputs::{Converter, Layout, Output, Role, Ros2Config};
 
 /// `sim-bridge ros2` options.
 #[derive(Debug, clap::Args)]
@@ -124,56 +124,33 @@ pub fn status_text(d: &DecisionMsg) -> String {
     .to_string()
 }
 
-/// Runs the bridge.
-pub async fn run(a: Ros2Args) -> Result<()> {
-    let cfg = match &a.ros2_config {
-        Some(p) => Ros2Config::load(p)?,
-        None => Ros2Config::default(),
-    };
-    let keys = a.net.keys();
-    let project = a.net.open().await?;
-    let ros = if a.ros_connect.is_empty() {
-        project.clone()
-    } else {
-        NetArgs {
-            mode: "client".into(),
-            connect: a.ros_connect.clone(),
-            listen: Vec::new(),
-            multicast: false,
-            zenoh_config: None,
-            ..a.net.clone()
-        }
-        .open()
-        .await?
-    };
-    let rmw = cfg.layout == Layout::RmwZenoh;
-    let node = NodeId {
-        domain: cfg.domain,
-        zid: ros.zid().to_string(),
-        node_id: 0,
-        namespace: format!("/{}", cfg.wheelchair_namespace.trim_matches('/')),
-        name: cfg.node_name.clone(),
-    };
-    let mut tokens = Vec::new();
-    let mut entity = 0u32;
-    if rmw {
-        tokens.push(crossing_net::agent::declare_token(&ros, node.node_token()).await?);
-    }
+/// A liveliness token of the node and its entities (rmw_zenoh layout).
+type Token = zenoh::liveliness::LivelinessToken;
 
-    // In: one subscriber per topic, feeding one channel.
-    let (tx, mut rx) = tokio::sync::mpsc::channel::<Incoming>(512);
-    let dropped = Arc::new(AtomicU64::new(0));
+/// One subscriber per configured input topic, each forwarding into `tx`
+/// (a full queue counts in `dropped`); with the rmw_zenoh layout each is
+/// announced by a subscription token.
+async fn subscribe_inputs(
+    ros: &zenoh::Session,
+    cfg: &Ros2Config,
+    node: &NodeId,
+    entity: &mut u32,
+    tokens: &mut Vec<Token>,
+    tx: tokio::sync::mpsc::Sender<Incoming>,
+    dropped: &Arc<AtomicU64>,
+) -> Result<Vec<zenoh::pubsub::Subscriber<()>>> {
+    let rmw = cfg.layout == Layout::RmwZenoh;
     let mut subs = Vec::new();
     for (topic, role) in cfg.topics() {
         let key = cfg.subscribe_key(&topic, role);
         if rmw {
-            entity += 1;
+            *entity += 1;
             let dds = crossing_ros2::msgs::dds_type_name(role.ros_type());
             let hash = crossing_ros2::msgs::type_hash(role.ros_type()).unwrap_or("");
             tokens.push(
                 crossing_net::agent::declare_token(
-                    &ros,
-                    node.entity_token(EntityKind::Subscription, entity, &topic, &dds, hash),
+                    ros,
+                    node.entity_token(EntityKind::Subscription, *entity, &topic, &dds, hash),
                 )
                 .await?,
             );
@@ -199,7 +176,182 @@ pub async fn run(a: Ros2Args) -> Result<()> {
         );
         tracing::info!(topic, key, ?role, "ROS 2 input");
     }
-    drop(tx);
+    Ok(subs)
+}
+
+/// The two decision outputs (`safe_to_cross`, the status text) under the
+/// wheelchair's namespace; with the rmw_zenoh layout each is announced by a
+/// publisher token.
+async fn decision_publishers(
+    ros: &zenoh::Session,
+    cfg: &Ros2Config,
+    node: &NodeId,
+    entity: &mut u32,
+    tokens: &mut Vec<Token>,
+) -> Result<Vec<RosPub>> {
+    let rmw = cfg.layout == Layout::RmwZenoh;
+    let mut pubs = Vec::new();
+    let ns = &cfg.wheelchair_namespace;
+    for (topic, ros_type, dds, hash) in [
+        (
+            qualified_name(ns, &cfg.safe_topic),
+            Bool::ROS_TYPE,
+            Bool::dds_type(),
+            Bool::TYPE_HASHES[0],
+        ),
+        (
+            qualified_name(ns, &cfg.status_topic),
+            StringMsg::ROS_TYPE,
+            StringMsg::dds_type(),
+            StringMsg::TYPE_HASHES[0],
+        ),
+    ] {
+        *entity += 1;
+        let token = node.entity_token(EntityKind::Publisher, *entity, &topic, &dds, hash);
+        let key = if rmw {
+            rmw_zenoh::topic_key(cfg.domain, &topic, &dds, hash)
+        } else {
+            topic.trim_matches('/').to_owned()
+        };
+        if rmw {
+            tokens.push(crossing_net::agent::declare_token(ros, token.clone()).await?);
+        }
+        tracing::info!(topic, key, ros_type, "ROS 2 output");
+        pubs.push(RosPub {
+            key,
+            gid: rmw_zenoh::gid_for(&token),
+            seq: 0,
+            rmw,
+        });
+    }
+    Ok(pubs)
+}
+
+/// The session on the ROS 2 side: the project's own, or with
+/// `--ros-connect` a client session to those endpoints.
+async fn ros_session(a: &Ros2Args, project: &zenoh::Session) -> Result<zenoh::Session> {
+    if a.ros_connect.is_empty() {
+        return Ok(project.clone());
+    }
+    NetArgs {
+        mode: "client".into(),
+        connect: a.ros_connect.clone(),
+        listen: Vec::new(),
+        multicast: false,
+        zenoh_config: None,
+        ..a.net.clone()
+    }
+    .open()
+    .await
+}
+
+/// One received ROS 2 sample converted to the project's message: the index
+/// of its feed publisher and the encoded bytes (`None`: refused, counted,
+/// or not yet a whole reading).
+fn convert_input(
+    cfg: &Ros2Config,
+    conv: &mut Converter,
+    inc: &Incoming,
+) -> Option<(usize, Vec<u8>)> {
+    if cfg.layout == Layout::RmwZenoh {
+        if let Some(role) = conv.role(&inc.topic) {
+            if let Err(r) = admit_rmw_sample(cfg, role, &inc.key, inc.attachment.as_deref()) {
+                conv.refusals.count(r);
+                return None;
+            }
+        }
+    }
+    Some(
+        match conv.on_message(&inc.topic, &inc.payload, wall_now().0)? {
+            Output::Rsu(r) => (0, wire::encode(&r)),
+            Output::Frame(f) => {
+                let i = if f.source == Source::DroneCamera {
+                    2
+                } else {
+                    1
+                };
+                (i, wire::encode(&f))
+            }
+            Output::Truth(t) => (3, wire::encode(&t)),
+        },
+    )
+}
+
+/// The bridge's counters as JSON (`--status-file`, the end event).
+fn status_json(
+    conv: &Converter,
+    fwd: &[u64; 4],
+    decisions_out: u64,
+    dropped: u64,
+) -> serde_json::Value {
+    serde_json::json!({
+        "refusals": conv.refusals.to_json(),
+        "refused_total": conv.refusals.total(),
+        "unknown_topics": conv.unknown_topics,
+        "forwarded": {"rsu": fwd[0], "wheelchair_frames": fwd[1], "drone_frames": fwd[2], "truth": fwd[3]},
+        "decisions_out": decisions_out,
+        "queue_dropped": dropped,
+    })
+}
+
+/// Fires when the bridge's lifetime ends (`--duration`, SIGINT, SIGTERM).
+fn stop_signal(duration: Option<f64>) -> Result<tokio::sync::oneshot::Receiver<()>> {
+    let mut life = Lifetime::new(duration)?;
+    let (stop_tx, stop_rx) = tokio::sync::oneshot::channel::<()>();
+    tokio::spawn(async move {
+        while life.wait(Duration::from_secs(3600)).await != Wake::Stop {}
+        let _ = stop_tx.send(());
+    });
+    Ok(stop_rx)
+}
+
+/// The wheelchair's decisions into `tx` (a full queue counts in `dropped`).
+async fn subscribe_decisions(
+    project: &zenoh::Session,
+    key: &str,
+    tx: tokio::sync::mpsc::Sender<DecisionMsg>,
+    dropped: Arc<AtomicU64>,
+) -> Result<zenoh::pubsub::Subscriber<()>> {
+    project
+        .declare_subscriber(key.to_owned())
+        .callback(move |s| {
+            if let Ok(d) = wire::decode::<DecisionMsg>(&s.payload().to_bytes()) {
+                if tx.try_send(d).is_err() {
+                    dropped.fetch_add(1, Ordering::Relaxed);
+                }
+            }
+        })
+        .await
+        .map_err(|e| anyhow!("subscribing to decisions: {e}"))
+}
+
+/// Runs the bridge.
+pub async fn run(a: Ros2Args) -> Result<()> {
+    let cfg = match &a.ros2_config {
+        Some(p) => Ros2Config::load(p)?,
+        None => Ros2Config::default(),
+    };
+    let keys = a.net.keys();
+    let project = a.net.open().await?;
+    let ros = ros_session(&a, &project).await?;
+    let rmw = cfg.layout == Layout::RmwZenoh;
+    let node = NodeId {
+        domain: cfg.domain,
+        zid: ros.zid().to_string(),
+        node_id: 0,
+        namespace: format!("/{}", cfg.wheelchair_namespace.trim_matches('/')),
+        name: cfg.node_name.clone(),
+    };
+    let mut tokens = Vec::new();
+    let mut entity = 0u32;
+    if rmw {
+        tokens.push(crossing_net::agent::declare_token(&ros, node.node_token()).await?);
+    }
+
+    // In: one subscriber per topic, feeding one channel.
+    let (tx, mut rx) = tokio::sync::mpsc::channel::<Incoming>(512);
+    let dropped = Arc::new(AtomicU64::new(0));
+    let subs = subscribe_inputs(&ros, &cfg, &node, &mut entity, &mut tokens, tx, &dropped).await?;
 
     let outs = crossing_net::session::declare_feed_publishers(
         &project,
@@ -218,67 +370,15 @@ pub async fn run(a: Ros2Args) -> Result<()> {
     let _decision_sub = if a.no_decisions {
         None
     } else {
-        let ns = &cfg.wheelchair_namespace;
-        for (topic, ros_type, dds, hash) in [
-            (
-                qualified_name(ns, &cfg.safe_topic),
-                Bool::ROS_TYPE,
-                Bool::dds_type(),
-                Bool::TYPE_HASHES[0],
-            ),
-            (
-                qualified_name(ns, &cfg.status_topic),
-                StringMsg::ROS_TYPE,
-                StringMsg::dds_type(),
-                StringMsg::TYPE_HASHES[0],
-            ),
-        ] {
-            entity += 1;
-            let token = node.entity_token(EntityKind::Publisher, entity, &topic, &dds, hash);
-            let key = if rmw {
-                rmw_zenoh::topic_key(cfg.domain, &topic, &dds, hash)
-            } else {
-                topic.trim_matches('/').to_owned()
-            };
-            if rmw {
-                tokens.push(crossing_net::agent::declare_token(&ros, token.clone()).await?);
-            }
-            tracing::info!(topic, key, ros_type, "ROS 2 output");
-            pubs.push(RosPub {
-                key,
-                gid: rmw_zenoh::gid_for(&token),
-                seq: 0,
-                rmw,
-            });
-        }
-        let dropped = dropped.clone();
-        Some(
-            project
-                .declare_subscriber(keys.decision())
-                .callback(move |s| {
-                    if let Ok(d) = wire::decode::<DecisionMsg>(&s.payload().to_bytes()) {
-                        if dtx.try_send(d).is_err() {
-                            dropped.fetch_add(1, Ordering::Relaxed);
-                        }
-                    }
-                })
-                .await
-                .map_err(|e| anyhow!("subscribing to decisions: {e}"))?,
-        )
+        pubs = decision_publishers(&ros, &cfg, &node, &mut entity, &mut tokens).await?;
+        Some(subscribe_decisions(&project, &keys.decision(), dtx, dropped.clone()).await?)
     };
 
     let mut conv = Converter::new(&cfg, process_epoch());
     let mut forwarded = [0u64; 4];
     let mut decisions_out = 0u64;
     let status = |conv: &Converter, fwd: &[u64; 4], dec: u64| {
-        serde_json::json!({
-            "refusals": conv.refusals.to_json(),
-            "refused_total": conv.refusals.total(),
-            "unknown_topics": conv.unknown_topics,
-            "forwarded": {"rsu": fwd[0], "wheelchair_frames": fwd[1], "drone_frames": fwd[2], "truth": fwd[3]},
-            "decisions_out": dec,
-            "queue_dropped": dropped.load(Ordering::Relaxed),
-        })
+        status_json(conv, fwd, dec, dropped.load(Ordering::Relaxed))
     };
     crate::event(serde_json::json!({
         "event": "ros2_bridge_ready",
@@ -287,31 +387,12 @@ pub async fn run(a: Ros2Args) -> Result<()> {
         "topics": cfg.topics().into_iter().map(|(t, _)| t).collect::<Vec<_>>(),
         "outputs": pubs.iter().map(|p| p.key.clone()).collect::<Vec<_>>(),
     }));
-    let mut life = Lifetime::new(a.duration)?;
-    let (stop_tx, mut stop_rx) = tokio::sync::oneshot::channel::<()>();
-    tokio::spawn(async move {
-        while life.wait(Duration::from_secs(3600)).await != Wake::Stop {}
-        let _ = stop_tx.send(());
-    });
+    let mut stop_rx = stop_signal(a.duration)?;
     let mut tick = tokio::time::interval(Duration::from_millis(200));
     loop {
         tokio::select! {
             Some(inc) = rx.recv() => {
-                let role = conv.role(&inc.topic);
-                if rmw {
-                    if let Some(role) = role {
-                        if let Err(r) = admit_rmw_sample(&cfg, role, &inc.key, inc.attachment.as_deref()) {
-                            conv.refusals.count(r);
-                            continue;
-                        }
-                    }
-                }
-                let Some(out) = conv.on_message(&inc.topic, &inc.payload, wall_now().0) else { continue };
-                let (i, bytes) = match out {
-                    Output::Rsu(r) => (0, wire::encode(&r)),
-                    Output::Frame(f) => (if f.source == Source::DroneCamera { 2 } else { 1 }, wire::encode(&f)),
-                    Output::Truth(t) => (3, wire::encode(&t)),
-                };
+                let Some((i, bytes)) = convert_input(&cfg, &mut conv, &inc) else { continue };
                 outs[i].put(bytes).await.map_err(|e| anyhow!("publishing: {e}"))?;
                 forwarded[i] += 1;
             }

@@ -6,7 +6,7 @@
 //! recorded run does not contain, reproducibly (same kind and seed, same
 //! bytes). It is not a second publisher: live output converts the
 //! scenario's table with [`crossing_data::replay_streams::streams`] and hands it to
-//! [`crate::replay::publish_streams`], exactly as a replay of the written
+//! [`crate::feed::replay::publish_streams`], exactly as a replay of the written
 //! file would be published.
 
 use std::path::PathBuf;
@@ -72,7 +72,8 @@ pub async fn run(a: Args) -> Result<()> {
     if a.publish {
         let samples = streams(&sc.run);
         tracing::info!(samples = samples.len(), label = %cfg.label(), "publishing scenario");
-        crate::replay::publish_streams(&a.net, &samples, a.speed, a.lead_ms, a.stop_at).await?;
+        crate::feed::replay::publish_streams(&a.net, &samples, a.speed, a.lead_ms, a.stop_at)
+            .await?;
     }
     Ok(())
 }

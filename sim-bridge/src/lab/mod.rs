@@ -1,0 +1,11 @@
+//! The laboratories: experiments that run the agents' code or binaries
+//! under controlled conditions and report figures. [`faultlab`] injects
+//! network faults between the agents in network namespaces, [`latency`]
+//! measures decision latency against bare Zenoh, [`safety`] scores the live
+//! policy's safety per case, and [`filtered_fusion`] re-measures the
+//! cameras through environmental filters and scores the fusions.
+
+pub mod faultlab;
+pub mod filtered_fusion;
+pub mod latency;
+pub mod safety;
