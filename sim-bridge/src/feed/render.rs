@@ -354,7 +354,7 @@ fn render_ahead(
     let mut queued = 0usize;
     let total = frames.len() * cams.len();
     let mut rs = Vec::new();
-    for cam in &cams {
+    for cam in cams {
         match Renderer::new(cam.render) {
             Ok(r) => rs.push(r),
             Err(e) => {

@@ -17,16 +17,14 @@
 //! values carried forward, the last sample of a tick kept.
 
 use std::path::PathBuf;
-use std::time::Duration;
 
-use anyhow::{anyhow, bail, Context, Result};
+use anyhow::{anyhow, Context, Result};
 use crossing_core::danger::Kinematics;
 use crossing_core::source::PerSource;
 use crossing_core::units::{Meters, MetersPerSecond, MetersPerSecond2, TICK_NS};
 use crossing_core::Source;
 use crossing_data::dataset::{Cell, Row, Run};
-use crossing_net::session::{process_epoch, wall_now};
-use crossing_wire::wire;
+use crossing_net::session::process_epoch;
 
 use crate::ros2::inputs::{Converter, Output, Ros2Config};
 

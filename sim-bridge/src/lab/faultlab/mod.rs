@@ -211,7 +211,7 @@ impl std::str::FromStr for FaultArg {
     type Err = anyhow::Error;
     fn from_str(f: &str) -> Result<FaultArg> {
         let (name, tr) = match f.split_once('@') {
-            Some((n, t)) => (n, Some(t.parse().with_context(|| format!("--fault {f}"))?)),
+            Some((n, t)) => (n, Some(t.parse().map_err(|e| anyhow!("--fault {f}: {e}"))?)),
             None => (f, None),
         };
         Ok(FaultArg {
