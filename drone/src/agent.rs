@@ -11,14 +11,14 @@ use std::time::Duration;
 
 use anyhow::{anyhow, Context, Result};
 use crossing_core::TimeNs;
-use crossing_data::record::{write_line, DroneInputEvent};
-use crossing_data::segments::{SegmentConfig, StreamRecorder};
-use crossing_net::agent::{
+use crossing_net::process::{
     declare_status, declare_token, write_json_atomic, Lifetime, Notifier, Wake,
 };
 use crossing_net::session::{process_epoch, wall_now, NetArgs};
+use crossing_record::record::{write_line, DroneInputEvent};
+use crossing_record::segments::{SegmentConfig, StreamRecorder};
 use crossing_wire::wire::{self, ClockQuery, ClockReply, DistanceEstimate};
-use drone::drone_core::{DroneCore, DroneStatus, Outputs};
+use drone::agent_core::{DroneCore, DroneStatus, Outputs};
 use serde::Serialize;
 use zenoh::qos::{CongestionControl, Priority};
 use zenoh::Wait;
@@ -284,7 +284,7 @@ fn create(p: &Path) -> Result<BufWriter<File>> {
 
 /// Runs the agent until a signal or `--duration`.
 pub fn run(args: RunArgs) -> Result<()> {
-    crossing_net::agent::runtime()?.block_on(run_async(args))
+    crossing_net::process::runtime()?.block_on(run_async(args))
 }
 
 async fn run_async(args: RunArgs) -> Result<()> {

@@ -1,4 +1,4 @@
-//! The drone agent's logic, without transport: [`drone_core`] turns the
+//! The drone agent's logic, without transport: [`agent_core`] turns the
 //! drone camera's distance estimates into estimates with approach speed and
 //! acceleration for the wheelchair, live and when replaying a recording.
 //!
@@ -7,4 +7,4 @@
 
 #![warn(missing_docs)]
 
-pub mod drone_core;
+pub mod agent_core;

@@ -12,8 +12,8 @@ mod agent;
 use std::path::PathBuf;
 
 use clap::{Parser, Subcommand};
-use crossing_data::record::DroneInputEvent;
-use crossing_data::segments::read_recording;
+use crossing_record::record::DroneInputEvent;
+use crossing_record::segments::read_recording;
 
 #[derive(Parser)]
 #[command(version, about = "The drone's agent of the road-crossing system")]
@@ -39,13 +39,12 @@ fn main() -> anyhow::Result<()> {
     crossing_net::init_logging();
     match Cli::parse().command {
         Command::Run(a) => agent::run(*a),
-        Command::Status(a) => crossing_net::agent::runtime()?.block_on(crossing_net::status::run(
-            a,
-            crossing_net::status::Subject::Drone,
-        )),
+        Command::Status(a) => crossing_net::process::runtime()?.block_on(
+            crossing_net::status::run(a, crossing_net::status::Subject::Drone),
+        ),
         Command::Replay { inputs } => {
             let events: Vec<DroneInputEvent> = read_recording(&inputs)?.events;
-            let (estimates, status) = drone::drone_core::replay(&events, 0);
+            let (estimates, status) = drone::agent_core::replay(&events, 0);
             for e in &estimates {
                 println!("{}", serde_json::to_string(e)?);
             }

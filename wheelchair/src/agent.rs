@@ -4,7 +4,7 @@
 //! recorder thread.
 //!
 //! The recordings (`inputs/` and `decisions/` under `--record`) are bounded
-//! ([`crossing_data::segments`]: rotated, compressed, retention limit from the
+//! ([`crossing_record::segments`]: rotated, compressed, retention limit from the
 //! `[record]` settings). Each has its own writer thread behind a bounded
 //! queue: when the disk cannot keep up or is full, the lines that do not fit
 //! are counted (`record_dropped`, `record_errors`) and the decisions go on;
@@ -20,12 +20,12 @@ use crossing_core::clock_offset::{Exchange, WINDOW};
 use crossing_core::policy::Decision;
 use crossing_core::units::TICK_NS;
 use crossing_core::Source;
-use crossing_data::record::InputEvent;
-use crossing_data::segments::{RecordStats, StreamRecorder};
-use crossing_net::agent::{
+use crossing_net::process::{
     declare_status, declare_token, write_json_atomic, Lifetime, Notifier, Wake,
 };
 use crossing_net::session::{wall_now, NetArgs};
+use crossing_record::record::InputEvent;
+use crossing_record::segments::{RecordStats, StreamRecorder};
 use crossing_wire::wire::{self, ClockQuery, ClockReply, DecisionMsg};
 use serde::Serialize;
 use wheelchair::agent_core::{AgentCore, CoreStatus, InputKey, Outputs};
@@ -46,7 +46,7 @@ pub struct RunArgs {
     #[arg(short, long, value_name = "FILE")]
     config: Option<PathBuf>,
     /// Directory for the recordings `inputs/` and `decisions/` (segment
-    /// directories, read with `crossing_data::segments::read_recording`) and
+    /// directories, read with `crossing_record::segments::read_recording`) and
     /// status.json.
     #[arg(long, default_value = "wheelchair-record")]
     record: PathBuf,
@@ -245,7 +245,7 @@ fn open_stream<T: Serialize + Send + 'static>(
 pub fn run(args: RunArgs) -> Result<()> {
     let cfg = AgentConfig::load(args.config.as_deref())?;
     cfg.check_live()?;
-    crossing_net::agent::runtime()?.block_on(run_async(args, cfg))
+    crossing_net::process::runtime()?.block_on(run_async(args, cfg))
 }
 
 async fn run_async(args: RunArgs, cfg: AgentConfig) -> Result<()> {

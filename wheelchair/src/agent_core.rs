@@ -26,7 +26,7 @@ use crossing_core::clock_offset::{
 use crossing_core::policy::{Decider, DeciderCounters, Decision, Measurement, Mode, PolicyConfig};
 use crossing_core::units::TimeNs;
 use crossing_core::{PerSource, Source, SourceSet};
-use crossing_data::record::{last_per_tick, InputEvent};
+use crossing_record::record::{last_per_tick, InputEvent};
 use crossing_wire::wire::{
     self, DecodeCounters, DecodeError, DistanceEstimate, RsuReading, TruthSample,
 };

@@ -12,7 +12,7 @@
 //! [policy.degraded]
 //! policy = "single"            # or "local"
 //! source = "range"
-//! [record]                     # bounded recordings (crossing_data::segments)
+//! [record]                     # bounded recordings (crossing_record::segments)
 //! segment_bytes = 4194304      # rotate at 4 MiB ...
 //! segment_seconds = 60         # ... or after a minute
 //! retention_bytes = 1073741824 # per stream: oldest segments deleted beyond 1 GiB
@@ -26,7 +26,7 @@ use std::path::Path;
 use anyhow::{bail, Context, Result};
 use crossing_core::policy::PolicyConfig;
 use crossing_core::DangerVariant;
-use crossing_data::segments::SegmentConfig;
+use crossing_record::segments::SegmentConfig;
 use serde::Deserialize;
 
 /// Everything the agent reads from its settings file.

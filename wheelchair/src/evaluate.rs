@@ -13,9 +13,9 @@ use crossing_core::policy::Decision;
 use crossing_core::{DangerVariant, TimeNs};
 use crossing_data::dataset;
 use crossing_data::evaluate::{evaluate, Series};
-use crossing_data::record::InputEvent;
 use crossing_data::score::{score, LiveScore};
-use crossing_data::segments::read_recording;
+use crossing_record::record::InputEvent;
+use crossing_record::segments::read_recording;
 use serde::Serialize;
 use wheelchair::agent_core::replay;
 

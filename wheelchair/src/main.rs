@@ -37,9 +37,8 @@ fn main() -> anyhow::Result<()> {
     match Cli::parse().command {
         Command::Run(a) => agent::run(a),
         Command::Evaluate(a) => evaluate::run(a),
-        Command::Status(a) => crossing_net::agent::runtime()?.block_on(crossing_net::status::run(
-            a,
-            crossing_net::status::Subject::Wheelchair,
-        )),
+        Command::Status(a) => crossing_net::process::runtime()?.block_on(
+            crossing_net::status::run(a, crossing_net::status::Subject::Wheelchair),
+        ),
     }
 }

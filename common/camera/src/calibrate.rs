@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use anyhow::{bail, Result};
-use crossing_vision::agent::{calibrate, CalibrationInput, CameraSettings, CameraSpec};
+use crossing_vision::camera::{calibrate, CalibrationInput, CameraSettings, CameraSpec};
 
 /// `calibrate` options.
 

@@ -1,7 +1,7 @@
 //! Starting a camera: frames from Zenoh (or a local source) through the
 //! pipeline on a thread of their own, each estimate handed to a callback.
 //!
-//! Not here: the pipeline itself ([`crossing_vision::agent::run_camera_loop`])
+//! Not here: the pipeline itself ([`crossing_vision::camera::run_camera_loop`])
 //! and what is done with an estimate (see `main.rs`: it is published).
 
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -11,7 +11,7 @@ use anyhow::{anyhow, Context, Result};
 
 use crossing_core::{Source, TimeNs};
 use crossing_net::session::wall_now;
-use crossing_vision::agent::{
+use crossing_vision::camera::{
     open_camera, run_camera_loop, CameraEstimate, CameraSettings, CameraSpec, CameraStats,
 };
 use crossing_vision::EncodedFrame;

@@ -26,10 +26,10 @@ use std::time::Duration;
 use anyhow::{anyhow, Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use crossing_core::Source;
-use crossing_data::record::write_line;
-use crossing_net::agent::{declare_status, write_json_atomic, Lifetime, Wake};
+use crossing_net::process::{declare_status, write_json_atomic, Lifetime, Wake};
 use crossing_net::session::{process_epoch, wall_now, NetArgs};
-use crossing_vision::agent::{CameraSettings, CameraSpec, CameraStats, CameraStatus};
+use crossing_record::record::write_line;
+use crossing_vision::camera::{CameraSettings, CameraSpec, CameraStats, CameraStatus};
 use crossing_wire::wire::{self, DistanceEstimate};
 use serde::{Deserialize, Serialize};
 use zenoh::qos::{CongestionControl, Priority};
@@ -149,7 +149,7 @@ impl CameraConfig {
 fn main() -> Result<()> {
     crossing_net::init_logging();
     match Cli::parse().command {
-        Command::Run(a) => crossing_net::agent::runtime()?.block_on(run(a)),
+        Command::Run(a) => crossing_net::process::runtime()?.block_on(run(a)),
         Command::Calibrate(a) => {
             let cfg = CameraConfig::load(a.config.as_deref())?;
             calibrate::calibrate_command(&a, &cfg.vision)

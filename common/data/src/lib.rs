@@ -2,9 +2,8 @@
 //!
 //! * [`dataset`] / [`dataset_write`] — the published synchronised CSV table
 //!   (errors name file, line and column);
-//! * [`record`] — the agents' JSON Lines recordings (inputs and decisions);
-//! * [`segments`] — bounded recordings: rotated, compressed segments with a
-//!   retention limit, read back as one recording;
+//! * [`record`] / [`segments`] — the agents' recordings, re-exported from
+//!   `crossing-record` (their home, which the live agents depend on alone);
 //! * [`replay_streams`] — a table turned back into the sensor streams that
 //!   produced it;
 //! * [`scenario`] — the seeded scenario simulator with ground truth;
@@ -25,9 +24,9 @@ pub mod dataset;
 pub mod dataset_write;
 pub mod evaluate;
 pub mod hazard_scripts;
-pub mod record;
 pub mod replay_streams;
 pub mod safety_cases;
 pub mod scenario;
 pub mod score;
-pub mod segments;
+
+pub use crossing_record::{record, segments};

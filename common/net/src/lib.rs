@@ -3,7 +3,7 @@
 //! * [`session`] — the command-line network options, the Zenoh
 //!   configuration they describe, opening a session, the wall clock and
 //!   logging set-up;
-//! * [`agent`] — the runtime, run lifetime (signals, `--duration`),
+//! * [`process`] — the runtime, run lifetime (signals, `--duration`),
 //!   liveliness token and status queryable every agent declares, and
 //!   systemd notifications (`READY=1`, the decision loop's watchdog);
 //! * [`status`] — asking a deployment's agents for their status
@@ -14,8 +14,12 @@
 
 #![warn(missing_docs)]
 
-pub mod agent;
+pub mod process;
 pub mod session;
 pub mod status;
 
-pub use session::{init_logging, process_epoch, wall_now, NetArgs};
+/// The old name of [`process`], kept while `sim-bridge` still uses it.
+#[doc(hidden)]
+pub use process as agent;
+
+pub use session::{init_logging, process_epoch, wall_now, NetArgs, ZenohMode};

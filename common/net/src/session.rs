@@ -10,12 +10,46 @@ use std::path::PathBuf;
 
 use anyhow::{anyhow, Context, Result};
 
+/// The Zenoh mode of an agent's session (a router is `sim-bridge router`'s
+/// alone, so it is no choice here).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ZenohMode {
+    /// Talks to its peers directly.
+    Peer,
+    /// Talks through a router.
+    Client,
+}
+
+impl ZenohMode {
+    /// The mode's name in Zenoh's configuration.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ZenohMode::Peer => "peer",
+            ZenohMode::Client => "client",
+        }
+    }
+}
+
+/// `"peer"` / `"client"` as a mode, for `sim-bridge`'s `mode: "peer".into()`
+/// until it names [`ZenohMode`] itself; any other literal is a programming
+/// error.
+#[doc(hidden)]
+impl From<&str> for ZenohMode {
+    fn from(s: &str) -> Self {
+        match s {
+            "peer" => ZenohMode::Peer,
+            "client" => ZenohMode::Client,
+            other => panic!("no Zenoh mode `{other}`: use ZenohMode"),
+        }
+    }
+}
+
 /// Network options shared by every binary.
 #[derive(Debug, Clone, clap::Args)]
 pub struct NetArgs {
-    /// Zenoh mode: `peer` (default) or `client` (through a router).
-    #[arg(long, default_value = "peer")]
-    pub mode: String,
+    /// Zenoh mode.
+    #[arg(long, value_enum, default_value_t = ZenohMode::Peer)]
+    pub mode: ZenohMode,
     /// Endpoint(s) to listen on, e.g. `tcp/0.0.0.0:7447` (repeatable).
     #[arg(short, long)]
     pub listen: Vec<String>,
@@ -51,7 +85,8 @@ pub const DEFAULT_SETTINGS: [(&str, &str); 7] = [
         "{ period_init_ms: 50, period_max_ms: 100, period_increase_factor: 2 }",
     ),
     // One connection attempt (TCP, TLS and Zenoh's handshakes) is given up
-    // after this, so the next one starts: see `NetArgs::zenoh_config`.
+    // after this, so the next one starts; it still holds a TLS handshake
+    // (about five round trips) over a 100 ms radio link.
     ("transport/unicast/open_timeout", "500"),
     ("connect/timeout_ms", "-1"),
     ("connect/exit_on_failure", "false"),
@@ -64,31 +99,16 @@ fn json_list(v: &[String]) -> String {
 }
 
 impl NetArgs {
-    /// The Zenoh configuration these options describe.
+    /// The Zenoh configuration these options describe: the file of
+    /// `--zenoh-config`, or else [`DEFAULT_SETTINGS`] (a 2 s lease with 4
+    /// keep-alives; reconnection retried from 50 ms, at most every 100 ms,
+    /// each attempt given up after 500 ms), then `--mode`, `--listen`,
+    /// `--connect` and `--multicast` over it.
     ///
-    /// Defaults chosen for two robots on a lossy radio link (see the README):
-    /// a 2 s lease with 4 keep-alives (a silent peer is dropped by Zenoh
-    /// itself within 2 s; the wheelchair's own 100 ms deadline acts much
-    /// sooner), and reconnection retried from 50 ms, doubling, at most every
-    /// 100 ms, each attempt given up after 500 ms, so a healed link is used
-    /// again quickly.
-    ///
-    /// Measured in the fault laboratory (`sim-bridge faultlab`, TCP between
-    /// namespaces): a partition longer than the lease closes the session,
-    /// and the time from the heal to full fusion is then the wait for the
-    /// next connection attempt's SYN plus one handshake. An attempt started
-    /// during the partition waits on TCP's SYN retransmissions (1 s, then
-    /// 2 s, 4 s apart) for as long as Zenoh's open timeout allows, 10 s by
-    /// default: heal to full then took 50 ms to 0.98 s (of a 1 s budget)
-    /// whatever the retry ceiling. A 500 ms open timeout gives each attempt
-    /// one SYN and starts the next at most 100 ms later, so a healed link is
-    /// tried again within 0.6 s (measured: 0.25 to 0.58 s from heal to full
-    /// fusion over 12 repeats, docs/faultlab.md); 500 ms still holds a TLS handshake of
-    /// about five round trips over a 100 ms radio link. The lease stays at 2 s: at
-    /// 10 % and 30 % loss over TCP it never expired and the drone's data
-    /// stayed fresh; a shorter lease would close healthy-but-lossy sessions
-    /// and make recovery, not detection, the bottleneck (detection is the
-    /// decider's 100 ms deadline, not the lease).
+    /// Why: a healed radio link is used again within about 0.6 s, while a
+    /// lossy but healthy link keeps its session (the decider's own 100 ms
+    /// deadline, not the lease, detects a silent peer); evidence in
+    /// docs/faultlab.md.
     ///
     /// Zenoh's receive limit is [`MAX_ZENOH_MESSAGE_BYTES`]: a larger
     /// message is dropped by Zenoh's defragmenter before it is copied whole.
@@ -110,10 +130,7 @@ impl NetArgs {
             c.insert_json5(k, &v)
                 .map_err(|e| anyhow!("zenoh config {k} = {v}: {e}"))
         };
-        if self.mode != "peer" && self.mode != "client" {
-            anyhow::bail!("--mode must be `peer` or `client`, not `{}`", self.mode);
-        }
-        set(&mut c, "mode", format!("\"{}\"", self.mode))?;
+        set(&mut c, "mode", format!("\"{}\"", self.mode.as_str()))?;
         if !self.listen.is_empty() {
             set(&mut c, "listen/endpoints", json_list(&self.listen))?;
         }
@@ -132,7 +149,7 @@ impl NetArgs {
     /// station's `sim-bridge router`): [`NetArgs::zenoh_config`] with mode
     /// `router`. `--mode client` is refused: a router is never a client.
     pub fn router_config(&self) -> Result<zenoh::Config> {
-        if self.mode != "peer" {
+        if self.mode != ZenohMode::Peer {
             anyhow::bail!("a router takes no --mode (it is always `router`)");
         }
         let mut c = self.zenoh_config()?;
@@ -216,7 +233,7 @@ mod tests {
             .expect("limit set");
         assert_eq!(v.parse::<usize>().unwrap(), MAX_ZENOH_MESSAGE_BYTES);
         let a = NetArgs {
-            mode: "peer".into(),
+            mode: ZenohMode::Peer,
             listen: vec![],
             connect: vec![],
             zenoh_config: None,

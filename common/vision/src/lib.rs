@@ -14,13 +14,17 @@
 /// Distance from a box width: the decision core's pure arithmetic, re-exported.
 pub use crossing_core::triangle as distance;
 
-pub mod agent;
+pub mod camera;
 pub mod detector;
 pub mod filters;
 pub mod frame_source;
 pub mod marker;
 pub mod render;
 pub mod yolo;
+
+/// The old name of [`camera`], kept while `sim-bridge` still uses it.
+#[doc(hidden)]
+pub use camera as agent;
 
 use std::time::{Duration, Instant};
 

@@ -12,7 +12,7 @@
 use crossing_core::kinematics::{EstimatorConfig, KinematicsEstimator};
 use crossing_core::units::{Meters, TimeNs};
 use crossing_core::Source;
-use crossing_data::record::DroneInputEvent;
+use crossing_record::record::DroneInputEvent;
 use crossing_wire::wire::{self, DecodeCounters, DecodeError, DistanceEstimate};
 use serde::Serialize;
 use std::collections::BTreeMap;

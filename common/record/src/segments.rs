@@ -61,10 +61,9 @@ impl Default for SegmentConfig {
             // A small robot disk: 1 GiB per stream directory.
             retention_bytes: 1 << 30,
             compress: true,
-            // Level 3 compresses the decisions as well as 9 (47:1 against
-            // 48:1, measured on a soak segment) in a seventh of the time
-            // and with less memory: the wheelchair's RSS stepped by 14 MB
-            // at its first level-9 compression.
+            // Level 3 compresses decision logs about as well as level 9
+            // (47:1 against 48:1) in a seventh of the time and with far
+            // less memory.
             compress_level: 3,
             flush_ms: 1000,
         }
@@ -227,7 +226,7 @@ pub struct SegmentWriter {
 impl SegmentWriter {
     /// Starts a new recording in `dir` (created if missing). Segments of an
     /// earlier run in `dir` are removed first: a new run is a new recording,
-    /// as the single file was truncated before.
+    /// as a single recording file is truncated.
     pub fn create(dir: &Path, cfg: SegmentConfig) -> std::io::Result<Self> {
         fs::create_dir_all(dir)?;
         for s in list_segments(dir)? {
