@@ -8,6 +8,7 @@
 
 use std::net::TcpListener;
 use std::path::{Path, PathBuf};
+use std::sync::{Mutex, MutexGuard};
 use std::time::{Duration, Instant};
 
 pub mod netlab;
@@ -17,6 +18,65 @@ pub mod rig;
 /// (with a loud warning) when missing outside CI; a panic in CI.
 pub fn dataset_path() -> Option<PathBuf> {
     crossing_data::dataset::recorded_run_for_tests(&workspace())
+}
+
+/// The arguments `v` as owned strings (for [`Proc::start`] and the rig).
+pub fn strings(v: &[&str]) -> Vec<String> {
+    v.iter().map(|x| x.to_string()).collect()
+}
+
+static SERIAL: Mutex<()> = Mutex::new(());
+
+/// Holds the test binary's one lock: the tests of a binary that start
+/// agents, bind ports or use the machine's namespaces run one at a time.
+/// A test that panicked while holding it does not poison it for the next.
+pub fn serial() -> MutexGuard<'static, ()> {
+    SERIAL.lock().unwrap_or_else(|p| p.into_inner())
+}
+
+/// Runs a command to completion within `timeout` (killed after it), with
+/// its stdout and stderr.
+pub fn run_bounded(cmd: &mut std::process::Command, timeout: Duration) -> std::process::Output {
+    let mut child = cmd
+        .stdin(std::process::Stdio::null())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    use std::io::Read;
+    let mut out = child.stdout.take().unwrap();
+    let mut err = child.stderr.take().unwrap();
+    let to = std::thread::spawn(move || {
+        let mut b = Vec::new();
+        let _ = out.read_to_end(&mut b);
+        b
+    });
+    let te = std::thread::spawn(move || {
+        let mut b = Vec::new();
+        let _ = err.read_to_end(&mut b);
+        b
+    });
+    let t0 = Instant::now();
+    let status = loop {
+        if let Some(st) = child.try_wait().unwrap() {
+            break st;
+        }
+        if t0.elapsed() > timeout {
+            let _ = child.kill();
+            let st = child.wait().unwrap();
+            let e = te.join().unwrap();
+            panic!(
+                "{cmd:?} did not finish within {timeout:?} ({st}); stderr: {}",
+                String::from_utf8_lossy(&e)
+            );
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    std::process::Output {
+        status,
+        stdout: to.join().unwrap(),
+        stderr: te.join().unwrap(),
+    }
 }
 
 /// The workspace root.

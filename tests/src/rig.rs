@@ -67,10 +67,6 @@ fn config_arg(p: Option<&Path>) -> Vec<String> {
     }
 }
 
-fn s(v: &[&str]) -> Vec<String> {
-    v.iter().map(|x| x.to_string()).collect()
-}
-
 /// The running processes of one test.
 pub struct Rig {
     /// Endpoints in use.
@@ -101,7 +97,7 @@ impl Rig {
         }
         let started = crate::HostClock::now();
         let dir = temp_dir(label);
-        let mut wa = s(&[
+        let mut wa = crate::strings(&[
             "run",
             "--listen",
             &ep.wheelchair,
@@ -139,7 +135,7 @@ impl Rig {
         seed: u64,
         lead_ms: u64,
     ) -> Result<Proc> {
-        let args = s(&[
+        let args = crate::strings(&[
             "simulate",
             "--scenario",
             scene,
@@ -165,7 +161,7 @@ impl Rig {
         name: &str,
         zenoh_config: Option<&Path>,
     ) -> Result<Proc> {
-        let mut da = s(&[
+        let mut da = crate::strings(&[
             "run",
             "--listen",
             &ep.drone,
@@ -183,7 +179,7 @@ impl Rig {
     /// Starts `sim-bridge replay` of `csv`, connected to both agents.
     pub fn replay(&self, csv: &Path, extra: &[&str]) -> Result<Proc> {
         let mut a = vec!["replay".to_string(), csv.display().to_string()];
-        a.extend(s(&[
+        a.extend(crate::strings(&[
             "--listen",
             &self.ep.feed,
             "--connect",
@@ -210,7 +206,7 @@ impl Rig {
         extra: &[&str],
     ) -> Result<Proc> {
         let mut a = vec!["hostile".to_string()];
-        a.extend(s(&[
+        a.extend(crate::strings(&[
             "--connect",
             &self.ep.wheelchair,
             "--connect",
@@ -230,7 +226,7 @@ impl Rig {
     /// Runs `sim-bridge hostile` against `target`, to completion (bounded).
     pub fn hostile(&self, target: &str, epoch: u64) -> Result<()> {
         let mut a = vec!["hostile".to_string()];
-        a.extend(s(&[
+        a.extend(crate::strings(&[
             "--connect",
             &self.ep.wheelchair,
             "--connect",

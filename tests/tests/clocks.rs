@@ -20,7 +20,6 @@
 //! `tests/faultlab.rs`'s
 //! `the_drone_clock_offset_is_estimated_within_2_ms_under_30_percent_loss`.
 
-use std::sync::Mutex;
 use std::time::Duration;
 
 use crossing_core::clock_offset::{ClockPolicy, SyncState};
@@ -28,16 +27,10 @@ use crossing_core::policy::{Decision, Mode, PolicyConfig};
 use crossing_core::{Source, TimeNs, Verdict};
 use crossing_data::record::InputEvent;
 use crossing_tests::rig::{Endpoints, Recording, Rig};
-use crossing_tests::{bin, temp_dir, Proc};
-
-static SERIAL: Mutex<()> = Mutex::new(());
+use crossing_tests::{bin, serial, strings, temp_dir, Proc};
 
 const TICK_NS: i64 = 10_000_000;
 const MS: i64 = 1_000_000;
-
-fn s(v: &[&str]) -> Vec<String> {
-    v.iter().map(|x| x.to_string()).collect()
-}
 
 /// What one run produced.
 struct Run {
@@ -69,14 +62,14 @@ fn wall() -> i64 {
 /// `passing` scene (seed 3) once the drone's clock is synchronised, and
 /// collects everything.
 fn run(label: &str, drone_extra: &[&str]) -> Run {
-    let _g = SERIAL.lock().unwrap_or_else(|p| p.into_inner());
+    let _g = serial();
     let ep = Endpoints::new(label);
     let dir = temp_dir(label);
-    let mut wa = s(&["run", "--listen", &ep.wheelchair, "--prefix", &ep.prefix]);
+    let mut wa = strings(&["run", "--listen", &ep.wheelchair, "--prefix", &ep.prefix]);
     wa.push("--record".into());
     wa.push(dir.join("wheelchair").display().to_string());
     let mut wheelchair = Proc::start("wheelchair", &bin("wheelchair"), &wa, &dir).unwrap();
-    let mut da = s(&[
+    let mut da = strings(&[
         "run",
         "--listen",
         &ep.drone,

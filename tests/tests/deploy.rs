@@ -8,7 +8,6 @@
 use std::os::unix::net::UnixDatagram;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 use crossing_core::policy::{Decision, Mode};
@@ -16,39 +15,9 @@ use crossing_core::Source;
 use crossing_data::segments::read_recording;
 use crossing_proc::Spec;
 use crossing_tests::rig::{Endpoints, Rig};
-use crossing_tests::{bin, free_port, temp_dir, wait_until, workspace, Proc};
-
-static SERIAL: Mutex<()> = Mutex::new(());
-
-fn serial() -> std::sync::MutexGuard<'static, ()> {
-    SERIAL.lock().unwrap_or_else(|p| p.into_inner())
-}
-
-fn s(v: &[&str]) -> Vec<String> {
-    v.iter().map(|x| x.to_string()).collect()
-}
-
-/// Runs `cmd` to completion, killed after `timeout`.
-fn run_bounded(cmd: &mut Command, timeout: Duration) -> Output {
-    let child = cmd
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .expect("spawn");
-    let pid = child.id();
-    let (tx, rx) = std::sync::mpsc::channel();
-    std::thread::spawn(move || {
-        let _ = tx.send(child.wait_with_output());
-    });
-    match rx.recv_timeout(timeout) {
-        Ok(out) => out.expect("wait"),
-        Err(_) => {
-            // Only our own child, by its pid.
-            let _ = Command::new("kill").args(["-9", &pid.to_string()]).status();
-            panic!("{cmd:?} did not finish within {timeout:?}")
-        }
-    }
-}
+use crossing_tests::{
+    bin, free_port, run_bounded, serial, strings, temp_dir, wait_until, workspace, Proc,
+};
 
 /// `wheelchair status ARGS` (or `drone status`), bounded.
 fn status(binary: &str, args: &[String]) -> Output {
@@ -92,7 +61,7 @@ fn an_operator_through_the_router_sees_every_decision_and_its_loss_changes_none(
     let mut router = Proc::start(
         "router",
         &bin("sim-bridge"),
-        &s(&[
+        &strings(&[
             "router",
             "--listen",
             &router_ep,
@@ -105,7 +74,7 @@ fn an_operator_through_the_router_sees_every_decision_and_its_loss_changes_none(
     router
         .wait_json("router_up", Duration::from_secs(15))
         .unwrap();
-    let client = s(&[
+    let client = strings(&[
         "--mode",
         "client",
         "--connect",
@@ -116,7 +85,7 @@ fn an_operator_through_the_router_sees_every_decision_and_its_loss_changes_none(
     // The operator's path works (and the router has the wheelchair) before
     // anything is fed.
     let mut st_args = client.clone();
-    st_args.extend(s(&["--timeout-ms", "15000"]));
+    st_args.extend(strings(&["--timeout-ms", "15000"]));
     let out = status("wheelchair", &st_args);
     assert!(
         out.status.success(),
@@ -124,7 +93,7 @@ fn an_operator_through_the_router_sees_every_decision_and_its_loss_changes_none(
         String::from_utf8_lossy(&out.stderr)
     );
     let op_dir = rig.dir.join("operator");
-    let mut rec_args = s(&["record", "--out"]);
+    let mut rec_args = strings(&["record", "--out"]);
     rec_args.push(op_dir.display().to_string());
     rec_args.extend(client.clone());
     let mut operator = Proc::start("operator", &bin("sim-bridge"), &rec_args, &rig.dir).unwrap();
@@ -301,7 +270,7 @@ fn an_operator_through_the_router_sees_every_decision_and_its_loss_changes_none(
             d.tick
         );
     }
-    // And nothing after the router died (it was the operator's only path).
+    // And nothing after the router died (it is the operator's only path).
     let last_seen = seen.last().unwrap().time.0;
     assert!(
         last_seen < kill_ns + 200_000_000,
@@ -315,7 +284,7 @@ fn an_operator_through_the_router_sees_every_decision_and_its_loss_changes_none(
 fn wheelchair_status_prints_link_and_modes_and_fails_clearly_against_nothing() {
     let _g = serial();
     let rig = Rig::start("status", &[]).unwrap();
-    let args = s(&[
+    let args = strings(&[
         "--connect",
         &rig.ep.wheelchair,
         "--prefix",
@@ -361,7 +330,7 @@ fn wheelchair_status_prints_link_and_modes_and_fails_clearly_against_nothing() {
     let t0 = Instant::now();
     let out = status(
         "wheelchair",
-        &s(&[
+        &strings(&[
             "--connect",
             &nothing,
             "--prefix",
@@ -522,9 +491,9 @@ fn the_wheelchair_notifies_ready_and_feeds_the_watchdog_only_while_deciding() {
     let dir = temp_dir("notify");
     let path = dir.join("notify.sock");
     let sock = UnixDatagram::bind(&path).unwrap();
-    let mut args = s(&["run", "--listen"]);
+    let mut args = strings(&["run", "--listen"]);
     args.push(format!("tcp/127.0.0.1:{}", free_port()));
-    args.extend(s(&["--prefix", "test-notify", "--record"]));
+    args.extend(strings(&["--prefix", "test-notify", "--record"]));
     args.push(dir.join("rec").display().to_string());
     let mut w = Proc::spawn(
         Spec::new("wheelchair", &bin("wheelchair"))
@@ -586,7 +555,7 @@ fn through_a_tls_router_with_its_own_identity_the_operator_gets_status_and_decis
     let dir = temp_dir("tls-router");
     let prefix = format!("tlsr-{}", std::process::id());
     let p = |x: &str| dir.join(x).display().to_string();
-    crossing_deploy(&s(&[
+    crossing_deploy(&strings(&[
         "certs",
         "--out",
         &p("certs"),
@@ -597,7 +566,7 @@ fn through_a_tls_router_with_its_own_identity_the_operator_gets_status_and_decis
         "--days",
         "2",
     ]));
-    crossing_deploy(&s(&[
+    crossing_deploy(&strings(&[
         "zenoh-config",
         "--certs",
         &p("certs"),
@@ -626,7 +595,7 @@ fn through_a_tls_router_with_its_own_identity_the_operator_gets_status_and_decis
         let mut r = Proc::start(
             name,
             &bin("sim-bridge"),
-            &s(&[
+            &strings(&[
                 "router",
                 "--zenoh-config",
                 &file(name).display().to_string(),
@@ -642,7 +611,7 @@ fn through_a_tls_router_with_its_own_identity_the_operator_gets_status_and_decis
         (r, ep)
     };
     let operator = |ep: &str, timeout_ms: &str| {
-        s(&[
+        strings(&[
             "--mode",
             "client",
             "--zenoh-config",
@@ -663,7 +632,7 @@ fn through_a_tls_router_with_its_own_identity_the_operator_gets_status_and_decis
         out.status.success() && last.contains("link to the drone: up")
     });
     assert!(ok, "status through the TLS router: {last}");
-    let mut rec = s(&["record", "--duration", "3", "--out"]);
+    let mut rec = strings(&["record", "--duration", "3", "--out"]);
     rec.push(p("operator"));
     rec.extend(operator(&ep, "0").into_iter().take(8));
     let mut r = Proc::start("operator-record", &bin("sim-bridge"), &rec, &rig.dir).unwrap();

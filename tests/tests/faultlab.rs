@@ -26,11 +26,8 @@
 use std::time::Duration;
 
 use crossing_tests::netlab::{lab_namespaces, require_namespaces, run_faultlab};
-use crossing_tests::temp_dir;
+use crossing_tests::{serial, temp_dir};
 use serde_json::Value;
-
-/// The tests look at the machine's namespaces: one at a time.
-static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
 /// Asserts every checked bound of every run held, and that the bounds that
 /// must be checked for each fault were.
@@ -140,7 +137,7 @@ fn run(label: &str, args: &[&str], budget: Duration) -> (Value, std::path::PathB
 
 #[test]
 fn fault_matrix_holds_every_bound() {
-    let _g = SERIAL.lock().unwrap_or_else(|p| p.into_inner());
+    let _g = serial();
     if !require_namespaces() {
         return;
     }
@@ -175,7 +172,7 @@ fn fault_matrix_holds_every_bound() {
 
 #[test]
 fn braking_scene_partition_and_restart_are_safe() {
-    let _g = SERIAL.lock().unwrap_or_else(|p| p.into_inner());
+    let _g = serial();
     if !require_namespaces() {
         return;
     }
@@ -205,7 +202,7 @@ fn braking_scene_partition_and_restart_are_safe() {
 /// converged within 3 s; every other bound holds as well.
 #[test]
 fn the_drone_clock_offset_is_estimated_within_2_ms_under_30_percent_loss() {
-    let _g = SERIAL.lock().unwrap_or_else(|p| p.into_inner());
+    let _g = serial();
     if !require_namespaces() {
         return;
     }
@@ -234,7 +231,7 @@ fn the_drone_clock_offset_is_estimated_within_2_ms_under_30_percent_loss() {
 /// 30 % loss and a killed drone that restarts hold every bound, as over TCP.
 #[test]
 fn faults_over_mutual_tls_hold_every_bound() {
-    let _g = SERIAL.lock().unwrap_or_else(|p| p.into_inner());
+    let _g = serial();
     if !require_namespaces() {
         return;
     }
@@ -264,7 +261,7 @@ fn faults_over_mutual_tls_hold_every_bound() {
 
 #[test]
 fn a_parameterised_fault_repeated_gives_the_summary() {
-    let _g = SERIAL.lock().unwrap_or_else(|p| p.into_inner());
+    let _g = serial();
     if !require_namespaces() {
         return;
     }
@@ -320,7 +317,7 @@ fn a_parameterised_fault_repeated_gives_the_summary() {
 
 #[test]
 fn out_of_range_parameters_and_unknown_faults_are_refused() {
-    let _g = SERIAL.lock().unwrap_or_else(|p| p.into_inner());
+    let _g = serial();
     for (args, want) in [
         (&["--fault", "meteor"][..], "unknown fault"),
         (&["--loss", "120"][..], "--loss 120 % is outside"),
@@ -360,7 +357,7 @@ fn out_of_range_parameters_and_unknown_faults_are_refused() {
 #[test]
 #[ignore = "the whole matrix over every feed and transport: about 8 minutes"]
 fn full_matrix_over_every_feed_and_transport() {
-    let _g = SERIAL.lock().unwrap_or_else(|p| p.into_inner());
+    let _g = serial();
     if !require_namespaces() {
         return;
     }

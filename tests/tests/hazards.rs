@@ -17,7 +17,6 @@
 //! (`wheelchair::agent_core::tests::backward_clock_step_on_the_timer_waits_at_once`).
 
 use std::path::PathBuf;
-use std::sync::Mutex;
 use std::time::Duration;
 
 use crossing_core::policy::{DeciderCounters, Decision, Rejection};
@@ -25,13 +24,7 @@ use crossing_core::safety::{assess, SafetyConfig, SafetyReport};
 use crossing_core::{DangerParams, Kinematics, Source, TimeNs, Verdict};
 use crossing_data::record::InputEvent;
 use crossing_tests::rig::{Endpoints, Recording};
-use crossing_tests::{bin, temp_dir, Proc};
-
-static SERIAL: Mutex<()> = Mutex::new(());
-
-fn s(v: &[&str]) -> Vec<String> {
-    v.iter().map(|x| x.to_string()).collect()
-}
+use crossing_tests::{bin, serial, strings, temp_dir, Proc};
 
 /// What one hazard run produced.
 struct Outcome {
@@ -76,16 +69,16 @@ impl Drop for Outcome {
 
 /// Runs `sim-bridge inject` with `inject` (script args) against a fresh wheelchair.
 fn run(label: &str, inject: &[String]) -> Outcome {
-    let _g = SERIAL.lock().unwrap_or_else(|p| p.into_inner());
+    let _g = serial();
     let ep = Endpoints::new(label);
     let dir = temp_dir(label);
-    let mut wa = s(&["run", "--listen", &ep.wheelchair, "--prefix", &ep.prefix]);
+    let mut wa = strings(&["run", "--listen", &ep.wheelchair, "--prefix", &ep.prefix]);
     wa.extend([
         "--record".into(),
         dir.join("wheelchair").display().to_string(),
     ]);
     let mut wheelchair = Proc::start("wheelchair", &bin("wheelchair"), &wa, &dir).unwrap();
-    let mut ra = s(&[
+    let mut ra = strings(&[
         "record",
         "--connect",
         &ep.wheelchair,
@@ -97,14 +90,14 @@ fn run(label: &str, inject: &[String]) -> Outcome {
     ]);
     ra.extend(["--out".into(), dir.join("record").display().to_string()]);
     let mut recorder = Proc::start("record", &bin("sim-bridge"), &ra, &dir).unwrap();
-    let mut ia = s(&[
+    let mut ia = strings(&[
         "inject",
         "--connect",
         &ep.wheelchair,
         "--prefix",
         &ep.prefix,
     ]);
-    ia.extend(s(&["--lead-ms", "1500"]));
+    ia.extend(strings(&["--lead-ms", "1500"]));
     ia.extend(inject.iter().cloned());
     let mut injector = Proc::start("inject", &bin("sim-bridge"), &ia, &dir).unwrap();
     let start = injector
@@ -149,7 +142,7 @@ fn run(label: &str, inject: &[String]) -> Outcome {
 }
 
 fn hazard(name: &str) -> Outcome {
-    run(name, &s(&["--hazard", name]))
+    run(name, &strings(&["--hazard", name]))
 }
 
 /// What holds for every hazard: truth covered, no CROSS in danger, every tick
@@ -174,8 +167,8 @@ fn assert_safe_and_every_tick(o: &Outcome) {
 
 /// The subscriber's count of lost decisions adds up against the
 /// wheelchair's own recording. Not zero: the decision publisher drops under
-/// congestion by design (docs/safety.md, "Lost decisions"); measured on
-/// loopback with the machine's two cores saturated: 15–23 of ~500 ticks.
+/// congestion by design (docs/safety.md, "Lost decisions"): a few percent
+/// of the ticks on loopback with both cores saturated.
 fn assert_wire_losses_counted(o: &Outcome) {
     let w = &o.wire;
     let (first, last) = (

@@ -6,23 +6,16 @@
 //! These tests share the machine's two cores with each other, so they run
 //! one at a time (a lock), each bounded.
 
-use std::sync::Mutex;
 use std::time::Duration;
 
 use crossing_core::policy::Mode;
 use crossing_core::{Source, Verdict};
 use crossing_data::record::InputEvent;
 use crossing_tests::rig::{Recording, Rig};
-use crossing_tests::{dataset_path, sleep_until_wall};
-
-static SERIAL: Mutex<()> = Mutex::new(());
+use crossing_tests::{dataset_path, serial, sleep_until_wall};
 
 const DRONE_DEADLINE_NS: i64 = 100_000_000;
 const TICK_NS: i64 = 10_000_000;
-
-fn serial() -> std::sync::MutexGuard<'static, ()> {
-    SERIAL.lock().unwrap_or_else(|p| p.into_inner())
-}
 
 /// Wall time of instant `t_s` of the recorded run, from replay's start line.
 fn wall_of(start: &serde_json::Value, t_s: f64) -> i64 {

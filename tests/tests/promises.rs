@@ -13,73 +13,20 @@
 //! that start agents run one at a time (a lock): they share two cores.
 //! Timing assertions use the recorded stamps, never how long a test ran.
 
-use std::io::Read;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
-use std::sync::Mutex;
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use crossing_core::policy::{Decision, Mode};
 use crossing_core::{Source, Verdict};
 use crossing_data::record::{read_jsonl, DroneInputEvent, InputEvent};
-use crossing_net::session::{wall_now, NetArgs};
+use crossing_net::session::{wall_now, NetArgs, ZenohMode};
 use crossing_tests::rig::{Endpoints, Recording, Rig};
-use crossing_tests::{bin, dataset_path, free_port, sleep_until_wall, temp_dir, wait_until, Proc};
+use crossing_tests::{
+    bin, dataset_path, free_port, run_bounded, serial, sleep_until_wall, strings, temp_dir,
+    wait_until, Proc,
+};
 use crossing_wire::wire::{self, DistanceEstimate, RsuReading};
-
-static SERIAL: Mutex<()> = Mutex::new(());
-
-fn serial() -> std::sync::MutexGuard<'static, ()> {
-    SERIAL.lock().unwrap_or_else(|p| p.into_inner())
-}
-
-fn s(v: &[&str]) -> Vec<String> {
-    v.iter().map(|x| x.to_string()).collect()
-}
-
-/// Runs a command to completion within `timeout` (killed after it), with
-/// its stdout and stderr.
-fn run_bounded(cmd: &mut Command, timeout: Duration) -> Output {
-    let mut child = cmd
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("spawn");
-    let mut out = child.stdout.take().unwrap();
-    let mut err = child.stderr.take().unwrap();
-    let to = std::thread::spawn(move || {
-        let mut b = Vec::new();
-        let _ = out.read_to_end(&mut b);
-        b
-    });
-    let te = std::thread::spawn(move || {
-        let mut b = Vec::new();
-        let _ = err.read_to_end(&mut b);
-        b
-    });
-    let t0 = Instant::now();
-    let status = loop {
-        if let Some(st) = child.try_wait().unwrap() {
-            break st;
-        }
-        if t0.elapsed() > timeout {
-            let _ = child.kill();
-            let st = child.wait().unwrap();
-            let e = te.join().unwrap();
-            panic!(
-                "{cmd:?} did not finish within {timeout:?} ({st}); stderr: {}",
-                String::from_utf8_lossy(&e)
-            );
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    };
-    Output {
-        status,
-        stdout: to.join().unwrap(),
-        stderr: te.join().unwrap(),
-    }
-}
 
 /// `sim-bridge status --id ID`, connected to `connect`: the agent's JSON counters.
 fn query_status(connect: &str, prefix: &str, id: &str, extra: &[&str]) -> serde_json::Value {
@@ -126,7 +73,7 @@ fn scenario_csv(dir: &Path, kind: &str, seed: u64) -> PathBuf {
 
 /// `sim-bridge simulate --publish` of `kind`/3 into a rig, to completion.
 fn publish_scenario(ep: &Endpoints, dir: &Path, kind: &str) {
-    let args = s(&[
+    let args = strings(&[
         "simulate",
         "--scenario",
         kind,
@@ -384,7 +331,7 @@ fn client_mode_through_a_listening_peer() {
     let _g = serial();
     let ep = Endpoints::new("client");
     let dir = temp_dir("client");
-    let wa = s(&[
+    let wa = strings(&[
         "run",
         "--listen",
         &ep.wheelchair,
@@ -394,7 +341,7 @@ fn client_mode_through_a_listening_peer() {
         &dir.join("rec").display().to_string(),
     ]);
     let mut w = Proc::start("wheelchair", &bin("wheelchair"), &wa, &dir).unwrap();
-    let da = s(&[
+    let da = strings(&[
         "run",
         "--mode",
         "client",
@@ -429,7 +376,7 @@ fn client_mode_through_a_listening_peer() {
 /// 1.9 s and none at 2.0 s. Returns the wall time of the close reading.
 fn publish_rsu_with_one_close_reading(ep: &Endpoints) -> i64 {
     let net = NetArgs {
-        mode: "peer".into(),
+        mode: ZenohMode::Peer,
         listen: vec![],
         connect: vec![ep.wheelchair.clone()],
         zenoh_config: None,
@@ -437,7 +384,7 @@ fn publish_rsu_with_one_close_reading(ep: &Endpoints) -> i64 {
         prefix: ep.prefix.clone(),
     };
     let key = net.keys().rsu_ranges();
-    let rt = crossing_net::agent::runtime().unwrap();
+    let rt = crossing_net::process::runtime().unwrap();
     rt.block_on(async {
         let session = net.open().await.unwrap();
         std::thread::sleep(Duration::from_millis(1000));
@@ -742,7 +689,7 @@ fn record_follow_and_score_see_the_wheelchairs_decisions() {
     let _g = serial();
     let mut rig = Rig::start("record", &[]).unwrap();
     let out = rig.dir.join("sb-record");
-    let ra = s(&[
+    let ra = strings(&[
         "record",
         "--follow",
         "--connect",
@@ -905,7 +852,7 @@ fn drone_input_recording_replays_to_its_published_estimates() {
     let dir = temp_dir("drone-replay");
     let rec_dir = dir.join("drone");
     let dump = dir.join("dump.jsonl");
-    let da = s(&[
+    let da = strings(&[
         "run",
         "--listen",
         &ep.drone,
@@ -918,7 +865,7 @@ fn drone_input_recording_replays_to_its_published_estimates() {
     ]);
     let mut drone = Proc::start("drone", &bin("drone"), &da, &dir).unwrap();
     // No wheelchair: the scenario goes to the drone alone.
-    let wa = s(&[
+    let wa = strings(&[
         "run",
         "--listen",
         &ep.wheelchair,

@@ -5,26 +5,15 @@
 //! space returns.
 
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
 use std::time::Duration;
 
 use crossing_data::segments::list_segments;
 use crossing_tests::rig::{Recording, Rig};
-use crossing_tests::{bin, temp_dir, wait_until, Proc};
-
-static SERIAL: Mutex<()> = Mutex::new(());
-
-fn serial() -> std::sync::MutexGuard<'static, ()> {
-    SERIAL.lock().unwrap_or_else(|p| p.into_inner())
-}
-
-fn s(v: &[&str]) -> Vec<String> {
-    v.iter().map(|x| x.to_string()).collect()
-}
+use crossing_tests::{bin, serial, strings, temp_dir, wait_until, Proc};
 
 /// `sim-bridge simulate --publish` of a short scenario into the rig (bounded).
 fn simulate(rig: &Rig, seconds: f64) -> Proc {
-    let mut a = s(&[
+    let mut a = strings(&[
         "simulate",
         "--scenario",
         "passing",
@@ -32,7 +21,7 @@ fn simulate(rig: &Rig, seconds: f64) -> Proc {
         "3",
         "--publish",
     ]);
-    a.extend(s(&[
+    a.extend(strings(&[
         "--connect",
         &rig.ep.wheelchair,
         "--connect",
@@ -161,7 +150,7 @@ fn disk_full_keeps_deciding_counts_and_resumes() {
     let mut rig = Rig::start("diskfull", &[]).unwrap();
     // The rig's wheelchair records on the normal disk; this one on the full tmpfs.
     rig.wheelchair.kill();
-    let wa = s(&[
+    let wa = strings(&[
         "run",
         "--listen",
         &rig.ep.wheelchair,
@@ -175,14 +164,19 @@ fn disk_full_keeps_deciding_counts_and_resumes() {
     rig.wheelchair = Proc::start("wheelchair-full", &bin("wheelchair"), &wa, &rig.dir).unwrap();
     // A listener that sees every published decision, recorded off the tmpfs.
     let listened = rig.dir.join("listened");
-    let mut ra = s(&[
+    let mut ra = strings(&[
         "record",
         "--connect",
         &rig.ep.wheelchair,
         "--prefix",
         &rig.ep.prefix,
     ]);
-    ra.extend(s(&["--duration", "9", "--out", listened.to_str().unwrap()]));
+    ra.extend(strings(&[
+        "--duration",
+        "9",
+        "--out",
+        listened.to_str().unwrap(),
+    ]));
     let mut listener = Proc::start("listener", &bin("sim-bridge"), &ra, &rig.dir).unwrap();
     let mut sim = simulate(&rig, 7.0);
 

@@ -10,7 +10,6 @@
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use std::sync::Mutex;
 use std::time::Duration;
 
 use crossing_core::{Source, Verdict};
@@ -18,18 +17,12 @@ use crossing_ros2::msgs::{
     Bool, CompressedImage, Header, Image, PoseStamped, Range, RosMessage, StringMsg, Time,
 };
 use crossing_tests::rig::Rig;
-use crossing_tests::{bin, dataset_path, free_port, temp_dir, workspace, Proc};
+use crossing_tests::{bin, dataset_path, free_port, serial, temp_dir, workspace, Proc};
 use serde_json::{json, Value};
 
 /// The bag's clock: recording time + this (tools/ros2/fixtures.py BASE_S).
 const BAG_BASE_NS: i64 = 1_700_000_000 * 1_000_000_000;
 const TICK_NS: i64 = 10_000_000;
-
-static SERIAL: Mutex<()> = Mutex::new(());
-
-fn serial() -> std::sync::MutexGuard<'static, ()> {
-    SERIAL.lock().unwrap_or_else(|p| p.into_inner())
-}
 
 /// Whether the Python side is installed; panics in CI when it is not.
 fn python_ready() -> bool {
@@ -460,7 +453,7 @@ fn a_bag_replayed_live_decides_as_the_csv_replay_and_records_to_mcap() {
     // the bag only the ranges (the wheelchair estimates the rates itself),
     // so verdicts may differ on ticks near the threshold; two live runs
     // also place samples on the 10 ms grid with different arrival jitter.
-    // Measured: 92.2-92.4 % alone, 87.4 % on a machine at load average 10.
+    // About 92 % agree on an idle machine, 87 % on a loaded one.
     assert!(agree >= 0.85, "only {:.1}% agree", agree * 100.0);
 
     // MCAP out, read back by the `mcap` Python package.

@@ -14,24 +14,19 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use std::sync::{Mutex, OnceLock};
+use std::sync::OnceLock;
 use std::time::Duration;
 
 use crossing_core::policy::Mode;
 use crossing_core::{Source, Verdict};
 use crossing_data::record::InputEvent;
 use crossing_tests::rig::{Recording, Rig, RigNet};
-use crossing_tests::{bin, dataset_path, temp_dir};
+use crossing_tests::{bin, dataset_path, serial, temp_dir};
 
-static SERIAL: Mutex<()> = Mutex::new(());
 const TICK_NS: i64 = 10_000_000;
 /// The intruders' epoch: nothing with it may reach the wheelchair.
 const INTRUDER_EPOCH: u64 = 4242;
 const NAMES: &str = "wheelchair,drone,sim-bridge,operator,rsu-driver";
-
-fn serial() -> std::sync::MutexGuard<'static, ()> {
-    SERIAL.lock().unwrap_or_else(|p| p.into_inner())
-}
 
 fn deploy(args: &[&str]) {
     let out = Command::new(bin("crossing-deploy"))
@@ -221,8 +216,8 @@ fn assert_same_decisions(label: &str, got: &Run, clean: &Run) {
     println!("{label}: {differ} of {common} ticks differ from the clean run");
     assert!(common > 400, "{label}: only {common} common ticks");
     // Two live runs of one stream differ by scheduling jitter at the
-    // edges of changes (measured: up to 1.1 % of ticks at load average 7
-    // on 2 cores); what an intruder could do is caught above, exactly.
+    // edges of changes (up to about 1 % of ticks on 2 loaded cores); what
+    // an intruder could do is caught above, exactly.
     assert!(
         differ * 100 <= common * 3,
         "{label}: {differ} of {common} ticks differ"

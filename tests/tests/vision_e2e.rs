@@ -10,24 +10,13 @@
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use std::sync::Mutex;
 use std::time::Duration;
 
 use crossing_core::policy::{Mode, PolicyConfig};
 use crossing_core::Source;
 use crossing_tests::rig::{Endpoints, Recording};
-use crossing_tests::{bin, dataset_path, temp_dir, wait_until, Proc};
+use crossing_tests::{bin, dataset_path, serial, strings, temp_dir, wait_until, Proc};
 use serde_json::Value;
-
-static SERIAL: Mutex<()> = Mutex::new(());
-
-fn serial() -> std::sync::MutexGuard<'static, ()> {
-    SERIAL.lock().unwrap_or_else(|p| p.into_inner())
-}
-
-fn s(v: &[&str]) -> Vec<String> {
-    v.iter().map(|x| x.to_string()).collect()
-}
 
 fn read_json(p: &Path) -> Option<Value> {
     serde_json::from_slice(&std::fs::read(p).ok()?).ok()
@@ -53,7 +42,7 @@ fn wait_status(dir: &Path, timeout: Duration, f: impl Fn(&Value) -> bool) -> Val
 /// A drone camera node listening on `listen`, dumping its estimates to
 /// `<dir>/<name>.jsonl` and its status to `<dir>/<name>/status.json`.
 fn drone(name: &str, listen: &str, prefix: &str, camera: &str, dir: &Path) -> Proc {
-    let mut a = s(&[
+    let mut a = strings(&[
         "run", "--robot", "drone", "--listen", listen, "--prefix", prefix, "--camera", camera,
     ]);
     a.extend([
@@ -98,8 +87,8 @@ fn mp4_read_back_equals_zenoh_frames() {
     let ep = Endpoints::new("vision-mp4");
     let scen = ["--scenario", "passing", "--seed", "3", "--camera", "drone"];
 
-    let mut a = s(&["render"]);
-    a.extend(s(&scen));
+    let mut a = strings(&["render"]);
+    a.extend(strings(&scen));
     a.extend(["--mp4".into(), dir.join("mp4").display().to_string()]);
     let mut r = Proc::start("render-mp4", &bin("sim-bridge"), &a, &dir).unwrap();
     let written = r
@@ -128,9 +117,9 @@ fn mp4_read_back_equals_zenoh_frames() {
     // The same frames, live over Zenoh.
     let mut d2 = drone("drone-zenoh", &ep.wheelchair, &ep.prefix, "zenoh", &dir);
     std::thread::sleep(Duration::from_millis(500));
-    let mut a = s(&["render"]);
-    a.extend(s(&scen));
-    a.extend(s(&[
+    let mut a = strings(&["render"]);
+    a.extend(strings(&scen));
+    a.extend(strings(&[
         "--publish",
         "--connect",
         &ep.wheelchair,
@@ -231,8 +220,8 @@ fn recorded_run_on_rendered_frames_end_to_end() {
     // clock shift in a file.
     let base_file = dir.join("base.json");
     let mut rn = vec!["render".to_string(), csv.display().to_string()];
-    rn.extend(s(&connect));
-    rn.extend(s(&["--publish", "--ahead", "1000", "--base-file"]));
+    rn.extend(strings(&connect));
+    rn.extend(strings(&["--publish", "--ahead", "1000", "--base-file"]));
     rn.push(base_file.display().to_string());
     let mut render = Proc::start("render", &bin("sim-bridge"), &rn, &dir).unwrap();
     let ready = render
@@ -241,21 +230,21 @@ fn recorded_run_on_rendered_frames_end_to_end() {
     println!("render: {ready}");
 
     let record = dir.join("wheelchair");
-    let mut wa = s(&["run", "--listen", &ep.wheelchair, "--prefix", &ep.prefix]);
+    let mut wa = strings(&["run", "--listen", &ep.wheelchair, "--prefix", &ep.prefix]);
     wa.push("--record".into());
     wa.push(record.display().to_string());
     let mut wheelchair = Proc::start("wheelchair", &bin("wheelchair"), &wa, &dir).unwrap();
-    let mut da = s(&["run", "--listen", &ep.drone, "--connect", &ep.wheelchair]);
-    da.extend(s(&["--prefix", &ep.prefix, "--record"]));
+    let mut da = strings(&["run", "--listen", &ep.drone, "--connect", &ep.wheelchair]);
+    da.extend(strings(&["--prefix", &ep.prefix, "--record"]));
     da.push(dir.join("drone").display().to_string());
     let mut drone = Proc::start("drone", &bin("drone"), &da, &dir).unwrap();
     // Each robot's camera is a process of its own, fed by the frame keys.
     let mut cameras = Vec::new();
     for robot in ["wheelchair", "drone"] {
-        let mut ca = s(&[
+        let mut ca = strings(&[
             "run", "--robot", robot, "--camera", "zenoh", // `connect` names the prefix
         ]);
-        ca.extend(s(&connect));
+        ca.extend(strings(&connect));
         ca.push("--record".into());
         ca.push(dir.join(format!("{robot}-camera")).display().to_string());
         let name = format!("{robot}-camera");
@@ -263,14 +252,14 @@ fn recorded_run_on_rendered_frames_end_to_end() {
     }
 
     let mut ra = vec!["replay".to_string(), csv.display().to_string()];
-    ra.extend(s(&connect));
-    ra.extend(s(&[
+    ra.extend(strings(&connect));
+    ra.extend(strings(&[
         "--skip",
         "wheelchair_camera",
         "--skip",
         "drone_camera",
     ]));
-    ra.extend(s(&["--lead-ms", "2000"]));
+    ra.extend(strings(&["--lead-ms", "2000"]));
     let mut replay = Proc::start("replay", &bin("sim-bridge"), &ra, &dir).unwrap();
     let start = replay
         .wait_json("replay_start", Duration::from_secs(10))
