@@ -17,10 +17,12 @@ use crossing_net::process::{
 use crossing_net::session::{process_epoch, wall_now, NetArgs};
 use crossing_record::record::{write_line, DroneInputEvent};
 use crossing_record::segments::{SegmentConfig, StreamRecorder};
+use crossing_wire::keys::Keys;
 use crossing_wire::wire::{self, ClockQuery, ClockReply, DistanceEstimate};
 use drone::agent_core::{DroneCore, DroneStatus, Outputs};
 use serde::Serialize;
 use zenoh::qos::{CongestionControl, Priority};
+use zenoh::query::Queryable;
 use zenoh::Wait;
 
 /// `drone run` options.
@@ -288,26 +290,7 @@ pub fn run(args: RunArgs) -> Result<()> {
 }
 
 async fn run_async(args: RunArgs) -> Result<()> {
-    let seg = SegmentConfig {
-        segment_bytes: args.record_segment_bytes,
-        retention_bytes: args.record_retention_bytes,
-        ..SegmentConfig::default()
-    };
-    seg.validate().map_err(anyhow::Error::msg)?;
-    let inputs = match &args.record {
-        Some(dir) => {
-            let d = dir.join("inputs");
-            Some(
-                StreamRecorder::start(&d, seg, 1 << 16)
-                    .with_context(|| format!("starting the recording in {}", d.display()))?,
-            )
-        }
-        None => None,
-    };
-    let dump = match &args.dump {
-        Some(p) => Some(create(p)?),
-        None => None,
-    };
+    let (inputs, dump) = open_outputs(&args)?;
     let clock = DroneClock::from_args(&args);
     if clock.skewed() {
         tracing::warn!(?clock, "TEST ONLY: the drone's clock is skewed on purpose");
@@ -346,10 +329,64 @@ async fn run_async(args: RunArgs) -> Result<()> {
         })
         .await
         .map_err(|e| anyhow!("subscribing to {}: {e}", keys.drone_camera_input()))?;
-    // The clock exchange: t2 on arrival, t3 just before the reply leaves,
-    // both on this drone's clock; the wheelchair estimates the offset.
+    let _clock = declare_clock_queryable(&session, &keys, &agent, clock).await?;
+    let _token = declare_token(&session, format!("{}/{}", keys.drone_alive(), args.id)).await?;
+    let sa = agent.clone();
+    let id = args.id.clone();
+    let _status = declare_status(&session, keys.status(&args.id), move || {
+        lock(&sa).status(&id).public()
+    })
+    .await?;
+    tracing::info!(prefix = %args.net.prefix, id = %args.id, "drone agent up");
+
+    let mut notifier = watch_until_stopped(&agent, &args).await?;
+    notifier.stopping();
+    shut_down(&agent, &args);
+    let _ = session.close().await;
+    Ok(())
+}
+
+/// The input recording (`--record DIR`: DIR/inputs/) and the `--dump` file.
+#[allow(clippy::type_complexity)]
+fn open_outputs(
+    args: &RunArgs,
+) -> Result<(
+    Option<StreamRecorder<DroneInputEvent>>,
+    Option<BufWriter<File>>,
+)> {
+    let seg = SegmentConfig {
+        segment_bytes: args.record_segment_bytes,
+        retention_bytes: args.record_retention_bytes,
+        ..SegmentConfig::default()
+    };
+    seg.validate().map_err(anyhow::Error::msg)?;
+    let inputs = match &args.record {
+        Some(dir) => {
+            let d = dir.join("inputs");
+            Some(
+                StreamRecorder::start(&d, seg, 1 << 16)
+                    .with_context(|| format!("starting the recording in {}", d.display()))?,
+            )
+        }
+        None => None,
+    };
+    let dump = match &args.dump {
+        Some(p) => Some(create(p)?),
+        None => None,
+    };
+    Ok((inputs, dump))
+}
+
+/// The clock exchange: t2 on arrival, t3 just before the reply leaves,
+/// both on this drone's clock; the wheelchair estimates the offset.
+async fn declare_clock_queryable(
+    session: &zenoh::Session,
+    keys: &Keys,
+    agent: &Arc<Mutex<Agent>>,
+    clock: DroneClock,
+) -> Result<Queryable<()>> {
     let ca = agent.clone();
-    let _clock = session
+    session
         .declare_queryable(keys.drone_clock())
         .callback(move |q| {
             let t2 = clock.now();
@@ -375,35 +412,34 @@ async fn run_async(args: RunArgs) -> Result<()> {
             }
         })
         .await
-        .map_err(|e| anyhow!("declaring the clock queryable: {e}"))?;
-    let _token = declare_token(&session, format!("{}/{}", keys.drone_alive(), args.id)).await?;
-    let sa = agent.clone();
-    let id = args.id.clone();
-    let _status = declare_status(&session, keys.status(&args.id), move || {
-        lock(&sa).status(&id).public()
-    })
-    .await?;
-    tracing::info!(prefix = %args.net.prefix, id = %args.id, "drone agent up");
+        .map_err(|e| anyhow!("declaring the clock queryable: {e}"))
+}
 
+/// Waits for a signal or `--duration`, writing status.json every second.
+/// Returns the systemd notifier (Type=notify): ready once every key is
+/// declared. The drone's work runs in the estimate callback under the
+/// agent lock, so the watchdog is fed by this loop only after it took that
+/// lock: a wedged callback stops the pings.
+async fn watch_until_stopped(agent: &Arc<Mutex<Agent>>, args: &RunArgs) -> Result<Notifier> {
     let mut lifetime = Lifetime::new(args.duration)?;
-    // systemd (Type=notify): ready once every key is declared. The drone's
-    // work runs in the estimate callback under the agent lock, so the
-    // watchdog is fed by this loop only after it took that lock: a wedged
-    // callback stops the pings.
     let mut notifier = Notifier::from_env();
     notifier.ready();
     let mut passes = 0u64;
     while lifetime.wait(Duration::from_millis(250)).await == Wake::Timer {
-        let status = lock(&agent).status(&args.id);
+        let status = lock(agent).status(&args.id);
         notifier.loop_alive();
         passes += 1;
         if let Some(dir) = args.record.as_ref().filter(|_| passes.is_multiple_of(4)) {
             write_json_atomic(&dir.join("status.json"), &status);
         }
     }
-    notifier.stopping();
+    Ok(notifier)
+}
+
+/// The dump flushed, the recording closed, the final status.json.
+fn shut_down(agent: &Arc<Mutex<Agent>>, args: &RunArgs) {
     let status = {
-        let a = &mut *lock(&agent);
+        let a = &mut *lock(agent);
         if let Some(w) = &mut a.live.dump {
             let _ = w.flush();
         }
@@ -419,6 +455,4 @@ async fn run_async(args: RunArgs) -> Result<()> {
         write_json_atomic(&dir.join("status.json"), &status);
     }
     tracing::info!(status = %serde_json::to_string(&status).unwrap_or_default(), "drone agent stopping");
-    let _ = session.close().await;
-    Ok(())
 }

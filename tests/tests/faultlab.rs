@@ -252,7 +252,7 @@ fn faults_over_mutual_tls_hold_every_bound() {
         ["partition@tls", "loss30@tls", "kill_drone@tls"]
     );
     assert_every_bound(&report);
-    // TLS it was: each run has its own certificates and Zenoh files.
+    // The runs are TLS: each has its own certificates and Zenoh files.
     let run_dir = out.join("partition-tls");
     assert!(run_dir.join("tls/certs/wheelchair.pem").exists());
     let cfg = std::fs::read_to_string(run_dir.join("tls/zenoh/drone.json5")).unwrap();

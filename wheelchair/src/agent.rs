@@ -10,7 +10,7 @@
 //! are counted (`record_dropped`, `record_errors`) and the decisions go on;
 //! the decider never waits for the disk, and recording resumes by itself.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Duration;
@@ -26,10 +26,12 @@ use crossing_net::process::{
 use crossing_net::session::{wall_now, NetArgs};
 use crossing_record::record::InputEvent;
 use crossing_record::segments::{RecordStats, StreamRecorder};
+use crossing_wire::keys::Keys;
 use crossing_wire::wire::{self, ClockQuery, ClockReply, DecisionMsg};
 use serde::Serialize;
 use wheelchair::agent_core::{AgentCore, CoreStatus, InputKey, Outputs};
 use wheelchair::config::AgentConfig;
+use zenoh::pubsub::Subscriber;
 use zenoh::qos::{CongestionControl, Priority};
 use zenoh::sample::SampleKind;
 use zenoh::Wait;
@@ -251,9 +253,44 @@ pub fn run(args: RunArgs) -> Result<()> {
 async fn run_async(args: RunArgs, cfg: AgentConfig) -> Result<()> {
     let keys = args.net.keys();
     let session = args.net.open().await?;
+    let agent = start_agent(&session, &keys, &args, &cfg).await?;
+    let subscribers = subscribe_inputs(&session, &keys, &agent).await?;
+    let _drone_liveliness = subscribe_drone_liveliness(&session, &keys, &agent).await?;
+    let _token =
+        declare_token(&session, format!("{}/{}", keys.wheelchair_alive(), args.id)).await?;
+    let status_agent = agent.clone();
+    let id = args.id.clone();
+    let _status = declare_status(&session, keys.status(&args.id), move || {
+        lock(&status_agent).status(&id).public()
+    })
+    .await?;
+
+    let clock_task = tokio::spawn(clock_exchange(
+        session.clone(),
+        keys.drone_clock(),
+        agent.clone(),
+    ));
+
+    let status_path = args.record.join("status.json");
+    let mut notifier = tick_until_stopped(&agent, &args, &cfg, &status_path).await?;
+    notifier.stopping();
+    shut_down(&agent, &args.id, &status_path);
+    clock_task.abort();
+    drop(subscribers);
+    let _ = session.close().await;
+    Ok(())
+}
+
+/// The agent with its decision publisher and its two recordings open.
+async fn start_agent(
+    session: &zenoh::Session,
+    keys: &Keys,
+    args: &RunArgs,
+    cfg: &AgentConfig,
+) -> Result<Arc<Mutex<Agent>>> {
     let (inputs_rec, decisions_rec) = (
-        open_stream::<InputEvent>(&args.record, "inputs", &cfg)?,
-        open_stream::<Decision>(&args.record, "decisions", &cfg)?,
+        open_stream::<InputEvent>(&args.record, "inputs", cfg)?,
+        open_stream::<Decision>(&args.record, "decisions", cfg)?,
     );
     let publisher = session
         .declare_publisher(keys.decision())
@@ -280,7 +317,15 @@ async fn run_async(args: RunArgs, cfg: AgentConfig) -> Result<()> {
         record = %args.record.display(),
         "wheelchair agent up"
     );
+    Ok(agent)
+}
 
+/// One subscriber per input key, each handing its payloads to the core.
+async fn subscribe_inputs(
+    session: &zenoh::Session,
+    keys: &Keys,
+    agent: &Arc<Mutex<Agent>>,
+) -> Result<Vec<Subscriber<()>>> {
     let inputs = [
         (keys.rsu_ranges(), InputKey::RsuRanges),
         (keys.rsu_estimate(), InputKey::Estimate(Source::Range)),
@@ -310,9 +355,17 @@ async fn run_async(args: RunArgs, cfg: AgentConfig) -> Result<()> {
             .map_err(|e| anyhow!("subscribing to {key}: {e}"))?;
         subscribers.push(sub);
     }
+    Ok(subscribers)
+}
 
+/// The drone's liveliness tokens (with history) handed to the core.
+async fn subscribe_drone_liveliness(
+    session: &zenoh::Session,
+    keys: &Keys,
+    agent: &Arc<Mutex<Agent>>,
+) -> Result<Subscriber<()>> {
     let live_agent = agent.clone();
-    let _drone_liveliness = session
+    session
         .liveliness()
         .declare_subscriber(format!("{}/**", keys.drone_alive()))
         .history(true)
@@ -324,29 +377,23 @@ async fn run_async(args: RunArgs, cfg: AgentConfig) -> Result<()> {
             a.core.on_liveliness(present, now, &mut a.live);
         })
         .await
-        .map_err(|e| anyhow!("subscribing to drone liveliness: {e}"))?;
-    let _token =
-        declare_token(&session, format!("{}/{}", keys.wheelchair_alive(), args.id)).await?;
-    let status_agent = agent.clone();
-    let id = args.id.clone();
-    let _status = declare_status(&session, keys.status(&args.id), move || {
-        lock(&status_agent).status(&id).public()
-    })
-    .await?;
+        .map_err(|e| anyhow!("subscribing to drone liveliness: {e}"))
+}
 
-    let clock_task = tokio::spawn(clock_exchange(
-        session.clone(),
-        keys.drone_clock(),
-        agent.clone(),
-    ));
-
-    // The tick timer: wake just after each boundary plus the grace period.
+/// The tick timer until a signal or `--duration`: wakes just after each
+/// tick boundary plus the grace period, lets the core decide, writes
+/// status.json every second. Returns the systemd notifier (Type=notify):
+/// ready once every key is declared, its watchdog fed only by a timer pass
+/// that made the core decide.
+async fn tick_until_stopped(
+    agent: &Arc<Mutex<Agent>>,
+    args: &RunArgs,
+    cfg: &AgentConfig,
+    status_path: &Path,
+) -> Result<Notifier> {
     let grace = i64::from(cfg.policy.tick_grace_ms) * 1_000_000;
-    let status_path = args.record.join("status.json");
     let mut lifetime = Lifetime::new(args.duration)?;
     let mut last_status = wall_now();
-    // systemd (Type=notify): ready once every key is declared; the watchdog
-    // is fed only by a timer pass that made the core decide.
     let mut notifier = Notifier::from_env();
     notifier.ready();
     let mut decided = 0u64;
@@ -358,7 +405,7 @@ async fn run_async(args: RunArgs, cfg: AgentConfig) -> Result<()> {
             break;
         }
         let now = wall_now();
-        let a = &mut *lock(&agent);
+        let a = &mut *lock(agent);
         a.core.on_timer(now, &mut a.live);
         let decisions = a.core.decider().counters().decisions;
         if decisions > decided {
@@ -367,25 +414,22 @@ async fn run_async(args: RunArgs, cfg: AgentConfig) -> Result<()> {
         }
         if now.0.saturating_sub(last_status.0) >= 1_000_000_000 {
             last_status = now;
-            write_json_atomic(&status_path, &a.status(&args.id));
+            write_json_atomic(status_path, &a.status(&args.id));
         }
     }
+    Ok(notifier)
+}
 
-    notifier.stopping();
-    {
-        let a = &mut *lock(&agent);
-        a.core.on_shutdown(wall_now(), &mut a.live);
-        let rec = a.live.finish_recording();
-        let mut status = a.status(&args.id);
-        (status.record_dropped, status.record_errors) = (rec.dropped, rec.errors);
-        (status.record_bytes, status.record_deleted) = (rec.disk_bytes, rec.deleted);
-        write_json_atomic(&status_path, &status);
-        tracing::info!(status = %serde_json::to_string(&status).unwrap_or_default(), "wheelchair agent stopping");
-    }
-    clock_task.abort();
-    drop(subscribers);
-    let _ = session.close().await;
-    Ok(())
+/// The core's last decision, the recordings closed, the final status.json.
+fn shut_down(agent: &Arc<Mutex<Agent>>, id: &str, status_path: &Path) {
+    let a = &mut *lock(agent);
+    a.core.on_shutdown(wall_now(), &mut a.live);
+    let rec = a.live.finish_recording();
+    let mut status = a.status(id);
+    (status.record_dropped, status.record_errors) = (rec.dropped, rec.errors);
+    (status.record_bytes, status.record_deleted) = (rec.disk_bytes, rec.deleted);
+    write_json_atomic(status_path, &status);
+    tracing::info!(status = %serde_json::to_string(&status).unwrap_or_default(), "wheelchair agent stopping");
 }
 
 /// Clock queries while the estimate converges (and after a step).

@@ -92,24 +92,7 @@ fn chart(
         .map_err(|e| err(&e))?;
     }
     if let Some((colour, lo, hi)) = band {
-        // One polygon per defined stretch: the lower edge forwards, the
-        // upper edge back.
-        let mut stretch: Vec<(f64, f64, f64)> = Vec::new();
-        let mut stretches = Vec::new();
-        for ((x, l), h) in t.iter().zip(lo).zip(hi) {
-            match (l, h) {
-                (Some(l), Some(h)) => stretch.push((*x, l.clamp(0.0, y_max), h.clamp(0.0, y_max))),
-                _ if !stretch.is_empty() => stretches.push(std::mem::take(&mut stretch)),
-                _ => {}
-            }
-        }
-        stretches.push(stretch);
-        for st in stretches.into_iter().filter(|s| s.len() > 1) {
-            let pts: Vec<(f64, f64)> = st
-                .iter()
-                .map(|p| (p.0, p.1))
-                .chain(st.iter().rev().map(|p| (p.0, p.2)))
-                .collect();
+        for pts in band_polygons(t, lo, hi, y_max) {
             c.draw_series(std::iter::once(Polygon::new(
                 pts,
                 colour.mix(0.25).filled(),
@@ -118,19 +101,8 @@ fn chart(
         }
     }
     for (name, colour, ys) in lines {
-        // Undefined stretches break the line rather than drawing through them.
-        let mut segment: Vec<(f64, f64)> = Vec::new();
-        let mut segments = Vec::new();
-        for (x, y) in t.iter().zip(ys.iter()) {
-            match y {
-                Some(y) => segment.push((*x, y.clamp(-1.0, y_max))),
-                None if !segment.is_empty() => segments.push(std::mem::take(&mut segment)),
-                None => {}
-            }
-        }
-        segments.push(segment);
         let colour = *colour;
-        for (i, s) in segments.into_iter().enumerate() {
+        for (i, s) in line_segments(t, ys, y_max).into_iter().enumerate() {
             let series = c
                 .draw_series(LineSeries::new(s, colour.stroke_width(2)))
                 .map_err(|e| err(&e))?;
@@ -150,6 +122,52 @@ fn chart(
     }
     root.present().map_err(|e| err(&e))?;
     Ok(())
+}
+
+/// The band between `lo` and `hi` as one polygon per defined stretch: the
+/// lower edge forwards, the upper edge back.
+fn band_polygons(
+    t: &[f64],
+    lo: &[Option<f64>],
+    hi: &[Option<f64>],
+    y_max: f64,
+) -> Vec<Vec<(f64, f64)>> {
+    let mut stretch: Vec<(f64, f64, f64)> = Vec::new();
+    let mut stretches = Vec::new();
+    for ((x, l), h) in t.iter().zip(lo).zip(hi) {
+        match (l, h) {
+            (Some(l), Some(h)) => stretch.push((*x, l.clamp(0.0, y_max), h.clamp(0.0, y_max))),
+            _ if !stretch.is_empty() => stretches.push(std::mem::take(&mut stretch)),
+            _ => {}
+        }
+    }
+    stretches.push(stretch);
+    stretches
+        .into_iter()
+        .filter(|s| s.len() > 1)
+        .map(|st| {
+            st.iter()
+                .map(|p| (p.0, p.1))
+                .chain(st.iter().rev().map(|p| (p.0, p.2)))
+                .collect()
+        })
+        .collect()
+}
+
+/// A series as line segments: undefined stretches break the line rather
+/// than drawing through them.
+fn line_segments(t: &[f64], ys: &[Option<f64>], y_max: f64) -> Vec<Vec<(f64, f64)>> {
+    let mut segment: Vec<(f64, f64)> = Vec::new();
+    let mut segments = Vec::new();
+    for (x, y) in t.iter().zip(ys.iter()) {
+        match y {
+            Some(y) => segment.push((*x, y.clamp(-1.0, y_max))),
+            None if !segment.is_empty() => segments.push(std::mem::take(&mut segment)),
+            None => {}
+        }
+    }
+    segments.push(segment);
+    segments
 }
 
 /// Writes `distance.png`, `danger_sources.png`, `danger_fusions.png` and
@@ -214,6 +232,16 @@ pub fn write_figures(ev: &Evaluation, dir: &Path) -> Result<Vec<std::path::PathB
             band: None,
         },
     )?;
+    write_tracking_figures(ev, [&out[3], &out[4]])?;
+    Ok(out.to_vec())
+}
+
+/// `tracking.png` (the tracking fusion's distance with its ±2σ band) and
+/// `tracking_danger.png`, against the tracker.
+fn write_tracking_figures(ev: &Evaluation, out: [&Path; 2]) -> Result<()> {
+    let s = &ev.series;
+    let (range, wc, drone) = (RGBColor(230, 130, 0), RED, BLUE);
+    let g = Some(ev.threshold);
     let band = |sign: f64| -> Vec<Option<f64>> {
         s.tracking_distance
             .iter()
@@ -224,7 +252,7 @@ pub fn write_figures(ev: &Evaluation, dir: &Path) -> Result<Vec<std::path::PathB
     let (lo, hi) = (band(-1.0), band(1.0));
     let teal = RGBColor(0, 130, 140);
     chart(
-        &out[3],
+        out[0],
         "Tracking fusion: estimate with its ±2σ band against the tracker",
         "distance (m)",
         &s.time_s,
@@ -242,7 +270,7 @@ pub fn write_figures(ev: &Evaluation, dir: &Path) -> Result<Vec<std::path::PathB
         },
     )?;
     chart(
-        &out[4],
+        out[1],
         "Tracking fusion: danger of the worst case (threshold g* grey)",
         "danger g",
         &s.time_s,
@@ -256,6 +284,5 @@ pub fn write_figures(ev: &Evaluation, dir: &Path) -> Result<Vec<std::path::PathB
             threshold: g,
             band: None,
         },
-    )?;
-    Ok(out.to_vec())
+    )
 }

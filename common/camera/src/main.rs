@@ -29,7 +29,9 @@ use crossing_core::Source;
 use crossing_net::process::{declare_status, write_json_atomic, Lifetime, Wake};
 use crossing_net::session::{process_epoch, wall_now, NetArgs};
 use crossing_record::record::write_line;
-use crossing_vision::camera::{CameraSettings, CameraSpec, CameraStats, CameraStatus};
+use crossing_vision::camera::{
+    CameraEstimate, CameraSettings, CameraSpec, CameraStats, CameraStatus,
+};
 use crossing_wire::wire::{self, DistanceEstimate};
 use serde::{Deserialize, Serialize};
 use zenoh::qos::{CongestionControl, Priority};
@@ -157,6 +159,40 @@ fn main() -> Result<()> {
     }
 }
 
+/// Publishes one camera estimate (counted in `out`) and appends it to the
+/// dump; a dump that cannot be written is stopped, the publishing goes on.
+fn publish_estimate(out: &Mutex<Out>, source: Source, epoch: u64, e: &CameraEstimate) {
+    let (w, conf) = (e.detection.bbox.w as f32, e.detection.confidence);
+    let msg = DistanceEstimate {
+        source,
+        epoch,
+        seq: e.estimate.frame_index,
+        time_ns: e.estimate.capture_time.0,
+        published_ns: wall_now().0,
+        distance: e.distance.0,
+        rates: None,
+        detection: Some((w, conf.clamp(0.0, 1.0))),
+    };
+    let o = &mut *lock(out);
+    match o.publisher.put(wire::encode(&msg)).wait() {
+        Ok(()) => o.published += 1,
+        Err(err) => {
+            o.publish_errors += 1;
+            tracing::warn!("publishing a camera estimate failed: {err}");
+        }
+    }
+    if let Some(w) = &mut o.dump {
+        let line = DumpLine {
+            frame: e.estimate.frame_index,
+            estimate: &msg,
+        };
+        if write_line(w, &line).is_err() {
+            tracing::error!("writing the estimate dump failed; dump stopped");
+            o.dump = None;
+        }
+    }
+}
+
 fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
     m.lock().unwrap_or_else(|p| p.into_inner())
 }
@@ -217,37 +253,7 @@ async fn run(args: RunArgs) -> Result<()> {
         &spec,
         &cfg.vision,
         move |f| f(&mut lock(&st)),
-        move |e| {
-            let (w, conf) = (e.detection.bbox.w as f32, e.detection.confidence);
-            let msg = DistanceEstimate {
-                source,
-                epoch,
-                seq: e.estimate.frame_index,
-                time_ns: e.estimate.capture_time.0,
-                published_ns: wall_now().0,
-                distance: e.distance.0,
-                rates: None,
-                detection: Some((w, conf.clamp(0.0, 1.0))),
-            };
-            let o = &mut *lock(&o);
-            match o.publisher.put(wire::encode(&msg)).wait() {
-                Ok(()) => o.published += 1,
-                Err(err) => {
-                    o.publish_errors += 1;
-                    tracing::warn!("publishing a camera estimate failed: {err}");
-                }
-            }
-            if let Some(w) = &mut o.dump {
-                let line = DumpLine {
-                    frame: e.estimate.frame_index,
-                    estimate: &msg,
-                };
-                if write_line(w, &line).is_err() {
-                    tracing::error!("writing the estimate dump failed; dump stopped");
-                    o.dump = None;
-                }
-            }
-        },
+        move |e| publish_estimate(&o, source, epoch, &e),
     )
     .await?;
     let status = {
