@@ -106,7 +106,7 @@ impl Rig {
             "--record",
         ]);
         wa.push(dir.join("wheelchair").display().to_string());
-        wa.extend(s(wheelchair_extra));
+        wa.extend(crate::strings(wheelchair_extra));
         wa.extend(config_arg(net.wheelchair.as_deref()));
         let wheelchair = Proc::start("wheelchair", &bin("wheelchair"), &wa, &dir)?;
         let drone = Self::spawn_drone_with(&ep, &dir, "drone", net.drone.as_deref())?;
@@ -189,7 +189,7 @@ impl Rig {
             "--prefix",
             &self.ep.prefix,
         ]));
-        a.extend(s(extra));
+        a.extend(crate::strings(extra));
         a.extend(config_arg(self.net.feed.as_deref()));
         Proc::start("sim-bridge", &bin("sim-bridge"), &a, &self.dir)
     }
@@ -219,7 +219,7 @@ impl Rig {
         ]));
         a.push(epoch.to_string());
         a.extend(config_arg(zenoh_config));
-        a.extend(s(extra));
+        a.extend(crate::strings(extra));
         Proc::start(name, &bin("sim-bridge"), &a, &self.dir)
     }
 

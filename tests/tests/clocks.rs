@@ -80,7 +80,7 @@ fn run(label: &str, drone_extra: &[&str]) -> Run {
     ]);
     da.push("--record".into());
     da.push(dir.join("drone").display().to_string());
-    da.extend(s(drone_extra));
+    da.extend(strings(drone_extra));
     let drone_started_ns = wall();
     let mut drone = Proc::start("drone", &bin("drone"), &da, &dir).unwrap();
     let mut sb = Rig::publish_scene(&ep, &dir, "passing", 3, 3000).unwrap();

@@ -13,6 +13,7 @@
 //! that start agents run one at a time (a lock): they share two cores.
 //! Timing assertions use the recorded stamps, never how long a test ran.
 
+use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
