@@ -67,10 +67,6 @@ fn config_arg(p: Option<&Path>) -> Vec<String> {
     }
 }
 
-fn s(v: &[&str]) -> Vec<String> {
-    v.iter().map(|x| x.to_string()).collect()
-}
-
 /// The running processes of one test.
 pub struct Rig {
     /// Endpoints in use.
@@ -101,7 +97,7 @@ impl Rig {
         }
         let started = crate::HostClock::now();
         let dir = temp_dir(label);
-        let mut wa = s(&[
+        let mut wa = crate::strings(&[
             "run",
             "--listen",
             &ep.wheelchair,
@@ -110,7 +106,7 @@ impl Rig {
             "--record",
         ]);
         wa.push(dir.join("wheelchair").display().to_string());
-        wa.extend(s(wheelchair_extra));
+        wa.extend(crate::strings(wheelchair_extra));
         wa.extend(config_arg(net.wheelchair.as_deref()));
         let wheelchair = Proc::start("wheelchair", &bin("wheelchair"), &wa, &dir)?;
         let drone = Self::spawn_drone_with(&ep, &dir, "drone", net.drone.as_deref())?;
@@ -139,7 +135,7 @@ impl Rig {
         seed: u64,
         lead_ms: u64,
     ) -> Result<Proc> {
-        let args = s(&[
+        let args = crate::strings(&[
             "simulate",
             "--scenario",
             scene,
@@ -165,7 +161,7 @@ impl Rig {
         name: &str,
         zenoh_config: Option<&Path>,
     ) -> Result<Proc> {
-        let mut da = s(&[
+        let mut da = crate::strings(&[
             "run",
             "--listen",
             &ep.drone,
@@ -183,7 +179,7 @@ impl Rig {
     /// Starts `sim-bridge replay` of `csv`, connected to both agents.
     pub fn replay(&self, csv: &Path, extra: &[&str]) -> Result<Proc> {
         let mut a = vec!["replay".to_string(), csv.display().to_string()];
-        a.extend(s(&[
+        a.extend(crate::strings(&[
             "--listen",
             &self.ep.feed,
             "--connect",
@@ -193,7 +189,7 @@ impl Rig {
             "--prefix",
             &self.ep.prefix,
         ]));
-        a.extend(s(extra));
+        a.extend(crate::strings(extra));
         a.extend(config_arg(self.net.feed.as_deref()));
         Proc::start("sim-bridge", &bin("sim-bridge"), &a, &self.dir)
     }
@@ -210,7 +206,7 @@ impl Rig {
         extra: &[&str],
     ) -> Result<Proc> {
         let mut a = vec!["hostile".to_string()];
-        a.extend(s(&[
+        a.extend(crate::strings(&[
             "--connect",
             &self.ep.wheelchair,
             "--connect",
@@ -223,14 +219,14 @@ impl Rig {
         ]));
         a.push(epoch.to_string());
         a.extend(config_arg(zenoh_config));
-        a.extend(s(extra));
+        a.extend(crate::strings(extra));
         Proc::start(name, &bin("sim-bridge"), &a, &self.dir)
     }
 
     /// Runs `sim-bridge hostile` against `target`, to completion (bounded).
     pub fn hostile(&self, target: &str, epoch: u64) -> Result<()> {
         let mut a = vec!["hostile".to_string()];
-        a.extend(s(&[
+        a.extend(crate::strings(&[
             "--connect",
             &self.ep.wheelchair,
             "--connect",
