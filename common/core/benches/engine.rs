@@ -144,6 +144,7 @@ fn decider_event_with(c: &mut Criterion, name: &str, cfg: PolicyConfig) {
                 time: TimeNs(t),
                 distance: Meters(2.0),
                 kinematics: state(2.0),
+                observed: crossing_core::measurement::Observed::Car,
             };
             out.clear();
             let r = d.on_measurement(&m, TimeNs(t + 1_000_000), &mut out);

@@ -22,7 +22,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::measurement::{Measurement, Rejection};
+use crate::measurement::{Measurement, Observed, Rejection};
 use crate::source::Source;
 use crate::units::TimeNs;
 
@@ -106,6 +106,10 @@ pub fn check_value(m: &Measurement, p: &Plausibility) -> Result<(), Rejection> {
     if !(d_ok(m.distance.0) && finite_rates && m.kinematics.is_none_or(|k| d_ok(k.distance.0))) {
         return Err(Rejection::BadValue);
     }
+    // A clear observation places no car: rates on it are a malformed claim.
+    if m.observed == Observed::Clear && m.kinematics.is_some() {
+        return Err(Rejection::BadValue);
+    }
     let max_d = p.max_distance(m.source);
     if m.distance.0 > max_d || m.kinematics.is_some_and(|k| k.distance.0 > max_d) {
         return Err(Rejection::Implausible);
@@ -175,6 +179,7 @@ mod tests {
             time: TimeNs(0),
             distance: Meters(d),
             kinematics: None,
+            observed: crate::measurement::Observed::Car,
         }
     }
 

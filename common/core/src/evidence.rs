@@ -132,10 +132,7 @@ impl Evidence {
     /// The raw distance of the sample of `s` admitted at `t`, if kept.
     pub fn raw_at(&self, s: Source, t: TimeNs) -> Option<f64> {
         let e = &self.sources[s];
-        e.recent[..e.len]
-            .iter()
-            .find(|x| x.0 == t)
-            .map(|x| x.1)
+        e.recent[..e.len].iter().find(|x| x.0 == t).map(|x| x.1)
     }
 
     /// Whether `s` went back to an earlier epoch within `hold_ns` before `now`.

@@ -9,6 +9,19 @@ use crate::danger::Kinematics;
 use crate::source::Source;
 use crate::units::{Meters, TimeNs};
 
+/// What a sample says of the road.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Observed {
+    /// The nearest car the sensor sees is at the sample's distance.
+    #[default]
+    Car,
+    /// The sensor looked and saw no car nearer than the sample's distance
+    /// (a camera frame without a detection: up to where its detector would
+    /// have seen one). It places no car and carries no rates.
+    Clear,
+}
+
 /// One measurement of the car by one source.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Measurement {
@@ -25,6 +38,9 @@ pub struct Measurement {
     /// Speed and acceleration when the sender computed them; otherwise the
     /// wheelchair runs the published per-source estimator.
     pub kinematics: Option<Kinematics>,
+    /// A car at `distance`, or the road clear up to it.
+    #[serde(default)]
+    pub observed: Observed,
 }
 
 /// Why a measurement was not used. Each is counted.

@@ -68,6 +68,7 @@ fn events(d: &mut Decider, out: &mut Vec<Decision>, from_ms: i64, to_ms: i64) {
                         speed: MetersPerSecond(0.6),
                         acceleration: MetersPerSecond2(0.1),
                     }),
+                    observed: crossing_core::measurement::Observed::Car,
                 };
                 let _ = d.on_measurement(&m, now, out);
             }

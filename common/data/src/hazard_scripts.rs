@@ -18,7 +18,7 @@
 use serde::{Deserialize, Serialize};
 
 use crossing_core::danger::Kinematics;
-use crossing_core::policy::Measurement;
+use crossing_core::policy::{Measurement, Observed};
 use crossing_core::source::Source;
 use crossing_core::units::TimeNs;
 use crossing_wire::wire::{DistanceEstimate, RsuReading, TruthSample};
@@ -86,6 +86,10 @@ pub struct ScriptEvent {
     /// Sender epoch (default 1).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub epoch: Option<u64>,
+    /// An estimate key only: a clear observation (no car nearer than
+    /// `distance`; no rates).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub clear: bool,
 }
 
 impl ScriptEvent {
@@ -101,6 +105,7 @@ impl ScriptEvent {
             time_ns: None,
             seq: None,
             epoch: None,
+            clear: false,
         }
     }
 }
@@ -177,8 +182,13 @@ impl Script {
                     time_ns: stamp,
                     published_ns: at.0,
                     distance: e.distance,
-                    rates,
+                    rates: if e.clear { None } else { rates },
                     detection: None,
+                    observed: if e.clear {
+                        Observed::Clear
+                    } else {
+                        Observed::Car
+                    },
                 };
                 let msg = match e.key {
                     ScriptKey::Rsu => ScriptMsg::Rsu(RsuReading {

@@ -36,6 +36,7 @@ pub fn events_of(run: &Run) -> (Arrivals, TruthSeries) {
                     time: s.time,
                     distance: s.state.distance,
                     kinematics: Some(s.state),
+                    observed: crossing_core::measurement::Observed::Car,
                 },
             )),
             StreamSource::Tracker => truth.push((s.time, s.state)),

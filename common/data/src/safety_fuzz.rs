@@ -336,6 +336,7 @@ fn ev(at_ms: i64, key: ScriptKey, distance: f64, seq: u64) -> ScriptEvent {
         time_ns: None,
         seq: Some(seq),
         epoch: Some(1),
+        clear: false,
     }
 }
 

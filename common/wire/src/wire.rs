@@ -10,12 +10,12 @@
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
 
 use crossing_core::danger::{Danger, Kinematics, Verdict};
-use crossing_core::policy::{Decision, Measurement, Mode, SourceUse};
+use crossing_core::policy::{Decision, Measurement, Mode, Observed, SourceUse};
 use crossing_core::source::{PerSource, Source};
 use crossing_core::units::{Meters, MetersPerSecond, MetersPerSecond2, Tick, TimeNs};
 
 /// Version of the message layout; bumped on any incompatible change.
-pub const WIRE_VERSION: u8 = 2;
+pub const WIRE_VERSION: u8 = 3;
 
 /// Largest payload accepted for the small messages (everything but frames).
 pub const MAX_MESSAGE_BYTES: usize = 1024;
@@ -176,6 +176,9 @@ pub struct DistanceEstimate {
     pub rates: Option<(f64, f64)>,
     /// Camera only: bounding-box width (px) and detector confidence.
     pub detection: Option<(f32, f32)>,
+    /// A car at `distance`, or the road clear up to it (no rates, no
+    /// detection).
+    pub observed: Observed,
 }
 
 impl Message for DistanceEstimate {
@@ -183,6 +186,9 @@ impl Message for DistanceEstimate {
     fn validate(&self) -> Result<(), DecodeError> {
         check(distance_ok(self.distance))?;
         check(self.rates.is_none_or(|(v, a)| finite(v) && finite(a)))?;
+        check(
+            self.observed == Observed::Car || (self.rates.is_none() && self.detection.is_none()),
+        )?;
         check(
             self.detection
                 .is_none_or(|(w, c)| w.is_finite() && w > 0.0 && (0.0..=1.0).contains(&c)),
@@ -204,6 +210,7 @@ impl DistanceEstimate {
                 speed: MetersPerSecond(v),
                 acceleration: MetersPerSecond2(a),
             }),
+            observed: self.observed,
         }
     }
 }
@@ -238,6 +245,7 @@ impl RsuReading {
             time: TimeNs(self.time_ns),
             distance: Meters(self.ranges.iter().copied().fold(f64::INFINITY, f64::min)),
             kinematics: None,
+            observed: Observed::Car,
         }
     }
 }
@@ -444,6 +452,7 @@ mod tests {
             distance: 1.5,
             rates: Some((0.4, -0.1)),
             detection: Some((220.0, 0.9)),
+            observed: Observed::Car,
         }
     }
 
@@ -468,10 +477,10 @@ mod tests {
         );
     }
 
-    /// The README's worked example, byte for byte (computed by hand from
+    /// docs/wire.md's worked examples, byte for byte (computed by hand from
     /// postcard's rules, not from this encoder).
     #[test]
-    fn an_estimate_has_the_readme_bytes() {
+    fn an_estimate_has_the_documented_bytes() {
         let e = DistanceEstimate {
             source: Source::DroneCamera,
             epoch: 1,
@@ -481,19 +490,58 @@ mod tests {
             distance: 2.0,
             rates: Some((0.5, 0.0)),
             detection: None,
+            observed: Observed::Car,
         };
         let want: Vec<u8> = [
-            &[0x02, 0x01][..],                     // version 2, kind 1
+            &[0x03, 0x01][..],                     // version 3, kind 1
             &[0x02, 0x01, 0x05],                   // DroneCamera, epoch 1, seq 5
             &[0xD0, 0x0F, 0xD2, 0x0F],             // 1000, 1001 zigzag
             &[0, 0, 0, 0, 0, 0, 0, 0x40],          // 2.0
             &[0x01, 0, 0, 0, 0, 0, 0, 0xE0, 0x3F], // Some(0.5,
             &[0, 0, 0, 0, 0, 0, 0, 0],             //   0.0)
             &[0x00],                               // no detection
+            &[0x00],                               // a car
         ]
         .concat();
         assert_eq!(encode(&e), want);
         assert_eq!(decode::<DistanceEstimate>(&want), Ok(e));
+        let clear = DistanceEstimate {
+            source: Source::WheelchairCamera,
+            seq: 6,
+            distance: 5.5,
+            rates: None,
+            observed: Observed::Clear,
+            ..e
+        };
+        let want: Vec<u8> = [
+            &[0x03, 0x01][..],               // version 3, kind 1
+            &[0x01, 0x01, 0x06],             // WheelchairCamera, epoch 1, seq 6
+            &[0xD0, 0x0F, 0xD2, 0x0F],       // 1000, 1001 zigzag
+            &[0, 0, 0, 0, 0, 0, 0x16, 0x40], // 5.5
+            &[0x00, 0x00],                   // no rates, no detection
+            &[0x01],                         // clear up to 5.5 m
+        ]
+        .concat();
+        assert_eq!(encode(&clear), want);
+        assert_eq!(decode::<DistanceEstimate>(&want), Ok(clear));
+        // A clear observation with rates or a detection is malformed.
+        let lying = DistanceEstimate {
+            rates: Some((0.0, 0.0)),
+            ..clear
+        };
+        assert!(decode::<DistanceEstimate>(&encode(&lying)).is_err());
+        let boxed = DistanceEstimate {
+            detection: Some((10.0, 0.5)),
+            ..clear
+        };
+        assert!(decode::<DistanceEstimate>(&encode(&boxed)).is_err());
+        // A version-2 payload is refused as such.
+        let mut v2 = encode(&e);
+        v2[0] = 2;
+        assert_eq!(
+            decode::<DistanceEstimate>(&v2),
+            Err(DecodeError::WrongVersion)
+        );
     }
 
     #[test]
@@ -566,10 +614,10 @@ mod tests {
     }
 
     #[test]
-    fn decision_round_trip_carries_valid_until_and_version_2() {
+    fn decision_round_trip_carries_valid_until_and_the_wire_version() {
         let m = decision_msg();
         let bytes = encode(&m);
-        assert_eq!(bytes[0], 2);
+        assert_eq!(bytes[0], WIRE_VERSION);
         assert_eq!(decode::<DecisionMsg>(&bytes), Ok(m));
         let d = m.decision();
         assert_eq!(d.valid_until, TimeNs(1_025_000_000));
@@ -644,6 +692,11 @@ mod tests {
                         distance,
                         rates,
                         detection,
+                        observed: if rates.is_none() && detection.is_none() && seq % 2 == 1 {
+                            Observed::Clear
+                        } else {
+                            Observed::Car
+                        },
                     }
                 },
             )

@@ -9,10 +9,10 @@ use crate::danger::{Danger, Kinematics, Verdict};
 use crate::evidence::Evidence;
 use crate::fusion::{FusionConfig, FusionEngine, FusionMethod, FusionOptions};
 use crate::kinematics::{EstimatorConfig, KinematicsEstimator};
-use crate::measurement::{Measurement, Rejection};
+use crate::measurement::{Measurement, Observed, Rejection};
 use crate::source::{PerSource, Source, SourceSet};
 use crate::tracking::Tracker;
-use crate::units::{Tick, TimeNs, TICK_NS};
+use crate::units::{MetersPerSecond, MetersPerSecond2, Tick, TimeNs, TICK_NS};
 
 use super::config::{ConfigError, PolicyConfig};
 use super::decision::{DeciderCounters, Decision, Mode};
@@ -312,6 +312,10 @@ impl Decider {
         if self.evidence.record(m.source, m.epoch, t, m.distance.0) {
             self.counters.interleaved[m.source] += 1;
         }
+        if m.observed == Observed::Clear {
+            self.record_clear(m, t, tick);
+            return;
+        }
         let deadline = self.cfg.deadlines.of(m.source);
         let slot = &mut self.slots[m.source];
         slot.order.record(m.epoch, m.seq, t);
@@ -348,9 +352,38 @@ impl Decider {
             raw: m.distance.0,
             speed_known: n >= 2 && t.saturating_since(first) >= merge,
             speed_supports: n >= 2 && t.saturating_since(first) >= merge && interval_ok,
+            clear: false,
         });
         slot.delivered_at = Some(tick);
         slot.tick_samples.push(tick, t, m.distance.0);
+    }
+
+    /// A clear observation at admitted time `t`: the source's newest sample
+    /// says no car nearer than its distance, judged as a car just beyond it
+    /// closing at the worst-case speed. It places no car, feeds no fusion,
+    /// and ends the source's run (a car seen next starts a new one, its
+    /// speed unknown until two samples).
+    fn record_clear(&mut self, m: &Measurement, t: TimeNs, tick: Tick) {
+        let slot = &mut self.slots[m.source];
+        slot.order.record(m.epoch, m.seq, t);
+        if slot.run.is_some() {
+            slot.estimator = KinematicsEstimator::new(EstimatorConfig::published(m.source));
+        }
+        slot.run = None;
+        slot.latest = Some(Latest {
+            time: t,
+            seq: m.seq,
+            k: Kinematics {
+                distance: m.distance,
+                speed: MetersPerSecond(self.cfg.worst_case_speed),
+                acceleration: MetersPerSecond2(0.0),
+            },
+            raw: m.distance.0,
+            speed_known: true,
+            speed_supports: true,
+            clear: true,
+        });
+        slot.delivered_at = Some(tick);
     }
 
     /// Rule 9: the grid restarts at `target`, every sample is forgotten, and

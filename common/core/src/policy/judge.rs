@@ -34,6 +34,8 @@ pub(super) struct Judged {
     /// Per fresh source: the admitted time of the sample its judgement rests
     /// on (the nearest of its recent samples; the hold counts from it).
     pub(super) origin: PerSource<Option<TimeNs>>,
+    /// The fresh sources whose newest sample is a clear observation.
+    pub(super) clear: SourceSet,
     /// Rule 6a: the silent sources whose last car no covering source has
     /// answered for, and that car's worst case is a veto.
     pub(super) unanswered: SourceSet,
@@ -121,6 +123,12 @@ impl Decider {
                 continue;
             }
             j.fresh = j.fresh.with(s);
+            if l.clear {
+                // Nothing seen: nothing to fuse.
+                j.clear = j.clear.with(s);
+                self.judge_fresh(s, &l, time, age, &mut j);
+                continue;
+            }
             input.sources[s] = SourceInput {
                 state: Some(l.k),
                 delivered: slot.delivered_at == Some(t),

@@ -66,7 +66,7 @@ mod slot;
 #[cfg(test)]
 mod tests;
 
-pub use crate::measurement::{Measurement, Rejection};
+pub use crate::measurement::{Measurement, Observed, Rejection};
 pub use config::{ConfigError, Deadlines, Degraded, PolicyConfig, SpeedIntervals, SupportAges};
 pub use decider::Decider;
 pub use decision::{last_per_tick, DeciderCounters, Decision, Mode, SourceUse};

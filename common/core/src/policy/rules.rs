@@ -21,6 +21,13 @@ fn ceil_ticks(ns: i64) -> i64 {
     (ns.max(0) + TICK_NS - 1) / TICK_NS
 }
 
+/// Every fresh source looked and saw no car, and no fused source has one:
+/// there is nothing to fuse, and the fusion's verdict is CROSS (the vetoes
+/// and the support still judge each clear observation).
+fn nothing_seen(j: &Judged, fused: &FusedTick) -> bool {
+    fused.defined.is_empty() && !j.clear.is_empty() && j.clear == j.fresh
+}
+
 /// Veto and support (rules 6 and 7): the mode's fused verdict stands only
 /// when the mode has fresh data, no fresh source vetoes and a fresh local
 /// source supports CROSS; otherwise WAIT.
@@ -151,6 +158,9 @@ impl Decider {
         let p = &self.cfg.danger;
         let method = self.cfg.fusion;
         if drone_ok {
+            if nothing_seen(j, full) {
+                return (Mode::Full, Danger::Level(0.0), Verdict::Cross);
+            }
             return (
                 Mode::Full,
                 full.danger_of(method),
@@ -167,6 +177,9 @@ impl Decider {
                 (Mode::SingleSensor, full.per_source[source], v)
             }
             Degraded::Local => match local {
+                Some(l) if nothing_seen(j, l) => {
+                    (Mode::LocalFusion, Danger::Level(0.0), Verdict::Cross)
+                }
                 Some(l) if !l.defined.is_empty() => (
                     Mode::LocalFusion,
                     l.danger_of(method),

@@ -23,6 +23,9 @@ pub(super) struct Latest {
     /// sample within the source's speed interval (after a longer one it is
     /// biased low: it may still veto, never support).
     pub(super) speed_supports: bool,
+    /// A clear observation: no car nearer than `raw`; `k` holds that
+    /// distance at the worst-case speed.
+    pub(super) clear: bool,
 }
 
 /// What the decider keeps of one source: its newest sample, its stream

@@ -28,6 +28,7 @@ fn m(source: Source, seq: u64, t_ms: i64, d: f64) -> Measurement {
         time: ms(t_ms),
         distance: Meters(d),
         kinematics: Some(kin(d, 0.0)),
+        observed: crate::measurement::Observed::Car,
     }
 }
 
@@ -896,6 +897,7 @@ mod properties {
                         time: stamp,
                         distance: Meters(distance),
                         kinematics: rates.then_some(kin(distance, speed)),
+                        observed: crate::measurement::Observed::Car,
                     };
                     if d.on_measurement(&m, TimeNs(now), &mut out).is_ok() {
                         accepted = Some((source, stamp.min(TimeNs(now)), distance));
