@@ -1018,3 +1018,199 @@ mod properties {
         Ok(())
     }
 }
+
+// ---- clear observations, placements, rates, epochs (docs/safety.md l-o) --
+
+/// A clear observation of `source`: no car nearer than `d`.
+fn clear(source: Source, seq: u64, t_ms: i64, d: f64) -> Measurement {
+    Measurement {
+        kinematics: None,
+        observed: crate::measurement::Observed::Clear,
+        ..m(source, seq, t_ms, d)
+    }
+}
+
+/// Feeds, every millisecond up to `until_ms`, what `at(t)` returns; the
+/// clock ticks every millisecond. Returns the last decision of every tick.
+fn feed_script(
+    d: &mut Decider,
+    until_ms: i64,
+    at: impl Fn(i64) -> Vec<Measurement>,
+) -> Vec<Decision> {
+    let mut s = Sink::default();
+    for t in 0..=until_ms {
+        s.clock(d, t);
+        for x in at(t) {
+            let _ = s.feed(d, &x, t);
+        }
+    }
+    last_per_tick(&s.0)
+}
+
+#[test]
+fn an_empty_road_seen_clear_by_every_source_is_crossed() {
+    // The RSU reads the wall at 6 m, both cameras see no car up to 5.5 m.
+    let mut d = Decider::new(PolicyConfig::default());
+    let ticks = feed_script(&mut d, 2000, |t| {
+        let mut v = Vec::new();
+        if t % 100 == 0 {
+            v.push(raw(Source::Range, t as u64, t, 6.0));
+        }
+        if t % 33 == 0 {
+            v.push(clear(Source::WheelchairCamera, t as u64, t, 5.5));
+            v.push(clear(Source::DroneCamera, t as u64, t, 5.5));
+        }
+        v
+    });
+    let late: Vec<&Decision> = ticks.iter().filter(|x| x.time >= ms(500)).collect();
+    assert!(late.iter().all(|x| x.verdict == Verdict::Cross), "{late:?}");
+    assert!(late.iter().all(|x| x.mode == Mode::Full));
+    // The cameras alone (the RSU silent) still cross: they looked and saw none.
+    let mut d = Decider::new(PolicyConfig {
+        degraded: Degraded::Local,
+        ..PolicyConfig::default()
+    });
+    let ticks = feed_script(&mut d, 1000, |t| {
+        if t % 33 == 0 {
+            vec![clear(Source::WheelchairCamera, t as u64, t, 5.5)]
+        } else {
+            vec![]
+        }
+    });
+    assert_eq!(ticks.last().unwrap().verdict, Verdict::Cross);
+    assert_eq!(ticks.last().unwrap().mode, Mode::LocalFusion);
+}
+
+#[test]
+fn a_clear_view_too_short_to_exclude_a_fast_car_waits() {
+    // Clear up to 2 m only: a car just beyond may be closing at 3.5 m/s.
+    let mut d = Decider::new(PolicyConfig {
+        degraded: Degraded::Local,
+        ..PolicyConfig::default()
+    });
+    let ticks = feed_script(&mut d, 1000, |t| {
+        if t % 33 == 0 {
+            vec![clear(Source::WheelchairCamera, t as u64, t, 2.0)]
+        } else {
+            vec![]
+        }
+    });
+    assert!(ticks.iter().all(|x| x.verdict == Verdict::Wait));
+    assert!(d.counters().vetoes[Source::WheelchairCamera] > 0);
+}
+
+#[test]
+fn a_lying_clear_cannot_remove_a_car_another_source_sees() {
+    let mut d = Decider::new(PolicyConfig::default());
+    let ticks = feed_script(&mut d, 2000, |t| {
+        let mut v = Vec::new();
+        if t % 100 == 0 {
+            v.push(raw(Source::Range, t as u64, t, 0.3));
+        }
+        if t % 33 == 0 {
+            v.push(clear(Source::WheelchairCamera, t as u64, t, 5.5));
+            v.push(clear(Source::DroneCamera, t as u64, t, 5.5));
+        }
+        v
+    });
+    assert!(ticks.iter().all(|x| x.verdict == Verdict::Wait));
+}
+
+#[test]
+fn a_clear_observation_with_rates_is_refused() {
+    let mut d = Decider::new(PolicyConfig::default());
+    let mut s = Sink::default();
+    s.clock(&mut d, 0);
+    let lying = Measurement {
+        kinematics: Some(kin(5.5, 0.0)),
+        ..clear(Source::WheelchairCamera, 1, 0, 5.5)
+    };
+    assert_eq!(s.feed(&mut d, &lying, 0), Err(Rejection::BadValue));
+}
+
+#[test]
+fn a_car_seen_stays_after_its_camera_falls_silent_until_a_covering_source_reports() {
+    // Case l: the camera sees 0.3 m, the RSU reads the wall at 6 m (it
+    // contradicts), the drone is silent; the camera stops at 1 s.
+    let mut d = Decider::new(PolicyConfig::default());
+    let ticks = feed_script(&mut d, 3000, |t| {
+        let mut v = Vec::new();
+        if t % 100 == 0 {
+            v.push(raw(Source::Range, t as u64, t, 6.0));
+        }
+        if t % 33 == 0 && t <= 1000 {
+            v.push(raw(Source::WheelchairCamera, t as u64, t, 0.3));
+        }
+        v
+    });
+    assert!(ticks.iter().all(|x| x.verdict == Verdict::Wait));
+    assert!(d.counters().unanswered[Source::WheelchairCamera] > 100);
+    // With an RSU that saw the car too (it covers it), the RSU's own
+    // judgement takes over once the car has gone (6 m from 1.5 s on).
+    let mut d = Decider::new(PolicyConfig::default());
+    let ticks = feed_script(&mut d, 3000, |t| {
+        let mut v = Vec::new();
+        if t % 100 == 0 {
+            v.push(raw(
+                Source::Range,
+                t as u64,
+                t,
+                if t <= 1000 { 0.35 } else { 6.0 },
+            ));
+        }
+        if t % 33 == 0 && t <= 1000 {
+            v.push(raw(Source::WheelchairCamera, t as u64, t, 0.3));
+        }
+        v
+    });
+    assert_eq!(ticks.last().unwrap().verdict, Verdict::Cross);
+}
+
+#[test]
+fn zero_rates_claimed_on_a_closing_car_are_overruled_by_the_own_differences() {
+    // Case n: the RSU's estimate closes at 1.5 m/s from 4 m but claims 0.
+    let mut d = Decider::new(PolicyConfig::default());
+    let ticks = feed_script(&mut d, 1500, |t| {
+        if t % 100 == 0 {
+            vec![m(Source::Range, t as u64, t, 4.0 - 1.5 * t as f64 * 1e-3)]
+        } else {
+            vec![]
+        }
+    });
+    // From 1.26 s the car is within 2.12 m at 1.5 m/s: dangerous (its
+    // claimed speed of 0 would say safe down to min_distance).
+    assert_eq!(
+        ticks.iter().find(|x| x.time == ms(900)).unwrap().verdict,
+        Verdict::Cross
+    );
+    for x in ticks.iter().filter(|x| x.time >= ms(1300)) {
+        assert_eq!(x.verdict, Verdict::Wait, "{x:?}");
+    }
+}
+
+#[test]
+fn a_second_publisher_on_the_key_is_counted_and_hides_no_close_reading() {
+    // Case m: epoch 1 reads 0.3 m, epoch 2 reads 6 m 1 ms later, both 10 Hz.
+    let mut d = Decider::new(PolicyConfig::default());
+    let ticks = feed_script(&mut d, 2000, |t| match t % 100 {
+        0 => vec![raw(Source::Range, t as u64, t, 0.3)],
+        1 => vec![Measurement {
+            epoch: 2,
+            ..raw(Source::Range, t as u64, t, 6.0)
+        }],
+        _ => vec![],
+    });
+    assert!(ticks.iter().all(|x| x.verdict == Verdict::Wait));
+    assert!(d.counters().interleaved[Source::Range] > 10);
+    // Far readings from both: still no CROSS while the epochs interleave.
+    let mut d = Decider::new(PolicyConfig::default());
+    let ticks = feed_script(&mut d, 2000, |t| match t % 100 {
+        0 => vec![raw(Source::Range, t as u64, t, 6.0)],
+        1 => vec![Measurement {
+            epoch: 2,
+            ..raw(Source::Range, t as u64, t, 6.1)
+        }],
+        _ => vec![],
+    });
+    assert!(ticks.iter().all(|x| x.verdict == Verdict::Wait));
+}
