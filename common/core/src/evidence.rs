@@ -8,7 +8,9 @@
 //!   every other epoch than the newest sample's, each moved towards the
 //!   wheelchair at the worst-case speed for its age, so that a second
 //!   publisher's far samples on the same key cannot hide an honest close
-//!   one (within one epoch a newer sample answers an older one);
+//!   one (within one epoch a newer sample answers an older one, except that
+//!   a clear observation does not answer a car seen within the window: a
+//!   missed frame is not a car gone);
 //! * **two epochs interleaving on one key** (A, B, A) are detected and
 //!   counted: such a source may veto but supports no CROSS for a while;
 //! * **a car outlives its source's silence**: the last place each source
@@ -63,8 +65,10 @@ impl Placement {
 
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 struct SourceEvidence {
-    /// Ring of (admitted time, raw distance, epoch), newest at `next - 1`.
-    recent: [(TimeNs, f64, u64); RECENT],
+    /// Ring of (admitted time, raw distance, epoch, clear), newest at `next - 1`.
+    recent: [(TimeNs, f64, u64, bool); RECENT],
+    /// Whether the newest sample is a clear observation.
+    newest_clear: bool,
     len: usize,
     next: usize,
     /// The epoch of the newest sample and the one before it.
@@ -83,11 +87,13 @@ pub struct Evidence {
 
 impl Evidence {
     /// Records an admitted sample of `s` (admitted time `t`, raw distance
-    /// `d`, sender epoch `epoch`). Returns whether it went back to the
-    /// epoch before the current one (two publishers interleaving).
-    pub fn record(&mut self, s: Source, epoch: u64, t: TimeNs, d: f64) -> bool {
+    /// `d` — for a clear observation the range it saw clear — sender epoch
+    /// `epoch`). Returns whether it went back to the epoch before the
+    /// current one (two publishers interleaving).
+    pub fn record(&mut self, s: Source, epoch: u64, t: TimeNs, d: f64, clear: bool) -> bool {
         let e = &mut self.sources[s];
-        e.recent[e.next] = (t, d, epoch);
+        e.recent[e.next] = (t, d, epoch, clear);
+        e.newest_clear = clear;
         e.next = (e.next + 1) % RECENT;
         e.len = (e.len + 1).min(RECENT);
         let back = e.epoch != Some(epoch) && e.previous_epoch == Some(epoch);
@@ -104,8 +110,9 @@ impl Evidence {
     /// The nearest place a sample of `s` puts the car at `now`: its raw
     /// distance moved towards the wheelchair at `worst_case_speed` for its
     /// age, over the samples admitted after `tick_start` and, within
-    /// `window_ns` before `now`, those of another epoch than the newest.
-    /// Returns that distance and the sample's admitted time.
+    /// `window_ns` before `now`, those of another epoch than the newest and,
+    /// when the newest is a clear observation, the cars. Returns that
+    /// distance, the sample's admitted time and whether it is a clear one.
     pub fn nearest_recent(
         &self,
         s: Source,
@@ -113,18 +120,19 @@ impl Evidence {
         tick_start: TimeNs,
         window_ns: i64,
         worst_case_speed: f64,
-    ) -> Option<(f64, TimeNs)> {
+    ) -> Option<(f64, TimeNs, bool)> {
         let e = &self.sources[s];
         let newest_epoch = e.epoch?;
         e.recent[..e.len]
             .iter()
-            .filter(|&&(t, _, epoch)| {
+            .filter(|&&(t, _, epoch, clear)| {
                 let age = now.saturating_since(t).max(0);
-                t > tick_start || (epoch != newest_epoch && age <= window_ns)
+                let unanswered = epoch != newest_epoch || (e.newest_clear && !clear);
+                t > tick_start || (unanswered && age <= window_ns)
             })
-            .map(|&(t, d, _)| {
+            .map(|&(t, d, _, clear)| {
                 let age = now.saturating_since(t).max(0) as f64 * 1e-9;
-                ((d - worst_case_speed * age).max(0.0), t)
+                ((d - worst_case_speed * age).max(0.0), t, clear)
             })
             .reduce(|a, b| if b.0 < a.0 { b } else { a })
     }
@@ -193,9 +201,9 @@ mod tests {
     #[test]
     fn a_far_sample_after_a_close_one_cannot_hide_it() {
         let mut e = Evidence::default();
-        e.record(Source::Range, 1, ms(0), 0.3);
-        e.record(Source::Range, 2, ms(1), 6.0);
-        let (n, at) = e
+        e.record(Source::Range, 1, ms(0), 0.3, false);
+        e.record(Source::Range, 2, ms(1), 6.0, false);
+        let (n, at, _) = e
             .nearest_recent(Source::Range, ms(30), ms(20), 150_000_000, 3.5)
             .unwrap();
         assert!((n - (0.3 - 3.5 * 0.030)).abs() < 1e-9, "{n}");
@@ -208,28 +216,34 @@ mod tests {
         // Within one epoch a newer sample answers an older one, except in
         // the same tick: both count there.
         let mut e = Evidence::default();
-        e.record(Source::Range, 1, ms(0), 0.3);
-        e.record(Source::Range, 1, ms(100), 6.0);
+        e.record(Source::Range, 1, ms(0), 0.3, false);
+        e.record(Source::Range, 1, ms(100), 6.0, false);
         assert!(e
             .nearest_recent(Source::Range, ms(110), ms(100), 150_000_000, 3.5)
             .is_none());
-        e.record(Source::Range, 1, ms(112), 0.4);
-        e.record(Source::Range, 1, ms(115), 6.0);
-        let (n, at) = e
+        e.record(Source::Range, 1, ms(112), 0.4, false);
+        e.record(Source::Range, 1, ms(115), 6.0, false);
+        let (n, at, _) = e
             .nearest_recent(Source::Range, ms(120), ms(110), 150_000_000, 0.0)
             .unwrap();
         assert_eq!((n, at), (0.4, ms(112)));
+        // A clear observation does not answer a car of the window.
+        e.record(Source::Range, 1, ms(140), 6.0, true);
+        let (n, at, clear) = e
+            .nearest_recent(Source::Range, ms(150), ms(140), 100_000_000, 0.0)
+            .unwrap();
+        assert_eq!((n, at, clear), (0.4, ms(112), false));
     }
 
     #[test]
     fn two_epochs_interleaving_are_detected_and_counted_a_restart_is_not() {
         let mut e = Evidence::default();
-        assert!(!e.record(Source::Range, 1, ms(0), 1.0));
-        assert!(!e.record(Source::Range, 2, ms(100), 1.0)); // a restart
-        assert!(!e.record(Source::Range, 2, ms(200), 1.0));
+        assert!(!e.record(Source::Range, 1, ms(0), 1.0, false));
+        assert!(!e.record(Source::Range, 2, ms(100), 1.0, false)); // a restart
+        assert!(!e.record(Source::Range, 2, ms(200), 1.0, false));
         assert!(!e.interleaving(Source::Range, ms(200), 1_000_000_000));
-        assert!(e.record(Source::Range, 1, ms(201), 6.0)); // back to epoch 1
-        assert!(e.record(Source::Range, 2, ms(300), 1.0));
+        assert!(e.record(Source::Range, 1, ms(201), 6.0, false)); // back to epoch 1
+        assert!(e.record(Source::Range, 2, ms(300), 1.0, false));
         assert!(e.interleaving(Source::Range, ms(900), 1_000_000_000));
         assert!(!e.interleaving(Source::Range, ms(1400), 1_000_000_000));
         assert!(!e.interleaving(Source::WheelchairCamera, ms(300), 1_000_000_000));

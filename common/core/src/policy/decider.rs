@@ -309,10 +309,14 @@ impl Decider {
     /// deadline restarts the estimator, rule 4), its kinematics, whether its
     /// speed is known and may support CROSS, and the tick's raw samples.
     fn record_delivery(&mut self, m: &Measurement, t: TimeNs, tick: Tick) {
-        if self.evidence.record(m.source, m.epoch, t, m.distance.0) {
+        let clear = m.observed == Observed::Clear;
+        if self
+            .evidence
+            .record(m.source, m.epoch, t, m.distance.0, clear)
+        {
             self.counters.interleaved[m.source] += 1;
         }
-        if m.observed == Observed::Clear {
+        if clear {
             self.record_clear(m, t, tick);
             return;
         }

@@ -152,22 +152,28 @@ impl Decider {
         let v = self.cfg.worst_case_speed;
         let window = self.cfg.support_ages.of(s);
         let (mut nearest, mut judged) = worst_case_in_time(l, v, age);
+        let mut saw_car = !l.clear;
         j.origin[s] = Some(l.time);
         let tick_start = time.saturating_add_ns(-TICK_NS);
-        if let Some((d, at)) = self.evidence.nearest_recent(s, time, tick_start, window, v) {
+        if let Some((d, at, clear)) = self.evidence.nearest_recent(s, time, tick_start, window, v) {
             if d < judged.distance.0 {
                 judged.distance = Meters(d);
                 j.origin[s] = Some(at);
                 nearest = nearest.min(self.evidence.raw_at(s, at).unwrap_or(d));
+                saw_car |= !clear;
             }
         }
         j.seen[s] = Some((time, judged.distance.0));
-        if vetoes(p, &judged, l.speed_known) {
+        let dangerous = vetoes(p, &judged, l.speed_known);
+        if dangerous && saw_car {
             j.vetoes = j.vetoes.with(s);
             if safe_when_taken(p, nearest, &judged) {
                 j.aged_vetoes = j.aged_vetoes.with(s);
             }
-        } else if self.supports(s, l, time, age) {
+        } else if !dangerous && self.supports(s, l, time, age) {
+            // A clear view supports CROSS only if a car just beyond it,
+            // closing at the worst-case speed, would be safe; it never vetoes
+            // (it saw no car).
             j.supports = j.supports.with(s);
         }
     }

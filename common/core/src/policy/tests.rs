@@ -1083,7 +1083,8 @@ fn an_empty_road_seen_clear_by_every_source_is_crossed() {
 
 #[test]
 fn a_clear_view_too_short_to_exclude_a_fast_car_waits() {
-    // Clear up to 2 m only: a car just beyond may be closing at 3.5 m/s.
+    // Clear up to 2 m only: a car just beyond may be closing at 3.5 m/s, so
+    // it supports no CROSS; it saw no car, so it vetoes nothing either.
     let mut d = Decider::new(PolicyConfig {
         degraded: Degraded::Local,
         ..PolicyConfig::default()
@@ -1096,7 +1097,8 @@ fn a_clear_view_too_short_to_exclude_a_fast_car_waits() {
         }
     });
     assert!(ticks.iter().all(|x| x.verdict == Verdict::Wait));
-    assert!(d.counters().vetoes[Source::WheelchairCamera] > 0);
+    assert_eq!(d.counters().vetoes[Source::WheelchairCamera], 0);
+    assert!(d.counters().unsupported > 50);
 }
 
 #[test]
