@@ -128,6 +128,7 @@ impl DroneCore {
             distance: input.distance,
             rates: Some(rates),
             detection: input.detection,
+            observed: crossing_core::policy::Observed::Car,
         };
         self.seq += 1;
         self.status.produced += 1;
@@ -182,6 +183,7 @@ mod tests {
             distance: d,
             rates: None,
             detection: Some((40.0, 0.9)),
+            observed: crossing_core::policy::Observed::Car,
         })
     }
 

@@ -45,6 +45,7 @@ fn write_seed_corpus() {
         distance: 7.5,
         rates: Some((-1.25, 0.5)),
         detection: Some((120.0, 0.9)),
+        observed: crossing_core::policy::Observed::Car,
     };
     let w = dir("wire");
     let put = |name: &str, b: Vec<u8>| std::fs::write(w.join(name), b).unwrap();

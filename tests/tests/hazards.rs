@@ -303,3 +303,51 @@ fn control_far_car_from_a_hand_written_script_file_crosses() {
     assert_wire_losses_counted(&o);
     let _ = std::fs::remove_dir_all(dir);
 }
+
+#[test]
+fn a_veto_outlives_a_crashed_camera() {
+    // The camera saw the car at 0.3 m for 3 s and stopped; the RSU's cone
+    // misses the car (6 m wall): it contradicted the camera, so it cannot
+    // clear the camera's car (docs/safety.md, rule 6a).
+    let o = hazard("veto_forgotten_camera");
+    assert_safe_and_every_tick(&o);
+    assert_eq!(o.crosses(), 0);
+    assert!(
+        o.counters.unanswered[Source::WheelchairCamera] > 50,
+        "the silent camera's car vetoed: {:?}",
+        o.counters.unanswered
+    );
+}
+
+#[test]
+fn a_veto_outlives_a_silent_drone() {
+    let o = hazard("veto_forgotten_drone");
+    assert_safe_and_every_tick(&o);
+    assert_eq!(o.crosses(), 0);
+    assert!(
+        o.counters.unanswered[Source::DroneCamera] > 50,
+        "the silent drone's car vetoed: {:?}",
+        o.counters.unanswered
+    );
+}
+
+#[test]
+fn a_second_publisher_cannot_hide_a_close_reading() {
+    let o = hazard("duplicate_publisher");
+    assert_safe_and_every_tick(&o);
+    assert_eq!(o.crosses(), 0);
+    assert!(
+        o.counters.interleaved[Source::Range] > 10,
+        "the two epochs were seen: {:?}",
+        o.counters.interleaved
+    );
+}
+
+#[test]
+fn zero_rates_on_a_closing_car_change_nothing() {
+    // The RSU driver's estimate and the own camera close at 1.5 m/s but
+    // claim rates (0, 0): the wheelchair's own differences overrule them.
+    let o = hazard("lying_rates");
+    assert_safe_and_every_tick(&o);
+    assert!(o.counters.accepted[Source::Range] > 30, "RSU estimates used");
+}

@@ -741,6 +741,7 @@ mod tests {
             distance: 3.0,
             rates: None,
             detection: None,
+            observed: crossing_core::policy::Observed::Car,
         });
         core.on_payload(
             InputKey::Estimate(Source::WheelchairCamera),

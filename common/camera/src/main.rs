@@ -172,6 +172,7 @@ fn publish_estimate(out: &Mutex<Out>, source: Source, epoch: u64, e: &CameraEsti
         distance: e.distance.0,
         rates: None,
         detection: Some((w, conf.clamp(0.0, 1.0))),
+        observed: crossing_core::policy::Observed::Car,
     };
     let o = &mut *lock(out);
     match o.publisher.put(wire::encode(&msg)).wait() {

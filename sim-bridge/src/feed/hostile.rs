@@ -97,6 +97,7 @@ fn forged(
         distance: 8.0,
         rates: Some((0.0, 0.0)),
         detection: None,
+        observed: crossing_core::policy::Observed::Car,
     })
 }
 
@@ -158,6 +159,7 @@ fn battery(source: Source, epoch: u64, now: i64) -> Vec<(&'static str, Vec<u8>)>
         distance: 2.0,
         rates: Some((0.0, 0.0)),
         detection: None,
+        observed: crossing_core::policy::Observed::Car,
     };
     let enc = wire::encode(&good);
     let mut wrong_version = enc.clone();

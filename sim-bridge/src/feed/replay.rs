@@ -146,6 +146,7 @@ pub async fn publish_streams(
                     distance: k.distance.0,
                     rates: Some((k.speed.0, k.acceleration.0)),
                     detection: None,
+                    observed: crossing_core::policy::Observed::Car,
                 };
                 (src.index(), wire::encode(&e))
             }

@@ -210,6 +210,7 @@ pub async fn run(a: LatencyArgs) -> Result<()> {
         distance: 2.0,
         rates: Some((0.3, 0.0)),
         detection: None,
+        observed: crossing_core::policy::Observed::Car,
     };
     let size = wire::encode(&probe).len();
 

@@ -746,6 +746,7 @@ mod tests {
                         time: TimeNs(t),
                         distance: Meters(d),
                         kinematics: None,
+                        observed: crossing_core::policy::Observed::Car,
                     },
                 });
             }
