@@ -349,5 +349,8 @@ fn zero_rates_on_a_closing_car_change_nothing() {
     // claim rates (0, 0): the wheelchair's own differences overrule them.
     let o = hazard("lying_rates");
     assert_safe_and_every_tick(&o);
-    assert!(o.counters.accepted[Source::Range] > 30, "RSU estimates used");
+    assert!(
+        o.counters.accepted[Source::Range] > 30,
+        "RSU estimates used"
+    );
 }

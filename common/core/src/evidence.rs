@@ -13,6 +13,12 @@
 //!   missed frame is not a car gone);
 //! * **two epochs interleaving on one key** (A, B, A) are detected and
 //!   counted: such a source may veto but supports no CROSS for a while;
+//! * **a car outlives its leaving the view**: a source whose clear view
+//!   reaches farther than the car it saw could have gone at the worst-case
+//!   speed (the car slipped out of a camera's field, it did not leave its
+//!   range) lost that car, not saw it leave: the car is kept as *lost*,
+//!   moving towards the wheelchair at the worst-case speed, until a source
+//!   sees a car where it may be;
 //! * **a car outlives its source's silence**: the last place each source
 //!   saw the car is kept after the source falls silent, moving towards the
 //!   wheelchair at the worst-case speed, until a source that agreed with it
@@ -35,6 +41,10 @@ const RECENT: usize = 8;
 const AGREE_FACTOR: f64 = 1.25;
 /// See [`AGREE_FACTOR`].
 const AGREE_SLACK_M: f64 = 0.3;
+
+/// How much farther than the worst-case speed allows a reading may lie
+/// before it counts as the car lost rather than gone (m): the sensors' noise.
+const LOST_SLACK_M: f64 = 0.3;
 
 /// Whether a reading at `other` covers a car seen at `seen`: it saw the car
 /// there or nearer, not the background behind it.
@@ -63,6 +73,11 @@ impl Placement {
     }
 }
 
+/// How far a car seen at `d0` at `t0` may be at `t` (m).
+fn reach(t0: TimeNs, d0: f64, t: TimeNs, worst_case_speed: f64) -> f64 {
+    d0 + worst_case_speed * t.saturating_since(t0).max(0) as f64 * 1e-9 + LOST_SLACK_M
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 struct SourceEvidence {
     /// Ring of (admitted time, raw distance, epoch, clear), newest at `next - 1`.
@@ -77,6 +92,34 @@ struct SourceEvidence {
     /// Admitted time of the last sample that went back to the previous epoch.
     interleaved_at: Option<TimeNs>,
     placement: Option<Placement>,
+    /// The car the source lost (admitted time, distance then).
+    lost: Option<(TimeNs, f64)>,
+}
+
+impl SourceEvidence {
+    /// The newest sample, if any.
+    fn newest(&self) -> Option<(TimeNs, f64, u64, bool)> {
+        (self.len > 0).then(|| self.recent[(self.next + RECENT - 1) % RECENT])
+    }
+
+    /// Marks the newest car lost when a clear observation of its epoch
+    /// covers farther than the car could have gone; a car read again where
+    /// the lost one may be is found again.
+    fn track_lost(&mut self, t: TimeNs, d: f64, epoch: u64, clear: bool, v: f64) {
+        if let Some((t0, d0)) = self.lost {
+            if !clear && d <= reach(t0, d0, t, v) {
+                self.lost = None;
+            }
+        }
+        if let Some((t0, d0, e0, was_clear)) = self.newest() {
+            if clear && e0 == epoch && !was_clear && d > reach(t0, d0, t, v) {
+                self.lost = Some(match self.lost {
+                    Some(l) if l.1 - v * t.saturating_since(l.0) as f64 * 1e-9 < d0 => l,
+                    _ => (t0, d0),
+                });
+            }
+        }
+    }
 }
 
 /// Per-source memory; see the module documentation.
@@ -90,8 +133,17 @@ impl Evidence {
     /// `d` — for a clear observation the range it saw clear — sender epoch
     /// `epoch`). Returns whether it went back to the epoch before the
     /// current one (two publishers interleaving).
-    pub fn record(&mut self, s: Source, epoch: u64, t: TimeNs, d: f64, clear: bool) -> bool {
+    pub fn record(
+        &mut self,
+        s: Source,
+        epoch: u64,
+        t: TimeNs,
+        d: f64,
+        clear: bool,
+        worst_case_speed: f64,
+    ) -> bool {
         let e = &mut self.sources[s];
+        e.track_lost(t, d, epoch, clear, worst_case_speed);
         e.recent[e.next] = (t, d, epoch, clear);
         e.newest_clear = clear;
         e.next = (e.next + 1) % RECENT;
@@ -183,6 +235,33 @@ impl Evidence {
             .filter(|p| p.covered_by.iter().all(|b| !fresh.contains(b)))
     }
 
+    /// The car `s` lost, as a placement nobody covers, if it is still lost.
+    pub fn lost(&self, s: Source) -> Option<Placement> {
+        self.sources[s].lost.map(|(time, distance)| Placement {
+            time,
+            distance,
+            covered_by: SourceSet::EMPTY,
+        })
+    }
+
+    /// A source other than the one that lost it sees a car, after the loss,
+    /// where the lost car may be (`cars`: per fresh source its newest car
+    /// reading, admitted time and distance): it accounts for it now.
+    pub fn find_lost(&mut self, cars: &PerSource<Option<(TimeNs, f64)>>, v: f64) {
+        for s in Source::ALL {
+            let Some((t0, d0)) = self.sources[s].lost else {
+                continue;
+            };
+            let found = Source::ALL
+                .into_iter()
+                .filter(|&b| b != s)
+                .any(|b| cars[b].is_some_and(|(t, d)| t > t0 && d <= reach(t0, d0, t, v)));
+            if found {
+                self.sources[s].lost = None;
+            }
+        }
+    }
+
     /// Forgets everything about `s` (a clock fault, an unsynchronised remote
     /// clock): its stamps can no longer be compared with the others.
     pub fn forget(&mut self, s: Source) {
@@ -201,8 +280,8 @@ mod tests {
     #[test]
     fn a_far_sample_after_a_close_one_cannot_hide_it() {
         let mut e = Evidence::default();
-        e.record(Source::Range, 1, ms(0), 0.3, false);
-        e.record(Source::Range, 2, ms(1), 6.0, false);
+        e.record(Source::Range, 1, ms(0), 0.3, false, 3.5);
+        e.record(Source::Range, 2, ms(1), 6.0, false, 3.5);
         let (n, at, _) = e
             .nearest_recent(Source::Range, ms(30), ms(20), 150_000_000, 3.5)
             .unwrap();
@@ -216,19 +295,19 @@ mod tests {
         // Within one epoch a newer sample answers an older one, except in
         // the same tick: both count there.
         let mut e = Evidence::default();
-        e.record(Source::Range, 1, ms(0), 0.3, false);
-        e.record(Source::Range, 1, ms(100), 6.0, false);
+        e.record(Source::Range, 1, ms(0), 0.3, false, 3.5);
+        e.record(Source::Range, 1, ms(100), 6.0, false, 3.5);
         assert!(e
             .nearest_recent(Source::Range, ms(110), ms(100), 150_000_000, 3.5)
             .is_none());
-        e.record(Source::Range, 1, ms(112), 0.4, false);
-        e.record(Source::Range, 1, ms(115), 6.0, false);
+        e.record(Source::Range, 1, ms(112), 0.4, false, 3.5);
+        e.record(Source::Range, 1, ms(115), 6.0, false, 3.5);
         let (n, at, _) = e
             .nearest_recent(Source::Range, ms(120), ms(110), 150_000_000, 0.0)
             .unwrap();
         assert_eq!((n, at), (0.4, ms(112)));
         // A clear observation does not answer a car of the window.
-        e.record(Source::Range, 1, ms(140), 6.0, true);
+        e.record(Source::Range, 1, ms(140), 6.0, true, 3.5);
         let (n, at, clear) = e
             .nearest_recent(Source::Range, ms(150), ms(140), 100_000_000, 0.0)
             .unwrap();
@@ -238,12 +317,12 @@ mod tests {
     #[test]
     fn two_epochs_interleaving_are_detected_and_counted_a_restart_is_not() {
         let mut e = Evidence::default();
-        assert!(!e.record(Source::Range, 1, ms(0), 1.0, false));
-        assert!(!e.record(Source::Range, 2, ms(100), 1.0, false)); // a restart
-        assert!(!e.record(Source::Range, 2, ms(200), 1.0, false));
+        assert!(!e.record(Source::Range, 1, ms(0), 1.0, false, 3.5));
+        assert!(!e.record(Source::Range, 2, ms(100), 1.0, false, 3.5)); // a restart
+        assert!(!e.record(Source::Range, 2, ms(200), 1.0, false, 3.5));
         assert!(!e.interleaving(Source::Range, ms(200), 1_000_000_000));
-        assert!(e.record(Source::Range, 1, ms(201), 6.0, false)); // back to epoch 1
-        assert!(e.record(Source::Range, 2, ms(300), 1.0, false));
+        assert!(e.record(Source::Range, 1, ms(201), 6.0, false, 3.5)); // back to epoch 1
+        assert!(e.record(Source::Range, 2, ms(300), 1.0, false, 3.5));
         assert!(e.interleaving(Source::Range, ms(900), 1_000_000_000));
         assert!(!e.interleaving(Source::Range, ms(1400), 1_000_000_000));
         assert!(!e.interleaving(Source::WheelchairCamera, ms(300), 1_000_000_000));
@@ -278,6 +357,37 @@ mod tests {
                 .with(Source::WheelchairCamera)
                 .with(Source::DroneCamera)
         );
+    }
+
+    #[test]
+    fn a_reading_farther_than_the_car_could_go_loses_it_until_it_is_seen_again() {
+        let mut e = Evidence::default();
+        e.record(Source::DroneCamera, 1, ms(0), 1.0, false, 3.5);
+        // 100 ms later clear to 1.6 m is within reach (1.0 + 0.35 + 0.3):
+        // the car may have left the range.
+        e.record(Source::DroneCamera, 1, ms(100), 1.6, true, 3.5);
+        assert!(e.lost(Source::DroneCamera).is_none());
+        e.record(Source::DroneCamera, 1, ms(133), 1.0, false, 3.5);
+        // Clear to 5 m 33 ms later: the car left the field, not the range.
+        e.record(Source::DroneCamera, 1, ms(166), 5.0, true, 3.5);
+        let l = e.lost(Source::DroneCamera).unwrap();
+        assert_eq!((l.time, l.distance), (ms(133), 1.0));
+        // The wheelchair camera sees a car at 1.2 m: found.
+        let mut cars = PerSource([None; 3]);
+        cars[Source::WheelchairCamera] = Some((ms(250), 1.2));
+        e.find_lost(&cars, 3.5);
+        assert!(e.lost(Source::DroneCamera).is_none());
+        // A car reading farther (the RSU's background) loses nothing.
+        e.record(Source::Range, 1, ms(0), 1.0, false, 3.5);
+        e.record(Source::Range, 1, ms(100), 10.0, false, 3.5);
+        assert!(e.lost(Source::Range).is_none());
+        // A clear view of a camera loses the car it saw at 0.3 m.
+        e.record(Source::WheelchairCamera, 1, ms(300), 0.3, false, 3.5);
+        e.record(Source::WheelchairCamera, 1, ms(333), 1.5, true, 3.5);
+        assert!(e.lost(Source::WheelchairCamera).is_some());
+        // Its own reading near the lost car finds it again.
+        e.record(Source::WheelchairCamera, 1, ms(366), 0.5, false, 3.5);
+        assert!(e.lost(Source::WheelchairCamera).is_none());
     }
 
     #[test]

@@ -7,6 +7,7 @@
 
 use crate::dataset::Run;
 use crossing_core::danger::Kinematics;
+use crossing_core::policy::Observed;
 use crossing_core::source::Source;
 use crossing_core::units::TimeNs;
 
@@ -30,6 +31,9 @@ pub struct StreamSample {
     pub time: TimeNs,
     /// The recorded state.
     pub state: Kinematics,
+    /// A car at the state's distance, or the road seen clear up to it (a
+    /// recorded table holds cars only).
+    pub observed: Observed,
 }
 
 /// All streams of a run merged in time order (ties in table order: RSU,
@@ -62,6 +66,7 @@ pub fn streams(run: &Run) -> Vec<StreamSample> {
                     seq: seq[i],
                     time: row.time(),
                     state,
+                    observed: Observed::Car,
                 });
                 seq[i] += 1;
             }

@@ -5,10 +5,10 @@
 //! arriving 1 ms after their stamp).
 
 use crate::dataset::Run;
-use crate::replay_streams::{streams, StreamSource};
+use crate::replay_streams::{streams, StreamSample, StreamSource};
 use crate::scenario::{simulate, ScenarioConfig, ScenarioKind};
 use crossing_core::danger::Kinematics;
-use crossing_core::policy::{Measurement, PolicyConfig};
+use crossing_core::policy::{Measurement, Observed, PolicyConfig};
 use crossing_core::safety::{assess, run_live, SafetyConfig, SafetyReport};
 use crossing_core::units::TimeNs;
 
@@ -23,9 +23,15 @@ pub type TruthSeries = Vec<(TimeNs, Kinematics)>;
 
 /// The measurements (with arrival times) and the truth of a run.
 pub fn events_of(run: &Run) -> (Arrivals, TruthSeries) {
+    events_of_streams(&streams(run))
+}
+
+/// The measurements (with arrival times) and the truth of published
+/// streams: a car with the sender's rates, a clear view without.
+pub fn events_of_streams(samples: &[StreamSample]) -> (Arrivals, TruthSeries) {
     let mut events = Vec::new();
     let mut truth = Vec::new();
-    for s in streams(run) {
+    for s in samples {
         match s.source {
             StreamSource::Onboard(src) => events.push((
                 s.time.saturating_add_ns(ARRIVAL_DELAY_NS),
@@ -35,8 +41,8 @@ pub fn events_of(run: &Run) -> (Arrivals, TruthSeries) {
                     seq: s.seq,
                     time: s.time,
                     distance: s.state.distance,
-                    kinematics: Some(s.state),
-                    observed: crossing_core::measurement::Observed::Car,
+                    kinematics: (s.observed == Observed::Car).then_some(s.state),
+                    observed: s.observed,
                 },
             )),
             StreamSource::Tracker => truth.push((s.time, s.state)),
@@ -61,8 +67,22 @@ pub fn assess_scene(
     cfg: PolicyConfig,
     s: &SafetyConfig,
 ) -> SafetyReport {
-    let sc = simulate(&ScenarioConfig::new(kind, seed));
-    assess_run(&format!("{kind}/{seed}"), &sc.run, cfg, s)
+    assess_scenario(&ScenarioConfig::new(kind, seed), cfg, s)
+}
+
+/// One simulated run of `scenario`, its streams as sim-bridge publishes them
+/// (clear observations included when its sensors report them).
+pub fn assess_scenario(
+    scenario: &ScenarioConfig,
+    cfg: PolicyConfig,
+    s: &SafetyConfig,
+) -> SafetyReport {
+    let sc = simulate(scenario);
+    let (events, truth) = events_of_streams(&sc.streams());
+    let end = sc.run.rows.last().map_or(TimeNs(0), |r| r.time());
+    let (decisions, _) = run_live(&events, cfg, end);
+    let case = format!("{}/{}", scenario.kind, scenario.seed);
+    assess(&case, &decisions, &truth, &cfg.danger, s)
 }
 
 /// Every scene ([`ScenarioKind::ALL`]) with seeds `1..=seeds`.

@@ -43,7 +43,7 @@ use crossing_core::units::{Meters, MetersPerSecond, MetersPerSecond2, TimeNs, TI
 
 use crate::hazard_scripts::{Script, ScriptEvent, ScriptKey};
 use crate::safety_cases::{Arrivals, ARRIVAL_DELAY_NS, SCRIPT_START_NS};
-use crate::scenario::{simulate, ScenarioConfig, ScenarioKind, SimSource};
+use crate::scenario::{simulate, ScenarioConfig, ScenarioKind, SimSource, SimView};
 
 /// The kinds of fault the fuzzer injects, one per script.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -71,11 +71,13 @@ pub enum FaultClass {
     BadValues,
     /// A single far outlier or a step.
     Jump,
+    /// A camera (or the drone) reports its view clear while it sees the car.
+    LyingClear,
 }
 
 impl FaultClass {
     /// Number of classes.
-    pub const COUNT: usize = 11;
+    pub const COUNT: usize = 12;
     /// Every class, in table order.
     pub const ALL: [FaultClass; FaultClass::COUNT] = [
         FaultClass::Silence,
@@ -89,6 +91,7 @@ impl FaultClass {
         FaultClass::EpochRestart,
         FaultClass::BadValues,
         FaultClass::Jump,
+        FaultClass::LyingClear,
     ];
 
     /// Position in [`FaultClass::ALL`].
@@ -110,6 +113,7 @@ impl FaultClass {
             FaultClass::EpochRestart => "epoch_restart",
             FaultClass::BadValues => "bad_values",
             FaultClass::Jump => "jump",
+            FaultClass::LyingClear => "lying_clear",
         }
     }
 }
@@ -172,6 +176,11 @@ pub enum Fault {
         /// The step (m).
         by_m: f64,
     },
+    /// Every message in the window is a clear observation up to `range_m`.
+    LyingClear {
+        /// The range claimed clear (m).
+        range_m: f64,
+    },
 }
 
 impl Fault {
@@ -189,6 +198,7 @@ impl Fault {
             Fault::EpochRestart => FaultClass::EpochRestart,
             Fault::BadValues { .. } => FaultClass::BadValues,
             Fault::Outlier { .. } | Fault::Step { .. } => FaultClass::Jump,
+            Fault::LyingClear { .. } => FaultClass::LyingClear,
         }
     }
 }
@@ -225,14 +235,17 @@ pub const RATE_KEYS: [ScriptKey; 3] = [
     ScriptKey::RsuEstimate,
 ];
 
+/// The keys that report clear observations (the cameras' estimates).
+pub const CLEAR_KEYS: [ScriptKey; 2] = [ScriptKey::WheelchairCamera, ScriptKey::Drone];
+
 /// Where a script is cut from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Scene {
     /// A simulator scene.
     Sim(ScenarioKind),
-    /// A car standing 60 m away, out of every sensor's range: the RSU reads
-    /// its background at 6 m every 100 ms, the cameras are silent.
+    /// The simulator's empty road ([`ScenarioKind::EmptyRoad`]): the RSU
+    /// reads its background, the cameras see no car.
     EmptyRoad,
 }
 
@@ -419,6 +432,9 @@ pub fn apply(spec: &FaultSpec, honest: &[Honest]) -> Vec<ScriptEvent> {
                 }
             }
             Fault::Step { by_m } => e.distance = (e.distance + by_m).max(0.0),
+            Fault::LyingClear { range_m } => {
+                (e.clear, e.distance, e.speed, e.acceleration) = (true, range_m, None, None)
+            }
         }
         out.push(e);
     }
@@ -437,9 +453,10 @@ pub struct SceneTrack {
     pub duration_ms: i64,
 }
 
-fn honest_of(key: ScriptKey, at_ms: i64, raw: f64, state: &Kinematics) -> Honest {
+fn honest_of(key: ScriptKey, at_ms: i64, raw: f64, state: &Kinematics, clear: bool) -> Honest {
     let mut e = ev(at_ms, key, raw, 0);
-    if key == ScriptKey::Drone || key == ScriptKey::Truth {
+    e.clear = clear;
+    if !clear && (key == ScriptKey::Drone || key == ScriptKey::Truth) {
         e.speed = Some(state.speed.0);
         e.acceleration = Some(state.acceleration.0);
     }
@@ -456,26 +473,26 @@ fn honest_of(key: ScriptKey, at_ms: i64, raw: f64, state: &Kinematics) -> Honest
 /// Builds the track of `scene` with simulator seed `seed`; dangerous means
 /// as [`assess`] judges it with `p`.
 pub fn scene_track(scene: Scene, seed: u64, p: &DangerParams) -> SceneTrack {
-    let (honest, duration_ms) = match scene {
-        Scene::Sim(kind) => {
-            let sc = simulate(&ScenarioConfig::new(kind, seed));
-            let honest = sc
-                .samples
-                .iter()
-                .map(|s| {
-                    let key = match s.source {
-                        SimSource::Range => ScriptKey::Rsu,
-                        SimSource::WheelchairCamera => ScriptKey::WheelchairCamera,
-                        SimSource::DroneCamera => ScriptKey::Drone,
-                        SimSource::Tracker => ScriptKey::Truth,
-                    };
-                    honest_of(key, s.time.0 / 1_000_000, s.raw_distance.0, &s.state)
-                })
-                .collect();
-            (honest, (sc.config.duration_s * 1000.0) as i64)
-        }
-        Scene::EmptyRoad => (empty_road(6000), 6000),
+    let kind = match scene {
+        Scene::Sim(kind) => kind,
+        Scene::EmptyRoad => ScenarioKind::EmptyRoad,
     };
+    let sc = simulate(&ScenarioConfig::new(kind, seed));
+    let honest: Vec<Honest> = sc
+        .samples
+        .iter()
+        .map(|s| {
+            let key = match s.source {
+                SimSource::Range => ScriptKey::Rsu,
+                SimSource::WheelchairCamera => ScriptKey::WheelchairCamera,
+                SimSource::DroneCamera => ScriptKey::Drone,
+                SimSource::Tracker => ScriptKey::Truth,
+            };
+            let clear = s.view == SimView::Clear;
+            honest_of(key, s.time.0 / 1_000_000, s.raw_distance.0, &s.state, clear)
+        })
+        .collect();
+    let duration_ms = (sc.config.duration_s * 1000.0) as i64;
     let mut onsets_ms = Vec::new();
     let mut was = false;
     for h in honest.iter().filter(|h| h.event.key == ScriptKey::Truth) {
@@ -499,23 +516,6 @@ fn truth_kinematics(e: &ScriptEvent) -> Kinematics {
         speed: MetersPerSecond(e.speed.unwrap_or(0.0)),
         acceleration: MetersPerSecond2(e.acceleration.unwrap_or(0.0)),
     }
-}
-
-/// The empty road: RSU background 6 m every 100 ms, truth 60 m standing every 33 ms.
-fn empty_road(duration_ms: i64) -> Vec<Honest> {
-    let still = Kinematics {
-        distance: Meters(60.0),
-        speed: MetersPerSecond(0.0),
-        acceleration: MetersPerSecond2(0.0),
-    };
-    let rsu = (0..=duration_ms / 100).map(|i| (i * 100, ScriptKey::Rsu, 6.0));
-    let truth = (0..=duration_ms / 33).map(|i| (i * 33, ScriptKey::Truth, 60.0));
-    let mut v: Vec<Honest> = rsu
-        .chain(truth)
-        .map(|(t, k, d)| honest_of(k, t, d, &still))
-        .collect();
-    v.sort_by_key(|h| h.event.at_ms);
-    v
 }
 
 /// Simulated scenes kept per (scene, simulator seed).
@@ -563,7 +563,7 @@ fn cut(track: &SceneTrack, start: i64, len: i64, rsu: ScriptKey) -> Vec<Honest> 
         .map(|h| {
             let mut h = *h;
             h.event.at_ms -= start;
-            if h.event.key == ScriptKey::Rsu && rsu == ScriptKey::RsuEstimate {
+            if h.event.key == ScriptKey::Rsu && rsu == ScriptKey::RsuEstimate && !h.event.clear {
                 h.event.key = ScriptKey::RsuEstimate;
                 h.event.speed = Some(h.speed);
                 h.event.acceleration = Some(h.acceleration);
@@ -603,6 +603,9 @@ fn pick_fault(rng: &mut ChaCha8Rng, class: FaultClass) -> Fault {
         FaultClass::BadValues => Fault::BadValues {
             value: [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -0.5][rng.random_range(0..4)],
         },
+        FaultClass::LyingClear => Fault::LyingClear {
+            range_m: rng.random_range(1.0..21.0),
+        },
         FaultClass::Jump => {
             if rng.random_bool(0.5) {
                 Fault::Outlier {
@@ -629,6 +632,8 @@ pub fn generate(seed: u64, index: u64, pool: &mut ScenePool, p: &DangerParams) -
     let class = FaultClass::ALL[rng.random_range(0..FaultClass::COUNT)];
     let key = if class == FaultClass::LyingRates {
         RATE_KEYS[rng.random_range(0..RATE_KEYS.len())]
+    } else if class == FaultClass::LyingClear {
+        CLEAR_KEYS[rng.random_range(0..CLEAR_KEYS.len())]
     } else {
         FAULTY_KEYS[rng.random_range(0..FAULTY_KEYS.len())]
     };

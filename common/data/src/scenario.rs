@@ -61,8 +61,10 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::dataset::{Cell, Row, Run};
+use crate::replay_streams::{StreamSample, StreamSource};
 use crossing_core::danger::Kinematics;
 use crossing_core::kinematics::{EstimatorConfig, KinematicsEstimator};
+use crossing_core::policy::Observed;
 use crossing_core::source::{PerSource, Source};
 use crossing_core::units::{Meters, Tick, TimeNs};
 
@@ -86,10 +88,13 @@ pub enum ScenarioKind {
     /// Two cars, one after the other; the distance is to the nearest car
     /// that has not yet passed the crossing.
     TwoCars,
+    /// No car comes: the only car stands 60 m up the road, out of every
+    /// sensor's range (not in [`ScenarioKind::ALL`]).
+    EmptyRoad,
 }
 
 impl ScenarioKind {
-    /// Every kind, in documentation order.
+    /// Every scene with a car coming, in documentation order.
     pub const ALL: [ScenarioKind; 6] = [
         ScenarioKind::Passing,
         ScenarioKind::Braking,
@@ -108,6 +113,7 @@ impl ScenarioKind {
             ScenarioKind::StopAndGo => "stop_and_go",
             ScenarioKind::FarStart => "far_start",
             ScenarioKind::TwoCars => "two_cars",
+            ScenarioKind::EmptyRoad => "empty_road",
         }
     }
 }
@@ -123,11 +129,12 @@ impl std::str::FromStr for ScenarioKind {
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         ScenarioKind::ALL
             .into_iter()
+            .chain([ScenarioKind::EmptyRoad])
             .find(|k| k.name() == s)
             .ok_or_else(|| {
                 format!(
                     "unknown scenario `{s}` (expected passing, braking, accelerating, \
-                     stop_and_go, far_start or two_cars)"
+                     stop_and_go, far_start, two_cars or empty_road)"
                 )
             })
     }
@@ -150,6 +157,9 @@ pub struct RangeSensorModel {
     /// How much less than the tracker's centre-to-centre distance it reads
     /// (hull to hull, m). The recorded run shows 0.03–0.2 m.
     pub body_offset_m: f64,
+    /// What it reads with no car in its cone (m): a ToF always returns a
+    /// range, robomaster_ros its `max_range` when nothing is near.
+    pub background_m: f64,
 }
 
 impl Default for RangeSensorModel {
@@ -161,6 +171,7 @@ impl Default for RangeSensorModel {
             sigma_fraction: 0.05,
             readings: 4,
             body_offset_m: 0.1,
+            background_m: 10.0,
         }
     }
 }
@@ -250,6 +261,12 @@ pub struct SensorConfig {
     pub drone_camera: CameraModel,
     /// The tracker.
     pub tracker: TrackerModel,
+    /// Whether the sensors report what they looked at when they saw no car:
+    /// the RSU its background, a camera a clear observation up to its range.
+    /// Off by default except on the empty road (docs/safety.md, "Clear
+    /// observations": the cameras' views have blind spots the decider does
+    /// not model).
+    pub report_clear: bool,
 }
 
 impl SensorConfig {
@@ -260,6 +277,7 @@ impl SensorConfig {
             wheelchair_camera: CameraModel::wheelchair(),
             drone_camera: CameraModel::drone(),
             tracker: TrackerModel::default(),
+            report_clear: false,
         }
     }
 }
@@ -346,6 +364,15 @@ impl ScenarioConfig {
             },
             ScenarioKind::TwoCars => ScenarioConfig {
                 duration_s: 9.0,
+                ..base
+            },
+            ScenarioKind::EmptyRoad => ScenarioConfig {
+                start_along_m: 60.0,
+                speed_mps: 0.0,
+                sensors: SensorConfig {
+                    report_clear: true,
+                    ..base.sensors
+                },
                 ..base
             },
         }
@@ -494,7 +521,7 @@ fn motions(cfg: &ScenarioConfig) -> Vec<Motion> {
     let v = cfg.speed_mps;
     let lat = cfg.lateral_offset_m;
     match cfg.kind {
-        ScenarioKind::Passing | ScenarioKind::FarStart => {
+        ScenarioKind::Passing | ScenarioKind::FarStart | ScenarioKind::EmptyRoad => {
             vec![Motion::builder(0.0, s0, v).finish(0.0)]
         }
         ScenarioKind::Braking => vec![Motion::builder(0.0, s0, v)
@@ -632,6 +659,18 @@ impl From<Source> for SimSource {
     }
 }
 
+/// What one delivery saw.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SimView {
+    /// The car, at the raw distance.
+    Car,
+    /// The RSU with no car in its cone: its background range.
+    Background,
+    /// A camera frame without a detection: clear up to the raw distance.
+    Clear,
+}
+
 /// One raw delivery of one source, as a live sensor node would publish it.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SimSample {
@@ -640,8 +679,11 @@ pub struct SimSample {
     /// Which source delivered it.
     pub source: SimSource,
     /// The raw measured distance (m): RSU minimum of four, camera triangle
-    /// similarity, tracker truth.
+    /// similarity, tracker truth; the background or the clear range.
     pub raw_distance: Meters,
+    /// A car, the RSU's background or a camera's clear view. Only cars
+    /// enter the dataset-layout table.
+    pub view: SimView,
     /// The source's state after this sample, from its
     /// [`KinematicsEstimator`] (smoothed distance, approach speed, acceleration).
     pub state: Kinematics,
@@ -690,8 +732,12 @@ fn instants(rng: &mut ChaCha8Rng, rate_hz: f64, duration_s: f64) -> Vec<TimeNs> 
         .collect()
 }
 
-/// The RSU's raw measurements: (time, minimum of the readings).
-fn range_raw(cfg: &ScenarioConfig, truth: &Truth) -> Vec<(TimeNs, f64)> {
+/// A raw delivery: (time, distance, what it saw).
+type Raw = (TimeNs, f64, SimView);
+
+/// The RSU's raw measurements: (time, minimum of the readings), its
+/// background when no car is in its cone (with `report_clear`).
+fn range_raw(cfg: &ScenarioConfig, truth: &Truth) -> Vec<Raw> {
     let m = cfg.sensors.range;
     let mut rng = rng_for(cfg.seed, SimSource::Range);
     let mut out = Vec::new();
@@ -699,13 +745,17 @@ fn range_raw(cfg: &ScenarioConfig, truth: &Truth) -> Vec<(TimeNs, f64)> {
         // Draw the readings whatever the geometry, so that the noise of one
         // sample does not depend on whether earlier ones saw the car.
         let noise: Vec<f64> = (0..m.readings.max(1)).map(|_| gaussian(&mut rng)).collect();
+        let background =
+            (cfg.sensors.report_clear).then_some((t, m.background_m, SimView::Background));
         let Some(g) = truth.at(t.as_secs()) else {
+            out.extend(background);
             continue;
         };
         let hull = (g.distance_m - m.body_offset_m).max(0.0);
         let in_cone =
             g.along_m > 0.0 && g.edge_bearing_deg(cfg.car_half_width_m) <= m.fov_deg / 2.0;
-        if !in_cone || hull > m.max_range_m {
+        if !in_cone || hull > m.max_range_m.min(m.background_m) {
+            out.extend(background);
             continue;
         }
         let reading = noise
@@ -713,19 +763,18 @@ fn range_raw(cfg: &ScenarioConfig, truth: &Truth) -> Vec<(TimeNs, f64)> {
             .map(|z| (hull * (1.0 + m.sigma_fraction * z)).max(0.0))
             .fold(f64::INFINITY, f64::min);
         if reading <= m.max_range_m {
-            out.push((t, reading));
+            out.push((t, reading, SimView::Car));
+        } else {
+            out.extend(background);
         }
     }
     out
 }
 
-/// A camera's raw measurements: (time, triangle-similarity distance).
-fn camera_raw(
-    cfg: &ScenarioConfig,
-    truth: &Truth,
-    source: SimSource,
-    m: &CameraModel,
-) -> Vec<(TimeNs, f64)> {
+/// A camera's raw measurements: (time, triangle-similarity distance), a
+/// clear view up to its range for a frame without a detection (with
+/// `report_clear`; a missed car is such a frame too).
+fn camera_raw(cfg: &ScenarioConfig, truth: &Truth, source: SimSource, m: &CameraModel) -> Vec<Raw> {
     let mut rng = rng_for(cfg.seed, source);
     let scale = 1.0 + m.scale_sigma * gaussian(&mut rng);
     let wf = m.object_width_m * m.focal_px;
@@ -733,34 +782,43 @@ fn camera_raw(
     for t in instants(&mut rng, m.rate_hz, cfg.duration_s) {
         let miss = rng.random::<f64>() < m.miss_probability;
         let jitter = m.jitter_px * gaussian(&mut rng);
+        let clear = (cfg.sensors.report_clear).then_some((t, m.max_range_m, SimView::Clear));
         let Some(g) = truth.at(t.as_secs()) else {
+            out.extend(clear);
             continue;
         };
         let in_view = g.along_m > 0.0 && g.bearing_deg() <= m.fov_deg / 2.0;
         if miss || !in_view || g.distance_m > m.max_range_m || g.distance_m <= 0.0 {
+            out.extend(clear);
             continue;
         }
         // The box the detector would draw for a car seen at `scale`·d.
         let width_px = wf / (g.distance_m * scale) + jitter;
         if width_px <= 1.0 {
+            out.extend(clear);
             continue;
         }
-        out.push((t, wf / width_px));
+        out.push((t, wf / width_px, SimView::Car));
     }
     out
 }
 
 /// The tracker's raw measurements: exact distances.
-fn tracker_raw(cfg: &ScenarioConfig, truth: &Truth) -> Vec<(TimeNs, f64)> {
+fn tracker_raw(cfg: &ScenarioConfig, truth: &Truth) -> Vec<Raw> {
     let mut rng = rng_for(cfg.seed, SimSource::Tracker);
     instants(&mut rng, cfg.sensors.tracker.rate_hz, cfg.duration_s)
         .into_iter()
-        .filter_map(|t| truth.at(t.as_secs()).map(|g| (t, g.distance_m)))
+        .filter_map(|t| {
+            truth
+                .at(t.as_secs())
+                .map(|g| (t, g.distance_m, SimView::Car))
+        })
         .collect()
 }
 
-/// Runs each source's raw stream through its estimator.
-fn process(source: SimSource, raw: &[(TimeNs, f64)]) -> Vec<SimSample> {
+/// Runs each source's raw stream of cars through its estimator; a
+/// background or a clear view keeps its distance, with no speed.
+fn process(source: SimSource, raw: &[Raw]) -> Vec<SimSample> {
     let cfg = match source.onboard() {
         Some(s) => EstimatorConfig::published(s),
         // The tracker's kinematics are unsmoothed.
@@ -771,11 +829,20 @@ fn process(source: SimSource, raw: &[(TimeNs, f64)]) -> Vec<SimSample> {
     };
     let mut est = KinematicsEstimator::new(cfg);
     raw.iter()
-        .filter_map(|&(time, d)| {
-            est.push(time, Meters(d)).ok().map(|state| SimSample {
+        .filter_map(|&(time, d, view)| {
+            let state = match view {
+                SimView::Car => est.push(time, Meters(d)).ok()?,
+                SimView::Background | SimView::Clear => Kinematics {
+                    distance: Meters(d),
+                    speed: crossing_core::units::MetersPerSecond(0.0),
+                    acceleration: crossing_core::units::MetersPerSecond2(0.0),
+                },
+            };
+            Some(SimSample {
                 time,
                 source,
                 raw_distance: Meters(d),
+                view,
                 state,
             })
         })
@@ -788,7 +855,7 @@ fn resample(label: String, duration_s: f64, samples: &[SimSample]) -> Run {
     let n = (last + 1) as usize;
     // Per source (table order of SimSource), per tick: the last delivery.
     let mut delivered: [Vec<Option<Kinematics>>; 4] = std::array::from_fn(|_| vec![None; n]);
-    for s in samples {
+    for s in samples.iter().filter(|s| s.view == SimView::Car) {
         let tick = Tick::containing(s.time).0;
         if (0..=last).contains(&tick) {
             let slot = SimSource::ALL
@@ -862,6 +929,52 @@ pub fn simulate(cfg: &ScenarioConfig) -> Scenario {
 }
 
 impl Scenario {
+    /// Every delivery as the stream sim-bridge publishes for it — the
+    /// cars, the RSU's background and the cameras' clear views — on the
+    /// 10 ms grid the table uses (the last delivery of each tick, stamped
+    /// at the tick), with the truth as the tracker's stream.
+    pub fn streams(&self) -> Vec<StreamSample> {
+        let mut out: Vec<StreamSample> = Vec::new();
+        let mut seq = [0u64; 4];
+        let mut last_tick: [Option<Tick>; 4] = [None; 4];
+        for x in &self.samples {
+            let i = SimSource::ALL
+                .iter()
+                .position(|s| *s == x.source)
+                .unwrap_or(0);
+            let tick = Tick::containing(x.time);
+            let sample = StreamSample {
+                source: match x.source.onboard() {
+                    Some(s) => StreamSource::Onboard(s),
+                    None => StreamSource::Tracker,
+                },
+                seq: seq[i],
+                time: tick.time(),
+                state: x.state,
+                observed: if x.view == SimView::Clear {
+                    Observed::Clear
+                } else {
+                    Observed::Car
+                },
+            };
+            if last_tick[i] == Some(tick) {
+                // The table keeps a tick's last delivery: so does the stream.
+                if let Some(prev) = out.iter_mut().rev().find(|p| p.source == sample.source) {
+                    *prev = StreamSample {
+                        seq: prev.seq,
+                        ..sample
+                    };
+                }
+                continue;
+            }
+            last_tick[i] = Some(tick);
+            seq[i] += 1;
+            out.push(sample);
+        }
+        out.sort_by_key(|x| x.time);
+        out
+    }
+
     /// The samples of one source, in time order.
     pub fn samples_of(&self, source: SimSource) -> impl Iterator<Item = &SimSample> + '_ {
         self.samples.iter().filter(move |s| s.source == source)

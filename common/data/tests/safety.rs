@@ -111,3 +111,40 @@ fn published_rmse_column_unchanged() {
         assert!((got - want).abs() < 0.00005, "{name}: {got}");
     }
 }
+
+/// With the sensors reporting what they looked at (the RSU its background,
+/// the cameras clear views), every scene stays free of unsafe CROSS, and the
+/// empty road is crossed once the first samples are in.
+#[test]
+fn clear_observations_keep_every_scene_safe_and_the_empty_road_crossed() {
+    use crossing_data::safety_cases::assess_scenario;
+    use crossing_data::scenario::{ScenarioConfig, ScenarioKind};
+    let cfg = PolicyConfig::default();
+    let s = SafetyConfig::default();
+    for kind in ScenarioKind::ALL {
+        let mut total = (0usize, 0.0, 0.0);
+        for seed in 1..=10 {
+            let mut sc = ScenarioConfig::new(kind, seed);
+            sc.sensors.report_clear = true;
+            let r = assess_scenario(&sc, cfg, &s);
+            assert_eq!(r.unsafe_cross_ticks, 0, "{}", r.to_text());
+            let safe = (r.ticks - r.dangerous_ticks) as f64;
+            total.0 += r.unsafe_cross_ticks;
+            total.1 += r.needless_wait_share.unwrap_or(0.0) * safe;
+            total.2 += safe;
+        }
+        println!(
+            "{kind} x10 with clear observations: needless WAIT {:.3}",
+            total.1 / total.2
+        );
+    }
+    for seed in 1..=10 {
+        let r = assess_scenario(&ScenarioConfig::new(ScenarioKind::EmptyRoad, seed), cfg, &s);
+        assert_eq!(r.dangerous_ticks, 0);
+        // Settling: two RSU samples (up to 200 ms) and 100 ms after the
+        // first mode: at most 35 of the 601 ticks.
+        let cross = r.confusion.true_negative;
+        println!("empty_road/{seed}: CROSS on {cross} of {} ticks", r.ticks);
+        assert!(cross * 100 >= (r.ticks - 35) * 95, "{}", r.to_text());
+    }
+}

@@ -310,9 +310,10 @@ impl Decider {
     /// speed is known and may support CROSS, and the tick's raw samples.
     fn record_delivery(&mut self, m: &Measurement, t: TimeNs, tick: Tick) {
         let clear = m.observed == Observed::Clear;
+        let v = self.cfg.worst_case_speed;
         if self
             .evidence
-            .record(m.source, m.epoch, t, m.distance.0, clear)
+            .record(m.source, m.epoch, t, m.distance.0, clear, v)
         {
             self.counters.interleaved[m.source] += 1;
         }

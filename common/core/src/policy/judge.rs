@@ -34,6 +34,9 @@ pub(super) struct Judged {
     /// Per fresh source: the admitted time of the sample its judgement rests
     /// on (the nearest of its recent samples; the hold counts from it).
     pub(super) origin: PerSource<Option<TimeNs>>,
+    /// Per fresh source whose newest sample is a car: its admitted time and
+    /// raw distance (what may find a lost car).
+    pub(super) cars: PerSource<Option<(TimeNs, f64)>>,
     /// The fresh sources whose newest sample is a clear observation.
     pub(super) clear: SourceSet,
     /// Rule 6a: the silent sources whose last car no covering source has
@@ -164,6 +167,9 @@ impl Decider {
             }
         }
         j.seen[s] = Some((time, judged.distance.0));
+        if !l.clear {
+            j.cars[s] = Some((l.time, l.raw));
+        }
         let dangerous = vetoes(p, &judged, l.speed_known);
         if dangerous && saw_car {
             j.vetoes = j.vetoes.with(s);
@@ -182,8 +188,18 @@ impl Decider {
     /// the worst-case speed since, vetoes while no source that agreed with
     /// it reports (a car seen does not vanish with its sensor).
     fn unanswered_vetoes(&self, s: Source, time: TimeNs, fresh: SourceSet) -> bool {
-        let Some(placed) = self.evidence.unanswered(s, fresh) else {
+        let lost = self.evidence.lost(s);
+        let Some(placed) = self.evidence.unanswered(s, fresh).or(lost) else {
             return false;
+        };
+        let placed = match lost {
+            Some(l)
+                if l.worst_at(time, self.cfg.worst_case_speed)
+                    < placed.worst_at(time, self.cfg.worst_case_speed) =>
+            {
+                l
+            }
+            _ => placed,
         };
         let v = self.cfg.worst_case_speed;
         let judged = Kinematics {

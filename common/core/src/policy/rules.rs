@@ -50,6 +50,7 @@ impl Decider {
         };
         let j = self.judge(time, t, &mut input);
         self.evidence.place(&j.seen);
+        self.evidence.find_lost(&j.cars, self.cfg.worst_case_speed);
         let drone_ok = self.drone_feeds(&j);
         self.withhold_feeds(drone_ok, &mut input);
         let (full, local) = self.step_engines(t, &input);
