@@ -30,6 +30,8 @@ CRATES = {
     "crossing_core": "common/core/src",
     "crossing_wire": "common/wire/src",
     "crossing_data": "common/data/src",
+    "crossing_record": "common/record/src",
+    "sim_bridge": "sim-bridge/src",
     "crossing_vision": "common/vision/src",
     "crossing_net": "common/net/src",
     "crossing_ros2": "common/ros2/src",

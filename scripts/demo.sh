@@ -7,7 +7,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/setup.sh
-cargo build --release --workspace --all-features --bins
+# The build scripts/test.sh makes (all targets): either command after the
+# other compiles nothing (a `--bins` build resolves features differently).
+cargo build --release --workspace --all-features --all-targets
 B=target/release
 SCENARIO="${1:-passing}"
 OUT="${OUT:-demo-out}"

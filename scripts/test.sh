@@ -11,6 +11,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/setup.sh
+# Every path, module and section the README and docs/ name exists; no
+# narration of history in them or in the sources.
+bash scripts/check-docs.sh
 # All targets, so that `cargo test` below reuses every artifact (building
 # only the binaries would resolve features differently and rebuild Zenoh).
 cargo build --release --workspace --all-features --all-targets
