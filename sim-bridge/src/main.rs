@@ -5,7 +5,7 @@
 
 use clap::{Parser, Subcommand};
 use sim_bridge::feed::{hostile, inject, render, replay, simulate};
-use sim_bridge::lab::{faultlab, filtered_fusion, latency, safety};
+use sim_bridge::lab::{faultlab, filtered_fusion, fuzz_safety, latency, safety};
 use sim_bridge::observe::{record, router, status};
 use sim_bridge::ros2::{bag, bridge, to_mcap};
 
@@ -55,6 +55,8 @@ enum Command {
     Inject(inject::InjectArgs),
     /// The live policy's safety per case: recorded run, scenes x seeds, hazard scripts.
     Safety(safety::SafetyArgs),
+    /// Search for single faults that make the live policy cross unsafely: generated fault scripts judged against the truth.
+    FuzzSafety(fuzz_safety::FuzzSafetyArgs),
     /// (used by `latency`) publish timestamped probes for the bare-Zenoh floor.
     #[command(hide = true)]
     ProbePub(latency::ProbePubArgs),
@@ -84,6 +86,7 @@ fn main() -> anyhow::Result<()> {
         Command::ToMcap(a) => to_mcap::run(a),
         Command::Inject(a) => rt.block_on(inject::run(a)),
         Command::Safety(a) => safety::run(a),
+        Command::FuzzSafety(a) => fuzz_safety::run_fuzz(a),
         Command::ProbePub(a) => rt.block_on(latency::probe_pub(a)),
     }
 }

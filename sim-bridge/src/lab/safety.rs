@@ -1,6 +1,7 @@
 //! `sim-bridge safety`: the live policy's safety in terms of the truth, per
-//! case — the recorded run replayed live, every simulator scene with N seeds,
-//! and every hand-made hazard script — with the core's metric
+//! case — the recorded run replayed live, every simulator scene with N seeds
+//! (the empty road too, and each car scene again with the sensors reporting
+//! clear observations, `+clear`), and every hand-made hazard script — with the core's metric
 //! ([`crossing_core::safety`]) over the case list of
 //! [`crossing_data::safety_cases`].
 //!
@@ -18,8 +19,8 @@ use crossing_core::metrics::Confusion;
 use crossing_core::policy::PolicyConfig;
 use crossing_core::safety::{SafetyConfig, SafetyReport};
 use crossing_data::hazard_scripts::{builtin, BUILTIN};
-use crossing_data::safety_cases::{assess_run, assess_scene, assess_script};
-use crossing_data::scenario::ScenarioKind;
+use crossing_data::safety_cases::{assess_run, assess_scenario, assess_scene, assess_script};
+use crossing_data::scenario::{ScenarioConfig, ScenarioKind};
 use serde::Serialize;
 
 /// `sim-bridge safety` options.
@@ -140,11 +141,24 @@ pub fn rows(
             &[assess_run("recorded run", &run, cfg, &s)],
         ));
     }
-    for k in ScenarioKind::ALL {
+    for k in ScenarioKind::ALL
+        .into_iter()
+        .chain([ScenarioKind::EmptyRoad])
+    {
         let rs: Vec<SafetyReport> = (1..=seeds)
             .map(|seed| assess_scene(k, seed, cfg, &s))
             .collect();
         out.push(pool(format!("{k} x{seeds}"), "scene", &rs));
+    }
+    for k in ScenarioKind::ALL {
+        let rs: Vec<SafetyReport> = (1..=seeds)
+            .map(|seed| {
+                let mut sc = ScenarioConfig::new(k, seed);
+                sc.sensors.report_clear = true;
+                assess_scenario(&sc, cfg, &s)
+            })
+            .collect();
+        out.push(pool(format!("{k}+clear x{seeds}"), "scene", &rs));
     }
     for name in BUILTIN {
         if let Some(script) = builtin(name) {
