@@ -1,5 +1,8 @@
 //! The drone agent without its transport: a camera estimate in, the
-//! estimate with approach speed and acceleration out.
+//! estimate with approach speed and acceleration out. A clear observation
+//! (no car within the camera's range) is forwarded as clear, without rates,
+//! and restarts the kinematics estimator: the next car is a new run whose
+//! speed starts unknown.
 //!
 //! Live, [`DroneCore::on_payload`] decodes a payload from the drone camera's
 //! estimate key, records it as a [`DroneInputEvent`] and applies it;
@@ -10,6 +13,7 @@
 //! Not here: Zenoh, files, the camera pipeline (a process of its own).
 
 use crossing_core::kinematics::{EstimatorConfig, KinematicsEstimator};
+use crossing_core::policy::Observed;
 use crossing_core::units::{Meters, TimeNs};
 use crossing_core::Source;
 use crossing_record::record::DroneInputEvent;
@@ -30,8 +34,10 @@ pub trait Outputs {
 pub struct DroneStatus {
     /// Payloads received.
     pub received: u64,
-    /// Estimates produced for publication.
+    /// Estimates produced for publication (cars and clear observations).
     pub produced: u64,
+    /// Of those, clear observations.
+    pub clear_forwarded: u64,
     /// Refused payloads by reason.
     pub refused: BTreeMap<&'static str, u64>,
     /// Samples the estimator refused (e.g. too close in time).
@@ -106,6 +112,12 @@ impl DroneCore {
             return None;
         }
         self.last_input_ns = Some(input.time_ns);
+        if input.observed == Observed::Clear {
+            self.estimator =
+                KinematicsEstimator::new(EstimatorConfig::published(Source::DroneCamera));
+            self.status.clear_forwarded += 1;
+            return Some(self.produce(now_ns, input, None));
+        }
         let rates = match input.rates {
             Some(r) => r,
             None => match self
@@ -119,6 +131,16 @@ impl DroneCore {
                 }
             },
         };
+        Some(self.produce(now_ns, input, Some(rates)))
+    }
+
+    /// The drone's estimate of `input` (its own epoch and sequence).
+    fn produce(
+        &mut self,
+        now_ns: i64,
+        input: &DistanceEstimate,
+        rates: Option<(f64, f64)>,
+    ) -> DistanceEstimate {
         let out = DistanceEstimate {
             source: Source::DroneCamera,
             epoch: self.epoch,
@@ -126,13 +148,13 @@ impl DroneCore {
             time_ns: input.time_ns,
             published_ns: now_ns,
             distance: input.distance,
-            rates: Some(rates),
+            rates,
             detection: input.detection,
-            observed: crossing_core::policy::Observed::Car,
+            observed: input.observed,
         };
         self.seq += 1;
         self.status.produced += 1;
-        Some(out)
+        out
     }
 
     /// What has been counted so far.
@@ -183,7 +205,7 @@ mod tests {
             distance: d,
             rates: None,
             detection: Some((40.0, 0.9)),
-            observed: crossing_core::policy::Observed::Car,
+            observed: Observed::Car,
         })
     }
 
@@ -204,6 +226,67 @@ mod tests {
         assert_eq!(last.seq as usize, out.estimates.len() - 1);
         let (v, _) = last.rates.unwrap();
         assert!((v - 1.0).abs() < 0.1, "speed {v}");
+    }
+
+    fn clear(seq: u64, t_ms: i64, r: f64) -> Vec<u8> {
+        wire::encode(&DistanceEstimate {
+            source: Source::DroneCamera,
+            epoch: 7,
+            seq,
+            time_ns: t_ms * 1_000_000,
+            published_ns: 0,
+            distance: r,
+            rates: None,
+            detection: None,
+            observed: Observed::Clear,
+        })
+    }
+
+    #[test]
+    fn a_clear_observation_is_forwarded_clear_and_restarts_the_estimator() {
+        let mut core = DroneCore::new(5);
+        let mut out = Collect::default();
+        let mut t = 0i64;
+        for i in 0..20u64 {
+            t = i as i64 * 33;
+            let d = 8.0 - 0.066 * i as f64;
+            core.on_payload(&camera(i, t, d), TimeNs(t * 1_000_000), &mut out);
+        }
+        assert!(out.estimates.last().unwrap().rates.unwrap().0 > 1.5);
+        t += 33;
+        core.on_payload(&clear(20, t, 5.54), TimeNs(t * 1_000_000), &mut out);
+        let c = *out.estimates.last().unwrap();
+        assert_eq!(c.observed, Observed::Clear);
+        assert_eq!((c.rates, c.detection, c.distance), (None, None, 5.54));
+        assert_eq!((c.epoch, c.seq as usize), (5, out.estimates.len() - 1));
+        assert_eq!(core.status().clear_forwarded, 1);
+        assert_eq!(core.status().produced as usize, out.estimates.len());
+        // The next car starts a new run: what a fresh core makes of it.
+        t += 33;
+        core.on_payload(&camera(21, t, 3.0), TimeNs(t * 1_000_000), &mut out);
+        let mut fresh = DroneCore::new(5);
+        let mut fresh_out = Collect::default();
+        fresh.on_payload(&camera(21, t, 3.0), TimeNs(t * 1_000_000), &mut fresh_out);
+        let next = out.estimates.last().unwrap();
+        assert_eq!(next.observed, Observed::Car);
+        assert_eq!(next.rates, fresh_out.estimates[0].rates);
+        let (replayed, _) = replay(&out.inputs, 5);
+        assert_eq!(replayed, out.estimates, "clear observations replay");
+    }
+
+    #[test]
+    fn a_recording_without_observed_loads_as_cars() {
+        let event = DroneInputEvent::Estimate {
+            now_ns: 5,
+            estimate: wire::decode(&camera(0, 4, 3.0)).unwrap(),
+        };
+        let mut v = serde_json::to_value(&event).unwrap();
+        let old = v["estimate"].as_object_mut().expect("an estimate event");
+        assert!(old.remove("observed").is_some(), "{old:?}");
+        let e: DroneInputEvent = serde_json::from_value(v).expect("an older line loads");
+        assert_eq!(e, event, "observed defaults to car");
+        let (out, _) = replay(&[e], 0);
+        assert_eq!(out[0].observed, Observed::Car);
     }
 
     #[test]

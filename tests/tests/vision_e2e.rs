@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Duration;
 
-use crossing_core::policy::{Mode, PolicyConfig};
+use crossing_core::policy::{Mode, Observed, PolicyConfig};
 use crossing_core::Source;
 use crossing_tests::rig::{Endpoints, Recording};
 use crossing_tests::{bin, dataset_path, serial, strings, temp_dir, wait_until, Proc};
@@ -22,11 +22,14 @@ fn read_json(p: &Path) -> Option<Value> {
     serde_json::from_slice(&std::fs::read(p).ok()?).ok()
 }
 
+/// The car estimates of a `--dump` file (clear observations left out:
+/// tests/tests/clear_observations.rs checks those).
 fn read_dump(p: &Path) -> Vec<Value> {
     std::fs::read_to_string(p)
         .unwrap_or_default()
         .lines()
-        .map(|l| serde_json::from_str(l).expect("dump line is JSON"))
+        .map(|l| serde_json::from_str::<Value>(l).expect("dump line is JSON"))
+        .filter(|v| v["observed"] == "car")
         .collect()
 }
 
@@ -292,8 +295,13 @@ fn recorded_run_on_rendered_frames_end_to_end() {
     );
     assert_eq!(c["compared"], c["recorded_ticks"]);
 
-    let wc = rec.measurements(Source::WheelchairCamera);
-    let dc = rec.measurements(Source::DroneCamera);
+    let cars = |s| {
+        let mut m = rec.measurements(s);
+        m.retain(|(_, m)| m.observed == Observed::Car);
+        m
+    };
+    let wc = cars(Source::WheelchairCamera);
+    let dc = cars(Source::DroneCamera);
     let frames = ready["total"].as_u64().unwrap() / 2;
     println!(
         "camera measurements at the wheelchair: wheelchair camera {} / drone camera {} of {frames} frames each",

@@ -1,5 +1,6 @@
 //! Starting a camera: frames from Zenoh (or a local source) through the
-//! pipeline on a thread of their own, each estimate handed to a callback.
+//! pipeline on a thread of their own, each frame's observation handed to a
+//! callback.
 //!
 //! Not here: the pipeline itself ([`crossing_vision::camera::run_camera_loop`])
 //! and what is done with an estimate (see `main.rs`: it is published).
@@ -12,7 +13,7 @@ use anyhow::{anyhow, Context, Result};
 use crossing_core::{Source, TimeNs};
 use crossing_net::session::wall_now;
 use crossing_vision::camera::{
-    open_camera, run_camera_loop, CameraEstimate, CameraSettings, CameraSpec, CameraStats,
+    open_camera, run_camera_loop, CameraObservation, CameraSettings, CameraSpec, CameraStats,
 };
 use crossing_vision::EncodedFrame;
 use crossing_wire::wire::{self, FrameMsg};
@@ -43,15 +44,15 @@ pub struct CameraFeed {
 /// Opens the camera and runs its loop on a thread of its own. A Zenoh
 /// camera subscribes to `feed.frame_key`; frames that do not decode, or come
 /// from another camera, are counted as refused, and frames the pipeline has
-/// no room for are counted as dropped (`stats`). Each detection with a
-/// distance goes to `on_estimate`.
+/// no room for are counted as dropped (`stats`). Each processed frame's
+/// observation (a car, or clear) goes to `on_observation`.
 pub async fn start_camera(
     session: &zenoh::Session,
     feed: CameraFeed,
     spec: &CameraSpec,
     settings: &CameraSettings,
     stats: impl Fn(&mut dyn FnMut(&mut CameraStats)) + Clone + Send + Sync + 'static,
-    on_estimate: impl FnMut(CameraEstimate) + Send + 'static,
+    on_observation: impl FnMut(CameraObservation) + Send + 'static,
 ) -> Result<CameraHandle> {
     let CameraFeed {
         frame_key,
@@ -99,7 +100,7 @@ pub async fn start_camera(
                 &st,
                 wall_now,
                 stats,
-                on_estimate,
+                on_observation,
             )
         })
         .context("starting the camera thread")?;

@@ -1,9 +1,11 @@
 //! `crossing-camera`: one robot's camera pipeline as a process of its own.
 //!
 //! Frames (from Zenoh, a video, an image directory or a device) go through
-//! the detector and triangle similarity; each usable frame becomes a
+//! the detector and triangle similarity; each processed frame becomes a
 //! `DistanceEstimate` on the robot's camera estimate key — the same key a
-//! recorded or simulated camera uses:
+//! recorded or simulated camera uses: a car at its distance, or, for a frame
+//! without a detection, a clear road up to the camera's clear range
+//! ([`CameraSettings::clear_range`]). A frame that failed is neither.
 //!
 //! * `--robot wheelchair`: frames on `<p>/wheelchair/camera/frame`,
 //!   estimates on `<p>/wheelchair/camera/estimate` (to the wheelchair's
@@ -18,6 +20,7 @@
 
 mod calibrate;
 mod live;
+mod message;
 
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
@@ -25,12 +28,13 @@ use std::time::Duration;
 
 use anyhow::{anyhow, Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
+use crossing_core::units::Meters;
 use crossing_core::Source;
 use crossing_net::process::{declare_status, write_json_atomic, Lifetime, Wake};
 use crossing_net::session::{process_epoch, wall_now, NetArgs};
 use crossing_record::record::write_line;
 use crossing_vision::camera::{
-    CameraEstimate, CameraSettings, CameraSpec, CameraStats, CameraStatus,
+    CameraObservation, CameraSettings, CameraSpec, CameraStats, CameraStatus,
 };
 use crossing_wire::wire::{self, DistanceEstimate};
 use serde::{Deserialize, Serialize};
@@ -94,8 +98,13 @@ struct RunArgs {
 struct Status {
     id: String,
     camera: CameraStatus,
+    /// Estimates published (cars and clear observations).
     published: u64,
+    /// Of those, clear observations.
+    clear_published: u64,
     publish_errors: u64,
+    /// The distance a clear observation reports (m).
+    clear_range_m: f64,
 }
 
 /// One line of `--dump`: the published estimate and its frame index.
@@ -111,6 +120,7 @@ struct Out {
     publisher: zenoh::pubsub::Publisher<'static>,
     dump: Option<std::io::BufWriter<std::fs::File>>,
     published: u64,
+    clear_published: u64,
     publish_errors: u64,
 }
 
@@ -159,24 +169,25 @@ fn main() -> Result<()> {
     }
 }
 
-/// Publishes one camera estimate (counted in `out`) and appends it to the
+/// Where a frame's estimate goes: the camera and its clear range.
+#[derive(Debug, Clone, Copy)]
+struct Publishing {
+    source: Source,
+    epoch: u64,
+    clear_range: Meters,
+}
+
+/// Publishes one frame's estimate (counted in `out`) and appends it to the
 /// dump; a dump that cannot be written is stopped, the publishing goes on.
-fn publish_estimate(out: &Mutex<Out>, source: Source, epoch: u64, e: &CameraEstimate) {
-    let (w, conf) = (e.detection.bbox.w as f32, e.detection.confidence);
-    let msg = DistanceEstimate {
-        source,
-        epoch,
-        seq: e.estimate.frame_index,
-        time_ns: e.estimate.capture_time.0,
-        published_ns: wall_now().0,
-        distance: e.distance.0,
-        rates: None,
-        detection: Some((w, conf.clamp(0.0, 1.0))),
-        observed: crossing_core::policy::Observed::Car,
-    };
+fn publish_estimate(out: &Mutex<Out>, p: Publishing, obs: &CameraObservation) {
+    let msg = message::estimate_message(obs, p.source, p.epoch, wall_now().0, p.clear_range);
+    let clear = matches!(obs, CameraObservation::Clear(_));
     let o = &mut *lock(out);
     match o.publisher.put(wire::encode(&msg)).wait() {
-        Ok(()) => o.published += 1,
+        Ok(()) => {
+            o.published += 1;
+            o.clear_published += u64::from(clear);
+        }
         Err(err) => {
             o.publish_errors += 1;
             tracing::warn!("publishing a camera estimate failed: {err}");
@@ -184,7 +195,7 @@ fn publish_estimate(out: &Mutex<Out>, source: Source, epoch: u64, e: &CameraEsti
     }
     if let Some(w) = &mut o.dump {
         let line = DumpLine {
-            frame: e.estimate.frame_index,
+            frame: obs.estimate().frame_index,
             estimate: &msg,
         };
         if write_line(w, &line).is_err() {
@@ -238,10 +249,15 @@ async fn run(args: RunArgs) -> Result<()> {
         publisher,
         dump,
         published: 0,
+        clear_published: 0,
         publish_errors: 0,
     }));
     let stats = Arc::new(Mutex::new(CameraStats::default()));
-    let epoch = process_epoch();
+    let publishing = Publishing {
+        source,
+        epoch: process_epoch(),
+        clear_range: cfg.vision.clear_range(source),
+    };
     let st = stats.clone();
     let o = out.clone();
     let _camera = live::start_camera(
@@ -254,7 +270,7 @@ async fn run(args: RunArgs) -> Result<()> {
         &spec,
         &cfg.vision,
         move |f| f(&mut lock(&st)),
-        move |e| publish_estimate(&o, source, epoch, &e),
+        move |obs| publish_estimate(&o, publishing, &obs),
     )
     .await?;
     let status = {
@@ -265,12 +281,15 @@ async fn run(args: RunArgs) -> Result<()> {
                 id: id.clone(),
                 camera: lock(&stats).status(),
                 published: o.published,
+                clear_published: o.clear_published,
                 publish_errors: o.publish_errors,
+                clear_range_m: publishing.clear_range.0,
             }
         }
     };
     let _status = declare_status(&session, keys.status(&id), status.clone()).await?;
-    tracing::info!(prefix = %args.net.prefix, robot = ?args.robot, camera = ?spec, "camera node up");
+    tracing::info!(prefix = %args.net.prefix, robot = ?args.robot, camera = ?spec,
+        clear_range_m = publishing.clear_range.0, "camera node up");
     let write_status = || {
         if let Some(dir) = &args.record {
             write_json_atomic(&dir.join("status.json"), &status());

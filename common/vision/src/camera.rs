@@ -24,7 +24,9 @@ use super::frame_source::{
 };
 use super::render::CameraModel;
 use super::{Estimate, Step, Timings, VisionPipeline};
+use crossing_core::admission::Plausibility;
 use crossing_core::units::{Meters, TimeNs};
+use crossing_core::Source;
 
 /// Where an agent's frames come from, as given to `--camera`:
 /// `zenoh`, `video:PATH`, `images:DIR` or `device:N` (N an index or a path).
@@ -85,6 +87,7 @@ impl CameraSpec {
 /// queue = 8                   # frames buffered from Zenoh; more are dropped (counted)
 /// [vision.detector]
 /// kind = "marker"             # or "yolo" with model = "...", classes = [...]
+/// min_box_px = 16.0          # smallest box trusted: sets the clear range
 /// [vision.distance]
 /// focal_px = 1400.0           # real RoboMaster cameras; default: the renderer's camera
 /// object_width_m = 0.24
@@ -109,6 +112,10 @@ pub struct CameraSettings {
     pub detector: DetectorConfig,
     /// Triangle-similarity parameters; default: the renderer's camera.
     pub distance: Option<DistanceParams>,
+    /// Smallest box width (px) a detection is trusted at; default: the
+    /// wheelchair's [`Plausibility::min_box_px`]. A frame without a
+    /// detection is a clear road up to [`CameraSettings::clear_range`].
+    pub min_box_px: f64,
 }
 
 impl Default for CameraSettings {
@@ -120,6 +127,7 @@ impl Default for CameraSettings {
             queue: 8,
             detector: DetectorConfig::default(),
             distance: None,
+            min_box_px: Plausibility::default().min_box_px,
         }
     }
 }
@@ -146,7 +154,25 @@ impl CameraSettings {
         if p.distance(1.0).is_none() {
             bail!("vision.distance: focal_px and object_width_m must be positive");
         }
+        if !(self.min_box_px.is_finite() && self.min_box_px > 0.0) {
+            bail!(
+                "vision.min_box_px must be positive, not {}",
+                self.min_box_px
+            );
+        }
         Ok(())
+    }
+
+    /// How far a frame without a detection shows the road clear (m): where
+    /// the smallest trusted box would put a car, `W · f / min_box_px`. It is
+    /// clamped to the wheelchair's default [`Plausibility::max_distance`]
+    /// for `source`, so that the wheelchair never refuses a clear range as
+    /// implausible (a camera set up to see further reports no more than the
+    /// wheelchair accepts).
+    pub fn clear_range(&self, source: Source) -> Meters {
+        let p = self.distance_params();
+        let own = p.object_width_m * p.focal_px / self.min_box_px;
+        Meters(own.min(Plausibility::default().max_distance(source)))
     }
 
     /// The camera to use: `--camera` if given, else the settings' own.
@@ -334,7 +360,7 @@ pub struct CameraStats {
     pub frames: u64,
     /// Frames with a usable detection (an estimate was made).
     pub detections: u64,
-    /// Frames without a detection (nothing published).
+    /// Frames without a detection (clear observations).
     pub no_detection: u64,
     /// Frames received over Zenoh but refused (bad payload, wrong camera).
     pub refused: u64,
@@ -393,6 +419,25 @@ impl CameraStats {
     }
 }
 
+/// What one processed frame says, handed to the agent.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum CameraObservation {
+    /// A car was detected at a distance.
+    Car(CameraEstimate),
+    /// No detection: the road is clear as far as the detector sees.
+    Clear(Estimate),
+}
+
+impl CameraObservation {
+    /// The pipeline's estimate of the frame.
+    pub fn estimate(&self) -> &Estimate {
+        match self {
+            CameraObservation::Car(c) => &c.estimate,
+            CameraObservation::Clear(e) => e,
+        }
+    }
+}
+
 /// One frame's usable result, handed to the agent.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CameraEstimate {
@@ -408,8 +453,10 @@ pub struct CameraEstimate {
 pub const MAX_CONSECUTIVE_ERRORS: u32 = 50;
 
 /// Runs `pipeline` until the source ends, `stop` is set, or the source
-/// fails `max_errors` frames in a row (never, with `None`). `stats` is called with every frame's bookkeeping and
-/// `on_estimate` with each frame that gave a distance. With `pace`, a frame
+/// fails `max_errors` frames in a row (never, with `None`). `stats` is
+/// called with every frame's bookkeeping and `on_observation` with each
+/// processed frame that gave a distance (a car) or had no detection (clear);
+/// a frame that failed is neither. With `pace`, a frame
 /// is not processed before the wall clock (`now`) reaches its capture time.
 /// A stalled source is reported (logged once per stall) and asked again:
 /// each ask blocks for the stall timeout, so this never spins.
@@ -420,7 +467,7 @@ pub fn run_camera_loop(
     stop: &AtomicBool,
     now: impl Fn() -> TimeNs,
     mut stats: impl FnMut(&mut dyn FnMut(&mut CameraStats)),
-    mut on_estimate: impl FnMut(CameraEstimate),
+    mut on_observation: impl FnMut(CameraObservation),
 ) {
     let describe = pipeline.describe();
     stats(&mut |s| s.describe = describe.clone());
@@ -481,12 +528,8 @@ pub fn run_camera_loop(
                         s.no_detection += 1;
                     }
                 });
-                if let Some((detection, distance)) = usable {
-                    on_estimate(CameraEstimate {
-                        estimate: e,
-                        detection,
-                        distance,
-                    });
+                if let Some(o) = observation(e, usable) {
+                    on_observation(o);
                 }
             }
             Err(err) => {
@@ -504,6 +547,20 @@ pub fn run_camera_loop(
         }
     }
     stats(&mut |s| s.ended = true);
+}
+
+/// A car for a usable detection, clear for none; a detection without a
+/// distance says neither.
+fn observation(e: Estimate, usable: Option<(Detection, Meters)>) -> Option<CameraObservation> {
+    match (usable, e.detection) {
+        (Some((detection, distance)), _) => Some(CameraObservation::Car(CameraEstimate {
+            estimate: e,
+            detection,
+            distance,
+        })),
+        (None, None) => Some(CameraObservation::Clear(e)),
+        (None, Some(_)) => None,
+    }
 }
 
 /// The rows of a two-column CSV whose header must be `header` (blank lines
@@ -681,6 +738,65 @@ pub fn calibrate(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::detector::BBox;
+
+    fn estimate(detection: Option<Detection>) -> Estimate {
+        Estimate {
+            capture_time: TimeNs(5),
+            frame_index: 3,
+            detection,
+            distance: None,
+            timings: Timings::default(),
+        }
+    }
+
+    #[test]
+    fn the_clear_range_is_where_the_smallest_trusted_box_puts_a_car() {
+        let renderer = CameraSettings::default();
+        let f = CameraModel::default().distance_params().focal_px;
+        let r = renderer.clear_range(Source::DroneCamera).0;
+        assert!((r - 0.24 * f / 16.0).abs() < 1e-9, "{r}");
+        assert!((r - 5.54).abs() < 0.01, "renderer's camera: {r}");
+        let robomaster = CameraSettings {
+            distance: Some(DistanceParams::default()),
+            ..CameraSettings::default()
+        };
+        let r = robomaster.clear_range(Source::WheelchairCamera).0;
+        assert!((r - 21.0).abs() < 1e-9, "1400 px: {r}");
+        let longer = CameraSettings {
+            distance: Some(DistanceParams {
+                focal_px: 2800.0,
+                ..DistanceParams::default()
+            }),
+            ..CameraSettings::default()
+        };
+        let bound = Plausibility::default().max_distance(Source::DroneCamera);
+        assert_eq!(longer.clear_range(Source::DroneCamera).0, bound);
+        let bad = CameraSettings {
+            min_box_px: 0.0,
+            ..CameraSettings::default()
+        };
+        assert!(bad.validate().is_err());
+    }
+
+    #[test]
+    fn a_frame_without_a_detection_is_clear_and_one_with_a_car_is_a_car() {
+        let e = estimate(None);
+        assert_eq!(observation(e, None), Some(CameraObservation::Clear(e)));
+        let d = Detection {
+            bbox: BBox {
+                x: 0.0,
+                y: 0.0,
+                w: 40.0,
+                h: 30.0,
+            },
+            confidence: 0.8,
+            class_id: 0,
+        };
+        let car = observation(estimate(Some(d)), Some((d, Meters(2.0))));
+        assert!(matches!(car, Some(CameraObservation::Car(c)) if c.distance == Meters(2.0)));
+        assert_eq!(observation(estimate(Some(d)), None), None);
+    }
 
     #[test]
     fn specs_parse() {

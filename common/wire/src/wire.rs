@@ -177,7 +177,8 @@ pub struct DistanceEstimate {
     /// Camera only: bounding-box width (px) and detector confidence.
     pub detection: Option<(f32, f32)>,
     /// A car at `distance`, or the road clear up to it (no rates, no
-    /// detection).
+    /// detection). Absent from a JSON recording made before it: a car.
+    #[serde(default)]
     pub observed: Observed,
 }
 
