@@ -18,8 +18,4 @@ pub mod process;
 pub mod session;
 pub mod status;
 
-/// The old name of [`process`], kept while `sim-bridge` still uses it.
-#[doc(hidden)]
-pub use process as agent;
-
 pub use session::{init_logging, process_epoch, wall_now, NetArgs, ZenohMode};

@@ -30,20 +30,6 @@ impl ZenohMode {
     }
 }
 
-/// `"peer"` / `"client"` as a mode, for `sim-bridge`'s `mode: "peer".into()`
-/// until it names [`ZenohMode`] itself; any other literal is a programming
-/// error.
-#[doc(hidden)]
-impl From<&str> for ZenohMode {
-    fn from(s: &str) -> Self {
-        match s {
-            "peer" => ZenohMode::Peer,
-            "client" => ZenohMode::Client,
-            other => panic!("no Zenoh mode `{other}`: use ZenohMode"),
-        }
-    }
-}
-
 /// Network options shared by every binary.
 #[derive(Debug, Clone, clap::Args)]
 pub struct NetArgs {

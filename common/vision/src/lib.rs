@@ -22,10 +22,6 @@ pub mod marker;
 pub mod render;
 pub mod yolo;
 
-/// The old name of [`camera`], kept while `sim-bridge` still uses it.
-#[doc(hidden)]
-pub use camera as agent;
-
 use std::time::{Duration, Instant};
 
 use anyhow::Result;

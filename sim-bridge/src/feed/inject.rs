@@ -15,7 +15,7 @@ use std::time::Duration;
 use anyhow::{anyhow, bail, Context, Result};
 use crossing_core::units::{TimeNs, TICK_NS};
 use crossing_data::hazard_scripts::{builtin, Script, ScriptEvent, ScriptKey, ScriptMsg, BUILTIN};
-use crossing_net::agent::declare_token;
+use crossing_net::process::declare_token;
 use crossing_net::session::{wall_now, NetArgs};
 use crossing_wire::wire;
 use zenoh::qos::{CongestionControl, Priority};

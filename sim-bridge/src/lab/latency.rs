@@ -122,7 +122,7 @@ fn net_on(
     prefix: &str,
 ) -> NetArgs {
     NetArgs {
-        mode: "peer".into(),
+        mode: crossing_net::session::ZenohMode::Peer,
         listen: vec![format!("{scheme}/127.0.0.1:{listen}")],
         connect: connect
             .iter()

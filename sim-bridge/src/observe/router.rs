@@ -8,7 +8,7 @@
 //! stopping or losing it changes no decision, only what observers see.
 
 use anyhow::{anyhow, Result};
-use crossing_net::agent::{Lifetime, Notifier, Wake};
+use crossing_net::process::{Lifetime, Notifier, Wake};
 use crossing_net::session::NetArgs;
 use std::time::Duration;
 

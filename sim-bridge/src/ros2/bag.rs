@@ -185,13 +185,13 @@ pub fn table(series: [&[(i64, Kinematics)]; 4], path: PathBuf) -> Run {
 #[derive(serde::Deserialize, Default)]
 struct VisionFile {
     #[serde(default)]
-    vision: crossing_vision::agent::CameraSettings,
+    vision: crossing_vision::camera::CameraSettings,
 }
 
 /// The camera settings of `[vision]` in `file` (default: the defaults).
-fn load_vision(file: Option<&std::path::Path>) -> Result<crossing_vision::agent::CameraSettings> {
+fn load_vision(file: Option<&std::path::Path>) -> Result<crossing_vision::camera::CameraSettings> {
     let Some(p) = file else {
-        return Ok(crossing_vision::agent::CameraSettings::default());
+        return Ok(crossing_vision::camera::CameraSettings::default());
     };
     let text = std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
     Ok(toml::from_str::<VisionFile>(&text)

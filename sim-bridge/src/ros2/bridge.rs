@@ -21,7 +21,7 @@ use std::time::Duration;
 use anyhow::{anyhow, Result};
 use crossing_core::danger::Verdict;
 use crossing_core::Source;
-use crossing_net::agent::{write_json_atomic, Lifetime, Wake};
+use crossing_net::process::{write_json_atomic, Lifetime, Wake};
 use crossing_net::session::{process_epoch, wall_now, NetArgs};
 use crossing_ros2::msgs::{Bool, RosMessage, StringMsg};
 use crossing_ros2::rmw_zenoh::{self, qualified_name, Attachment, EntityKind, NodeId};
@@ -148,7 +148,7 @@ async fn subscribe_inputs(
             let dds = crossing_ros2::msgs::dds_type_name(role.ros_type());
             let hash = crossing_ros2::msgs::type_hash(role.ros_type()).unwrap_or("");
             tokens.push(
-                crossing_net::agent::declare_token(
+                crossing_net::process::declare_token(
                     ros,
                     node.entity_token(EntityKind::Subscription, *entity, &topic, &dds, hash),
                 )
@@ -214,7 +214,7 @@ async fn decision_publishers(
             topic.trim_matches('/').to_owned()
         };
         if rmw {
-            tokens.push(crossing_net::agent::declare_token(ros, token.clone()).await?);
+            tokens.push(crossing_net::process::declare_token(ros, token.clone()).await?);
         }
         tracing::info!(topic, key, ros_type, "ROS 2 output");
         pubs.push(RosPub {
@@ -234,7 +234,7 @@ async fn ros_session(a: &Ros2Args, project: &zenoh::Session) -> Result<zenoh::Se
         return Ok(project.clone());
     }
     NetArgs {
-        mode: "client".into(),
+        mode: crossing_net::session::ZenohMode::Client,
         connect: a.ros_connect.clone(),
         listen: Vec::new(),
         multicast: false,
@@ -345,7 +345,7 @@ pub async fn run(a: Ros2Args) -> Result<()> {
     let mut tokens = Vec::new();
     let mut entity = 0u32;
     if rmw {
-        tokens.push(crossing_net::agent::declare_token(&ros, node.node_token()).await?);
+        tokens.push(crossing_net::process::declare_token(&ros, node.node_token()).await?);
     }
 
     // In: one subscriber per topic, feeding one channel.
