@@ -14,6 +14,7 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 use anyhow::{anyhow, bail, Result};
+use crossing_core::policy::Observed;
 use crossing_core::units::{TimeNs, TICK_NS};
 use crossing_core::Source;
 use crossing_data::dataset;
@@ -144,9 +145,9 @@ pub async fn publish_streams(
                     time_ns: at.0,
                     published_ns: wall_now().0,
                     distance: k.distance.0,
-                    rates: Some((k.speed.0, k.acceleration.0)),
+                    rates: (s.observed == Observed::Car).then_some((k.speed.0, k.acceleration.0)),
                     detection: None,
-                    observed: crossing_core::policy::Observed::Car,
+                    observed: s.observed,
                 };
                 (src.index(), wire::encode(&e))
             }

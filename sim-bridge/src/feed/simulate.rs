@@ -12,7 +12,6 @@
 use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
-use crossing_data::replay_streams::streams;
 use crossing_data::scenario::{simulate, ScenarioConfig, ScenarioKind};
 use crossing_net::session::NetArgs;
 
@@ -45,6 +44,11 @@ pub struct Args {
     /// Stop publishing after this many seconds of the scenario.
     #[arg(long)]
     pub stop_at: Option<f64>,
+    /// The sensors report what they looked at when they saw no car (the
+    /// RSU its background, the cameras clear observations): on by default
+    /// on the empty road only.
+    #[arg(long)]
+    pub report_clear: bool,
 }
 
 /// Runs the command.
@@ -59,6 +63,7 @@ pub async fn run(a: Args) -> Result<()> {
         }
         cfg.duration_s = d;
     }
+    cfg.sensors.report_clear |= a.report_clear;
     let sc = simulate(&cfg);
     if let Some(path) = &a.write {
         let f =
@@ -70,7 +75,7 @@ pub async fn run(a: Args) -> Result<()> {
         tracing::info!(rows = sc.run.rows.len(), file = %path.display(), label = %cfg.label(), "scenario written");
     }
     if a.publish {
-        let samples = streams(&sc.run);
+        let samples = sc.streams();
         tracing::info!(samples = samples.len(), label = %cfg.label(), "publishing scenario");
         crate::feed::replay::publish_streams(&a.net, &samples, a.speed, a.lead_ms, a.stop_at)
             .await?;

@@ -168,6 +168,7 @@ fn nominal(duration_s: f64, at: impl Fn(TimeNs) -> Kinematics) -> Vec<StreamSamp
                 seq,
                 time,
                 state: at(time),
+                observed: crossing_core::policy::Observed::Car,
             });
             seq += 1;
             t += period;
