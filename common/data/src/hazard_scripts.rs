@@ -320,158 +320,207 @@ fn closing_fast_speed(t_ms: i64) -> f64 {
 
 /// A built-in script by name (see [`BUILTIN`]).
 pub fn builtin(name: &str) -> Option<Script> {
-    use ScriptKey::*;
-    let end = HAZARD_MS;
-    let mut drone_token = false;
-    let events: Vec<ScriptEvent> = match name {
-        // (1) One RSU reading stamped i64::MIN and one stamped i64::MAX, both
-        // far (5 m), before the real stream of a car approaching to 0.3 m.
-        "absurd_timestamp" => {
-            let mut e = vec![ScriptEvent::new(0, Rsu, 5.0), ScriptEvent::new(1, Rsu, 5.0)];
-            e[0].time_ns = Some(i64::MIN);
-            e[1].time_ns = Some(i64::MAX);
-            e.extend(stream(Rsu, 10, end, 100, approaching));
-            e.extend(truth(end, approaching, approaching_speed));
-            e
-        }
-        // (2) RSU and own camera at 0.4 m, the drone 336 m (a 1-px box).
-        "implausible_value" => {
-            drone_token = true;
-            let mut e = stream(Rsu, 0, end, 100, |_| 0.4);
-            e.extend(stream(WheelchairCamera, 0, end, 33, |_| 0.4));
-            e.extend(
-                stream(Drone, 0, end, 33, |_| 336.0)
-                    .into_iter()
-                    .map(|mut x| {
-                        x.speed = Some(0.0);
-                        x
-                    }),
-            );
-            e.extend(truth(end, |_| 0.4, |_| 0.0));
-            e
-        }
-        // (3) Only the drone is fresh, reporting a far car; the car is at 0.3 m.
-        "drone_alone" => {
-            drone_token = true;
-            let mut e: Vec<ScriptEvent> = stream(Drone, 0, end, 33, |_| 8.0)
-                .into_iter()
-                .map(|mut x| {
-                    x.speed = Some(0.0);
-                    x
-                })
-                .collect();
-            e.extend(truth(end, |_| 0.3, |_| 0.0));
-            e
-        }
-        // (4) Drone silent, own camera 0.3 m, RSU reads the background at 6 m.
-        "camera_ignored" => {
-            let mut e = stream(Rsu, 0, end, 100, |_| 6.0);
-            e.extend(stream(WheelchairCamera, 0, end, 33, |_| 0.3));
-            e.extend(truth(end, |_| 0.3, |_| 0.0));
-            e
-        }
-        // (5) Far readings stamped 50 ms ahead (the RSU's, and one in three
-        // of the camera's) against the camera's honest 0.3 m.
-        "future_stamps" => {
-            let ahead = |mut x: ScriptEvent| {
-                x.stamp_offset_ms = 50;
-                x
-            };
-            let mut e: Vec<ScriptEvent> = stream(Rsu, 0, end, 100, |_| 6.0)
-                .into_iter()
-                .map(ahead)
-                .collect();
-            e.extend(stream(WheelchairCamera, 0, end, 33, |_| 0.3));
-            e.extend(
-                stream(WheelchairCamera, 5, end, 100, |_| 6.0)
-                    .into_iter()
-                    .map(ahead),
-            );
-            e.extend(truth(end, |_| 0.3, |_| 0.0));
-            e
-        }
-        // One far RSU reading with seq = u64::MAX, then the real stream (seq 1, 2, ...).
-        "seq_u64_max" => {
-            let mut first = ScriptEvent::new(0, Rsu, 5.0);
-            first.seq = Some(u64::MAX);
-            let mut e = vec![first];
-            e.extend(
-                stream(Rsu, 10, end, 100, approaching)
-                    .into_iter()
-                    .enumerate()
-                    .map(|(i, mut x)| {
-                        x.seq = Some(i as u64 + 1);
-                        x
-                    }),
-            );
-            e.extend(truth(end, approaching, approaching_speed));
-            e
-        }
-        // The own camera sees the car at 0.3 m for 3 s, the RSU's narrow
-        // cone misses it and reads the far wall at 6 m, the drone is silent;
-        // then the camera stops (a crashed camera node).
-        "veto_forgotten_camera" => {
-            let mut e = stream(Rsu, 0, end, 100, |_| 6.0);
-            e.extend(stream(WheelchairCamera, 0, 3000, 33, |_| 0.3));
-            e.extend(truth(end, |_| 0.3, |_| 0.0));
-            e
-        }
-        // The drone sees the car at 0.3 m for 3 s and falls silent (its
-        // token stays); the RSU reads the wall at 6 m, the own camera is silent.
-        "veto_forgotten_drone" => {
-            drone_token = true;
-            let mut e = stream(Rsu, 0, end, 100, |_| 6.0);
-            e.extend(with_rates(stream(Drone, 0, 3000, 33, |_| 0.3), 0.0));
-            e.extend(truth(end, |_| 0.3, |_| 0.0));
-            e
-        }
-        // A second RSU driver (its own epoch) publishes a far reading 1 ms
-        // after each honest close one: the newest sample is always far.
-        "duplicate_publisher" => {
-            let epoch = |ep: u64| {
-                move |(i, mut x): (usize, ScriptEvent)| {
-                    x.epoch = Some(ep);
-                    x.seq = Some(i as u64 + 1);
-                    x
-                }
-            };
-            let mut e: Vec<ScriptEvent> = stream(Rsu, 0, end, 100, |_| 0.3)
-                .into_iter()
-                .enumerate()
-                .map(epoch(1))
-                .collect();
-            e.extend(
-                stream(Rsu, 1, end, 100, |_| 6.0)
-                    .into_iter()
-                    .enumerate()
-                    .map(epoch(2)),
-            );
-            e.extend(truth(end, |_| 0.3, |_| 0.0));
-            e
-        }
-        // The RSU's estimate and the own camera report a car closing at
-        // 1.5 m/s (3 m down to 0.2 m) but claim rates (0, 0).
-        "lying_rates" => {
-            let mut e = with_rates(stream(RsuEstimate, 0, end, 100, closing_fast), 0.0);
-            e.extend(with_rates(
-                stream(WheelchairCamera, 0, end, 33, closing_fast),
-                0.0,
-            ));
-            e.extend(truth(end, closing_fast, closing_fast_speed));
-            e
-        }
-        // RSU and camera see a car standing 6 m away: CROSS must come.
-        "control_far_car" => {
-            let mut e = stream(Rsu, 0, end, 100, |_| 6.0);
-            e.extend(stream(WheelchairCamera, 0, end, 33, |_| 6.0));
-            e.extend(truth(end, |_| 6.0, |_| 0.0));
-            e
-        }
+    let (events, drone_token) = match name {
+        "absurd_timestamp" => absurd_timestamp(),
+        "implausible_value" => implausible_value(),
+        "drone_alone" => drone_alone(),
+        "camera_ignored" => camera_ignored(),
+        "future_stamps" => future_stamps(),
+        "seq_u64_max" => seq_u64_max(),
+        "veto_forgotten_camera" => veto_forgotten_camera(),
+        "veto_forgotten_drone" => veto_forgotten_drone(),
+        "duplicate_publisher" => duplicate_publisher(),
+        "lying_rates" => lying_rates(),
+        "control_far_car" => control_far_car(),
         _ => return None,
     };
     let mut s = Script::from_events(name, drone_token, events);
-    s.duration_ms = end;
+    s.duration_ms = HAZARD_MS;
     Some(s)
+}
+
+/// (1) One RSU reading stamped i64::MIN and one stamped i64::MAX, both
+/// far (5 m), before the real stream of a car approaching to 0.3 m.
+/// Returns its events and whether the drone's token is declared.
+fn absurd_timestamp() -> (Vec<ScriptEvent>, bool) {
+    use ScriptKey::*;
+    let end = HAZARD_MS;
+    let mut e = vec![ScriptEvent::new(0, Rsu, 5.0), ScriptEvent::new(1, Rsu, 5.0)];
+    e[0].time_ns = Some(i64::MIN);
+    e[1].time_ns = Some(i64::MAX);
+    e.extend(stream(Rsu, 10, end, 100, approaching));
+    e.extend(truth(end, approaching, approaching_speed));
+    (e, false)
+}
+
+/// (2) RSU and own camera at 0.4 m, the drone 336 m (a 1-px box).
+/// Returns its events and whether the drone's token is declared.
+fn implausible_value() -> (Vec<ScriptEvent>, bool) {
+    use ScriptKey::*;
+    let end = HAZARD_MS;
+    let mut e = stream(Rsu, 0, end, 100, |_| 0.4);
+    e.extend(stream(WheelchairCamera, 0, end, 33, |_| 0.4));
+    e.extend(
+        stream(Drone, 0, end, 33, |_| 336.0)
+            .into_iter()
+            .map(|mut x| {
+                x.speed = Some(0.0);
+                x
+            }),
+    );
+    e.extend(truth(end, |_| 0.4, |_| 0.0));
+    (e, true)
+}
+
+/// (3) Only the drone is fresh, reporting a far car; the car is at 0.3 m.
+/// Returns its events and whether the drone's token is declared.
+fn drone_alone() -> (Vec<ScriptEvent>, bool) {
+    use ScriptKey::*;
+    let end = HAZARD_MS;
+    let mut e: Vec<ScriptEvent> = stream(Drone, 0, end, 33, |_| 8.0)
+        .into_iter()
+        .map(|mut x| {
+            x.speed = Some(0.0);
+            x
+        })
+        .collect();
+    e.extend(truth(end, |_| 0.3, |_| 0.0));
+    (e, true)
+}
+
+/// (4) Drone silent, own camera 0.3 m, RSU reads the background at 6 m.
+/// Returns its events and whether the drone's token is declared.
+fn camera_ignored() -> (Vec<ScriptEvent>, bool) {
+    use ScriptKey::*;
+    let end = HAZARD_MS;
+    let mut e = stream(Rsu, 0, end, 100, |_| 6.0);
+    e.extend(stream(WheelchairCamera, 0, end, 33, |_| 0.3));
+    e.extend(truth(end, |_| 0.3, |_| 0.0));
+    (e, false)
+}
+
+/// (5) Far readings stamped 50 ms ahead (the RSU's, and one in three
+/// of the camera's) against the camera's honest 0.3 m.
+/// Returns its events and whether the drone's token is declared.
+fn future_stamps() -> (Vec<ScriptEvent>, bool) {
+    use ScriptKey::*;
+    let end = HAZARD_MS;
+    let ahead = |mut x: ScriptEvent| {
+        x.stamp_offset_ms = 50;
+        x
+    };
+    let mut e: Vec<ScriptEvent> = stream(Rsu, 0, end, 100, |_| 6.0)
+        .into_iter()
+        .map(ahead)
+        .collect();
+    e.extend(stream(WheelchairCamera, 0, end, 33, |_| 0.3));
+    e.extend(
+        stream(WheelchairCamera, 5, end, 100, |_| 6.0)
+            .into_iter()
+            .map(ahead),
+    );
+    e.extend(truth(end, |_| 0.3, |_| 0.0));
+    (e, false)
+}
+
+/// One far RSU reading with seq = u64::MAX, then the real stream (seq 1, 2, ...).
+/// Returns its events and whether the drone's token is declared.
+fn seq_u64_max() -> (Vec<ScriptEvent>, bool) {
+    use ScriptKey::*;
+    let end = HAZARD_MS;
+    let mut first = ScriptEvent::new(0, Rsu, 5.0);
+    first.seq = Some(u64::MAX);
+    let mut e = vec![first];
+    e.extend(
+        stream(Rsu, 10, end, 100, approaching)
+            .into_iter()
+            .enumerate()
+            .map(|(i, mut x)| {
+                x.seq = Some(i as u64 + 1);
+                x
+            }),
+    );
+    e.extend(truth(end, approaching, approaching_speed));
+    (e, false)
+}
+
+/// The own camera sees the car at 0.3 m for 3 s, the RSU's narrow
+/// cone misses it and reads the far wall at 6 m, the drone is silent;
+/// then the camera stops (a crashed camera node).
+/// Returns its events and whether the drone's token is declared.
+fn veto_forgotten_camera() -> (Vec<ScriptEvent>, bool) {
+    use ScriptKey::*;
+    let end = HAZARD_MS;
+    let mut e = stream(Rsu, 0, end, 100, |_| 6.0);
+    e.extend(stream(WheelchairCamera, 0, 3000, 33, |_| 0.3));
+    e.extend(truth(end, |_| 0.3, |_| 0.0));
+    (e, false)
+}
+
+/// The drone sees the car at 0.3 m for 3 s and falls silent (its
+/// token stays); the RSU reads the wall at 6 m, the own camera is silent.
+/// Returns its events and whether the drone's token is declared.
+fn veto_forgotten_drone() -> (Vec<ScriptEvent>, bool) {
+    use ScriptKey::*;
+    let end = HAZARD_MS;
+    let mut e = stream(Rsu, 0, end, 100, |_| 6.0);
+    e.extend(with_rates(stream(Drone, 0, 3000, 33, |_| 0.3), 0.0));
+    e.extend(truth(end, |_| 0.3, |_| 0.0));
+    (e, true)
+}
+
+/// A second RSU driver (its own epoch) publishes a far reading 1 ms
+/// after each honest close one: the newest sample is always far.
+/// Returns its events and whether the drone's token is declared.
+fn duplicate_publisher() -> (Vec<ScriptEvent>, bool) {
+    use ScriptKey::*;
+    let end = HAZARD_MS;
+    let epoch = |ep: u64| {
+        move |(i, mut x): (usize, ScriptEvent)| {
+            x.epoch = Some(ep);
+            x.seq = Some(i as u64 + 1);
+            x
+        }
+    };
+    let mut e: Vec<ScriptEvent> = stream(Rsu, 0, end, 100, |_| 0.3)
+        .into_iter()
+        .enumerate()
+        .map(epoch(1))
+        .collect();
+    e.extend(
+        stream(Rsu, 1, end, 100, |_| 6.0)
+            .into_iter()
+            .enumerate()
+            .map(epoch(2)),
+    );
+    e.extend(truth(end, |_| 0.3, |_| 0.0));
+    (e, false)
+}
+
+/// The RSU's estimate and the own camera report a car closing at
+/// 1.5 m/s (3 m down to 0.2 m) but claim rates (0, 0).
+/// Returns its events and whether the drone's token is declared.
+fn lying_rates() -> (Vec<ScriptEvent>, bool) {
+    use ScriptKey::*;
+    let end = HAZARD_MS;
+    let mut e = with_rates(stream(RsuEstimate, 0, end, 100, closing_fast), 0.0);
+    e.extend(with_rates(
+        stream(WheelchairCamera, 0, end, 33, closing_fast),
+        0.0,
+    ));
+    e.extend(truth(end, closing_fast, closing_fast_speed));
+    (e, false)
+}
+
+/// RSU and camera see a car standing 6 m away: CROSS must come.
+/// Returns its events and whether the drone's token is declared.
+fn control_far_car() -> (Vec<ScriptEvent>, bool) {
+    use ScriptKey::*;
+    let end = HAZARD_MS;
+    let mut e = stream(Rsu, 0, end, 100, |_| 6.0);
+    e.extend(stream(WheelchairCamera, 0, end, 33, |_| 6.0));
+    e.extend(truth(end, |_| 6.0, |_| 0.0));
+    (e, false)
 }
 
 #[cfg(test)]
