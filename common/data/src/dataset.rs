@@ -124,6 +124,7 @@ pub fn column_stem(s: Source) -> &'static str {
     }
 }
 
+/// Where each needed column sits in the header, by index.
 struct Columns {
     time: usize,
     sources: [[usize; 4]; 3],
@@ -150,6 +151,24 @@ pub fn parse(path: &Path, text: &str) -> Result<Run, LoadError> {
         return Err(LoadError::Empty { path: path.into() });
     };
     let names: Vec<&str> = header.split(',').map(str::trim).collect();
+    let cols = header_columns(path, &names)?;
+    let mut rows: Vec<Row> = Vec::new();
+    for (idx, line) in lines {
+        let previous = rows.last().map(|r| r.time_s);
+        rows.push(parse_row(path, &names, &cols, idx + 1, line, previous)?);
+    }
+    if rows.is_empty() {
+        return Err(LoadError::Empty { path: path.into() });
+    }
+    Ok(Run {
+        path: path.into(),
+        rows,
+    })
+}
+
+/// Finds every column the layout needs in the header `names`: the time
+/// column first, then each source's four columns, then the tracker's.
+fn header_columns(path: &Path, names: &[&str]) -> Result<Columns, LoadError> {
     let find = |name: &str| {
         names
             .iter()
@@ -175,7 +194,7 @@ pub fn parse(path: &Path, text: &str) -> Result<Run, LoadError> {
             path: path.into(),
             column: "time (first, unnamed)".into(),
         })?;
-    let cols = Columns {
+    Ok(Columns {
         time,
         sources: [
             quad(column_stem(Source::Range))?,
@@ -183,98 +202,130 @@ pub fn parse(path: &Path, text: &str) -> Result<Run, LoadError> {
             quad(column_stem(Source::DroneCamera))?,
         ],
         tracker: quad("tracker")?,
-    };
+    })
+}
 
-    let mut rows: Vec<Row> = Vec::new();
-    for (idx, line) in lines {
-        let lineno = idx + 1;
-        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
-        if cells.len() != names.len() {
-            return Err(LoadError::CellCount {
-                path: path.into(),
-                line: lineno,
-                found: cells.len(),
-                expected: names.len(),
-            });
-        }
-        let num = |c: usize| -> Result<Option<f64>, LoadError> {
-            let v = cells[c];
-            if v.is_empty() {
-                return Ok(None);
-            }
-            match v.parse::<f64>() {
-                Ok(x) if x.is_finite() => Ok(Some(x)),
-                _ => Err(LoadError::BadValue {
-                    path: path.into(),
-                    line: lineno,
-                    column: names[c].to_owned(),
-                    value: v.to_owned(),
-                    expected: "a finite number",
-                }),
-            }
-        };
-        let flag = |c: usize| -> Result<bool, LoadError> {
-            match cells[c] {
-                "True" | "true" | "1" => Ok(true),
-                "False" | "false" | "0" | "" => Ok(false),
-                v => Err(LoadError::BadValue {
-                    path: path.into(),
-                    line: lineno,
-                    column: names[c].to_owned(),
-                    value: v.to_owned(),
-                    expected: "True or False",
-                }),
-            }
-        };
-        let cell = |q: [usize; 4]| -> Result<Cell, LoadError> {
-            let (d, v, a) = (num(q[0])?, num(q[1])?, num(q[2])?);
-            let state = d.map(|d| Kinematics {
-                distance: Meters(d),
-                // A distance without rates: the rates are unknown, which the
-                // danger function turns into an unknown danger.
-                speed: MetersPerSecond(v.unwrap_or(f64::NAN)),
-                acceleration: MetersPerSecond2(a.unwrap_or(f64::NAN)),
-            });
-            Ok(Cell {
-                state,
-                flag: flag(q[3])?,
-            })
-        };
-        let time_s = num(cols.time)?.ok_or_else(|| LoadError::BadValue {
+/// Reads one data line (1-based `lineno`) in this order: its cell count,
+/// its time (which must be after the `previous` row's), then each source's
+/// cell and the tracker's.
+fn parse_row(
+    path: &Path,
+    names: &[&str],
+    cols: &Columns,
+    lineno: usize,
+    line: &str,
+    previous: Option<f64>,
+) -> Result<Row, LoadError> {
+    let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+    if cells.len() != names.len() {
+        return Err(LoadError::CellCount {
             path: path.into(),
             line: lineno,
-            column: "time".into(),
-            value: String::new(),
-            expected: "a time in seconds",
-        })?;
-        if let Some(prev) = rows.last() {
-            if time_s <= prev.time_s {
-                return Err(LoadError::TimeBackwards {
-                    path: path.into(),
-                    line: lineno,
-                    time: time_s,
-                    previous: prev.time_s,
-                });
-            }
-        }
-        rows.push(Row {
-            line: lineno,
-            time_s,
-            sources: PerSource([
-                cell(cols.sources[0])?,
-                cell(cols.sources[1])?,
-                cell(cols.sources[2])?,
-            ]),
-            tracker: cell(cols.tracker)?,
+            found: cells.len(),
+            expected: names.len(),
         });
     }
-    if rows.is_empty() {
-        return Err(LoadError::Empty { path: path.into() });
-    }
-    Ok(Run {
+    let line = Line {
+        path,
+        lineno,
+        names,
+        cells: &cells,
+    };
+    let time_s = line.number(cols.time)?.ok_or_else(|| LoadError::BadValue {
         path: path.into(),
-        rows,
+        line: lineno,
+        column: "time".into(),
+        value: String::new(),
+        expected: "a time in seconds",
+    })?;
+    check_time_increases(path, lineno, time_s, previous)?;
+    Ok(Row {
+        line: lineno,
+        time_s,
+        sources: PerSource([
+            line.cell(cols.sources[0])?,
+            line.cell(cols.sources[1])?,
+            line.cell(cols.sources[2])?,
+        ]),
+        tracker: line.cell(cols.tracker)?,
     })
+}
+
+/// Fails when `time_s` on line `lineno` is not after the `previous` row's.
+fn check_time_increases(
+    path: &Path,
+    lineno: usize,
+    time_s: f64,
+    previous: Option<f64>,
+) -> Result<(), LoadError> {
+    match previous {
+        Some(previous) if time_s <= previous => Err(LoadError::TimeBackwards {
+            path: path.into(),
+            line: lineno,
+            time: time_s,
+            previous,
+        }),
+        _ => Ok(()),
+    }
+}
+
+/// One data line split into cells, with what its messages need.
+struct Line<'a> {
+    path: &'a Path,
+    lineno: usize,
+    names: &'a [&'a str],
+    cells: &'a [&'a str],
+}
+
+impl Line<'_> {
+    /// The error for cell `c` holding something other than `expected`.
+    fn bad_value(&self, c: usize, expected: &'static str) -> LoadError {
+        LoadError::BadValue {
+            path: self.path.into(),
+            line: self.lineno,
+            column: self.names[c].to_owned(),
+            value: self.cells[c].to_owned(),
+            expected,
+        }
+    }
+
+    /// Cell `c` as a finite number; `None` when empty.
+    fn number(&self, c: usize) -> Result<Option<f64>, LoadError> {
+        let v = self.cells[c];
+        if v.is_empty() {
+            return Ok(None);
+        }
+        match v.parse::<f64>() {
+            Ok(x) if x.is_finite() => Ok(Some(x)),
+            _ => Err(self.bad_value(c, "a finite number")),
+        }
+    }
+
+    /// Cell `c` as a delivery flag; empty reads as false.
+    fn flag(&self, c: usize) -> Result<bool, LoadError> {
+        match self.cells[c] {
+            "True" | "true" | "1" => Ok(true),
+            "False" | "false" | "0" | "" => Ok(false),
+            _ => Err(self.bad_value(c, "True or False")),
+        }
+    }
+
+    /// One source's cell from its distance, speed, acceleration and flag
+    /// columns `q`.
+    fn cell(&self, q: [usize; 4]) -> Result<Cell, LoadError> {
+        let (d, v, a) = (self.number(q[0])?, self.number(q[1])?, self.number(q[2])?);
+        let state = d.map(|d| Kinematics {
+            distance: Meters(d),
+            // A distance without rates: the rates are unknown, which the
+            // danger function turns into an unknown danger.
+            speed: MetersPerSecond(v.unwrap_or(f64::NAN)),
+            acceleration: MetersPerSecond2(a.unwrap_or(f64::NAN)),
+        });
+        Ok(Cell {
+            state,
+            flag: self.flag(q[3])?,
+        })
+    }
 }
 
 /// Environment variable naming the recorded run's CSV file.
