@@ -8,7 +8,7 @@
 
 use serde::Serialize;
 
-use crate::dataset::Run;
+use crate::dataset::{Row, Run};
 use crate::replay_streams::{streams, StreamSource};
 use crossing_core::danger::{Danger, DangerParams, DangerVariant, Verdict};
 use crossing_core::fusion::{FusedTick, FusionConfig, FusionEngine, SourceInput, TickInput};
@@ -219,11 +219,40 @@ pub fn evaluate(run: &Run, params: &DangerParams, variant: DangerVariant) -> Eva
         members: SourceSet::ALL,
         options: crossing_core::fusion::FusionOptions::PUBLISHED,
     });
+    let series = replay(run, &mut engine, params, variant);
+    let rows = RowKind::ALL
+        .iter()
+        .map(|&kind| {
+            let (values, informed) = row_values(kind, &series);
+            score_row(kind, &values, &informed, &series, params)
+        })
+        .collect();
+    let tracker = engine.tracker().expect("FusionEngine::new always tracks");
+    let tracking = tracking_row(&series, params, tracker);
+    Evaluation {
+        input: run.path.display().to_string(),
+        variant,
+        threshold: params.threshold,
+        convention: CONVENTION,
+        rows,
+        tracking,
+        series,
+    }
+}
+
+/// Feeds every row of `run` through `engine` and records the per-tick
+/// series.
+///
+/// The tracking fusion takes every sample of every source, as sim-bridge
+/// replays them (a row is a sample where its flag is set or its value
+/// changed), before the tick they belong to.
+fn replay(
+    run: &Run,
+    engine: &mut FusionEngine,
+    params: &DangerParams,
+    variant: DangerVariant,
+) -> Series {
     let mut series = Series::default();
-    let opt = |g: Danger| g.level();
-    // The tracking fusion takes every sample of every source, as sim-bridge
-    // replays them (a row is a sample where its flag is set or its value
-    // changed), before the tick they belong to.
     let samples = streams(run);
     let mut next = 0;
     for row in &run.rows {
@@ -242,76 +271,60 @@ pub fn evaluate(run: &Run, params: &DangerParams, variant: DangerVariant) -> Eva
             })),
         };
         let out: FusedTick = engine.step(&input);
-        series.time_s.push(row.time_s);
+        let tracker_danger = row
+            .tracker
+            .state
+            .and_then(|k| params.danger(variant, &k).level());
+        series.push_tick(row, &out, tracker_danger);
+    }
+    series
+}
+
+impl Series {
+    /// Appends one tick: the row's recorded distances, the engine's output
+    /// `out` for it, and the tracker's danger.
+    fn push_tick(&mut self, row: &Row, out: &FusedTick, tracker_danger: Option<f64>) {
+        let opt = |g: Danger| g.level();
+        self.time_s.push(row.time_s);
         for s in Source::ALL {
-            series.distance[s.index()].push(row.sources[s].state.map(|k| k.distance.0));
-            series.danger[s.index()].push(opt(out.per_source[s]));
+            self.distance[s.index()].push(row.sources[s].state.map(|k| k.distance.0));
+            self.danger[s.index()].push(opt(out.per_source[s]));
         }
-        series
-            .tracker_distance
+        self.tracker_distance
             .push(row.tracker.state.map(|k| k.distance.0));
-        series.tracker_danger.push(
-            row.tracker
-                .state
-                .and_then(|k| params.danger(variant, &k).level()),
-        );
-        series.distance_fusion.push(opt(out.distance_fusion));
-        series.danger_fusion.push(opt(out.danger_fusion));
-        series.voting_wait.push(out.voting == Verdict::Wait);
-        series.tracking.push(opt(out.tracking));
-        series
-            .tracking_distance
-            .push(out.track.map(|e| e.distance.0));
-        series
-            .tracking_sigma
+        self.tracker_danger.push(tracker_danger);
+        self.distance_fusion.push(opt(out.distance_fusion));
+        self.danger_fusion.push(opt(out.danger_fusion));
+        self.voting_wait.push(out.voting == Verdict::Wait);
+        self.tracking.push(opt(out.tracking));
+        self.tracking_distance.push(out.track.map(|e| e.distance.0));
+        self.tracking_sigma
             .push(out.track.map(|e| e.sigma_distance.0));
     }
+}
 
-    let rows = RowKind::ALL
-        .iter()
-        .map(|&kind| {
-            let (values, informed): (Vec<Option<f64>>, Vec<bool>) = match kind {
-                RowKind::Range | RowKind::WheelchairCamera | RowKind::DroneCamera => {
-                    let s = match kind {
-                        RowKind::Range => Source::Range,
-                        RowKind::WheelchairCamera => Source::WheelchairCamera,
-                        _ => Source::DroneCamera,
-                    };
-                    let v = series.danger[s.index()].clone();
-                    let inf = v.iter().map(Option::is_some).collect();
-                    (v, inf)
-                }
-                RowKind::DistanceFusion => {
-                    let v = series.distance_fusion.clone();
-                    let inf = v.iter().map(Option::is_some).collect();
-                    (v, inf)
-                }
-                RowKind::DangerFusion => {
-                    let v = series.danger_fusion.clone();
-                    let inf = v.iter().map(Option::is_some).collect();
-                    (v, inf)
-                }
-                RowKind::VotingFusion => {
-                    let inf = (0..series.time_s.len())
-                        .map(|i| series.danger.iter().any(|d| d[i].is_some()))
-                        .collect();
-                    (vec![None; series.time_s.len()], inf)
-                }
-            };
-            score_row(kind, &values, &informed, &series, params)
-        })
-        .collect();
-
-    let tracker = engine.tracker().expect("FusionEngine::new always tracks");
-    let tracking = tracking_row(&series, params, tracker);
-    Evaluation {
-        input: run.path.display().to_string(),
-        variant,
-        threshold: params.threshold,
-        convention: CONVENTION,
-        rows,
-        tracking,
-        series,
+/// The series a table row scores and, per tick, whether that row is
+/// informed (its window starts at the first informed tick). Voting has no
+/// value; it is informed once any source has a danger.
+fn row_values(kind: RowKind, series: &Series) -> (Vec<Option<f64>>, Vec<bool>) {
+    let with_informed = |v: &Vec<Option<f64>>| {
+        let inf = v.iter().map(Option::is_some).collect();
+        (v.clone(), inf)
+    };
+    match kind {
+        RowKind::Range => with_informed(&series.danger[Source::Range.index()]),
+        RowKind::WheelchairCamera => {
+            with_informed(&series.danger[Source::WheelchairCamera.index()])
+        }
+        RowKind::DroneCamera => with_informed(&series.danger[Source::DroneCamera.index()]),
+        RowKind::DistanceFusion => with_informed(&series.distance_fusion),
+        RowKind::DangerFusion => with_informed(&series.danger_fusion),
+        RowKind::VotingFusion => {
+            let inf = (0..series.time_s.len())
+                .map(|i| series.danger.iter().any(|d| d[i].is_some()))
+                .collect();
+            (vec![None; series.time_s.len()], inf)
+        }
     }
 }
 
@@ -385,6 +398,8 @@ fn score(
     (rmse, confusion, start)
 }
 
+/// One table row of `kind` scored from its `values` and `informed` ticks,
+/// with the paper's figures beside it.
 fn score_row(
     kind: RowKind,
     values: &[Option<f64>],
