@@ -2,11 +2,26 @@
 //! data key expressions, the attachment every sample carries, and the
 //! liveliness tokens of the ROS graph (what `ros2 topic list` reads).
 //!
-//! Data key: `<domain>/<fully qualified name without outer '/'>/<DDS type>/<type hash>`.
-//! Attachment: i64 sequence number, i64 source timestamp (ns since the
-//! UNIX epoch), both little endian, then the 16-byte publisher GID with a
-//! one-byte length prefix (16), as zenoh-ext serialises `(i64, i64, [u8; 16])`:
-//! 33 bytes. Tokens: `@ros2_lv/<domain>/<zid>/<nid>/<nid>/NN/<enclave>/<ns>/<node>`
+//! Data key: `<domain>/<fully qualified name without outer '/'>/<DDS type>/<type hash>`;
+//! Humble writes the constant `TypeHashNotSupported` as the hash
+//! (`rmw_zenoh_cpp/src/detail/rmw_publisher_data.cpp`, tag `upstream/0.1.1`
+//! of ros2-gbp/rmw_zenoh-release, and every Humble release since).
+//!
+//! Attachment, as rmw_zenoh_cpp's `AttachmentData::serialize_to_zbytes`
+//! (`rmw_zenoh_cpp/src/detail/attachment_helpers.cpp`) writes it with
+//! zenoh-cpp's `zenoh::ext::Serializer` (tags of ros2-gbp/rmw_zenoh-release; integers 8 bytes little endian, a
+//! string or a `std::array` a LEB128 length then its bytes):
+//!
+//! | layout | bytes | written by |
+//! |---|---|---|
+//! | current: i64 sequence number, i64 source timestamp (ns since the UNIX epoch), `0x10`, 16-byte GID | 33 | Jazzy 0.2.4 and later (`upstream/0.2.4`), Humble 0.1.2 and later (`upstream/0.1.2`), Kilted and Rolling 0.6.0 and later (`upstream/0.6.0`) |
+//! | string-keyed: `0x0f "sequence_number"` i64, `0x10 "source_timestamp"` i64, `0x0a "source_gid"` `0x10` GID | 77 | Jazzy 0.2.0 to 0.2.3 (`upstream/0.2.3`), Humble 0.1.0 to 0.1.1 (`upstream/0.1.1`), Rolling 0.3.0 to 0.5.0 |
+//!
+//! Both are read; bytes after the GID are ignored, as upstream's
+//! `zenoh::ext::Deserializer` reads the three fields and never checks
+//! that the input is exhausted. Only the current layout is written.
+//!
+//! Tokens: `@ros2_lv/<domain>/<zid>/<nid>/<nid>/NN/<enclave>/<ns>/<node>`
 //! for a node and `@ros2_lv/<domain>/<zid>/<nid>/<eid>/MP|MS/<enclave>/<ns>/<node>/<topic>/<type>/<hash>/<qos>`
 //! for a publisher or subscription, with `/` inside a field written `%`
 //! and an empty field written `%`.
@@ -23,8 +38,12 @@ pub const DEFAULT_QOS: &str = "::,10:,:,:,,";
 /// The type-hash field a ROS 2 Humble node writes (Humble has no type hashes).
 pub const HASH_NOT_SUPPORTED: &str = "TypeHashNotSupported";
 
-/// Length of the attachment: 8 + 8 + 1 + 16.
+/// Length of the current attachment: 8 + 8 + 1 + 16.
 pub const ATTACHMENT_LEN: usize = 33;
+
+/// Length of the string-keyed attachment of Jazzy up to 0.2.3 and Humble
+/// up to 0.1.1: (1 + 15 + 8) + (1 + 16 + 8) + (1 + 10 + 1 + 16).
+pub const KEYED_ATTACHMENT_LEN: usize = 77;
 
 /// Fully qualified topic name: `topic` if absolute, else under `namespace`.
 pub fn qualified_name(namespace: &str, topic: &str) -> String {
@@ -103,23 +122,62 @@ impl Attachment {
         v.extend_from_slice(&self.gid);
         v
     }
-    /// Reads the 33 bytes; anything else is [`Refusal::MalformedAttachment`].
+    /// Reads either layout (see the module doc), ignoring bytes after the
+    /// GID; anything else is [`Refusal::MalformedAttachment`].
     pub fn decode(b: &[u8]) -> Result<Attachment, Refusal> {
-        if b.len() != ATTACHMENT_LEN || b[16] != 16 {
+        let mut r = Reader(b);
+        // A current attachment starts so only if its sequence number is
+        // above 7e18, which a counter from 1 never reaches.
+        if b.starts_with(b"\x0fsequence_number") {
+            r.key("sequence_number")?;
+            let seq = r.i64()?;
+            r.key("source_timestamp")?;
+            let time_ns = r.i64()?;
+            r.key("source_gid")?;
+            let gid = r.gid()?;
+            return Ok(Attachment { seq, time_ns, gid });
+        }
+        let seq = r.i64()?;
+        let time_ns = r.i64()?;
+        let gid = r.gid()?;
+        Ok(Attachment { seq, time_ns, gid })
+    }
+}
+
+/// Reads zenoh-ext serialised fields from the front of a byte slice.
+struct Reader<'a>(&'a [u8]);
+
+impl Reader<'_> {
+    fn take(&mut self, n: usize) -> Result<&[u8], Refusal> {
+        if self.0.len() < n {
             return Err(Refusal::MalformedAttachment);
         }
-        let i = |r: std::ops::Range<usize>| -> i64 {
-            let mut a = [0u8; 8];
-            a.copy_from_slice(&b[r]);
-            i64::from_le_bytes(a)
-        };
+        let (head, rest) = self.0.split_at(n);
+        self.0 = rest;
+        Ok(head)
+    }
+    /// An i64, 8 bytes little endian.
+    fn i64(&mut self) -> Result<i64, Refusal> {
+        let mut a = [0u8; 8];
+        a.copy_from_slice(self.take(8)?);
+        Ok(i64::from_le_bytes(a))
+    }
+    /// A `std::array<uint8_t, 16>`: its length (LEB128, one byte `0x10`), then 16 bytes.
+    fn gid(&mut self) -> Result<[u8; 16], Refusal> {
+        if self.take(1)? != [16] {
+            return Err(Refusal::MalformedAttachment);
+        }
         let mut gid = [0u8; 16];
-        gid.copy_from_slice(&b[17..33]);
-        Ok(Attachment {
-            seq: i(0..8),
-            time_ns: i(8..16),
-            gid,
-        })
+        gid.copy_from_slice(self.take(16)?);
+        Ok(gid)
+    }
+    /// A string equal to `name` (each key is shorter than 128 bytes, so its
+    /// LEB128 length is one byte).
+    fn key(&mut self, name: &str) -> Result<(), Refusal> {
+        if self.take(1)? != [name.len() as u8] || self.take(name.len())? != name.as_bytes() {
+            return Err(Refusal::MalformedAttachment);
+        }
+        Ok(())
     }
 }
 
