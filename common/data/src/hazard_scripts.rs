@@ -93,7 +93,8 @@ pub struct ScriptEvent {
 }
 
 impl ScriptEvent {
-    fn new(at_ms: i64, key: ScriptKey, distance: f64) -> Self {
+    /// A car at `distance` on `key` at `at_ms`, every other field its default.
+    pub fn new(at_ms: i64, key: ScriptKey, distance: f64) -> Self {
         ScriptEvent {
             at_ms,
             key,

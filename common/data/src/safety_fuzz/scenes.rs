@@ -109,17 +109,9 @@ impl Case {
 
 fn ev(at_ms: i64, key: ScriptKey, distance: f64, seq: u64) -> ScriptEvent {
     ScriptEvent {
-        at_ms,
-        key,
-        distance,
-        ranges: None,
-        speed: None,
-        acceleration: None,
-        stamp_offset_ms: 0,
-        time_ns: None,
         seq: Some(seq),
         epoch: Some(1),
-        clear: false,
+        ..ScriptEvent::new(at_ms, key, distance)
     }
 }
 
