@@ -317,6 +317,8 @@ def main():
         "listener_missing_ticks": final["listener_missing_ticks"],
         "worst_tick_lateness_ms": final["worst_tick_lateness_ms"],
         "unsafe_cross_ticks": unsafe,
+        "needless_wait_share": final["safety"].get("needless_wait_share"),
+        "needless_causes": final["safety"].get("needless_causes"),
         "record_bytes": final["record_bytes"],
         "record_bytes_per_s": final["record_bytes_per_s"],
         "retention_ok": retention_ok,

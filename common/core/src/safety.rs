@@ -18,7 +18,7 @@ use serde::Serialize;
 use crate::danger::{DangerParams, Kinematics, Verdict};
 use crate::metrics::Confusion;
 pub use crate::policy::last_per_tick;
-use crate::policy::{Decider, Decision, Measurement, PolicyConfig};
+use crate::policy::{Decider, Decision, Measurement, PolicyConfig, WaitCause};
 use crate::units::TimeNs;
 
 /// How the truth is read.
@@ -39,6 +39,56 @@ impl Default for SafetyConfig {
     }
 }
 
+/// Needless WAIT ticks per [`WaitCause`] (a WAIT without a cause, read
+/// off the wire, counts as `unattributed`). Serialised as a map by name.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct CauseCounts {
+    /// Per cause, in [`WaitCause::ALL`] order.
+    pub by_cause: [usize; WaitCause::COUNT],
+    /// WAIT ticks that carry no cause.
+    pub unattributed: usize,
+}
+
+impl CauseCounts {
+    /// Counts one WAIT.
+    pub fn add(&mut self, cause: Option<WaitCause>) {
+        match cause {
+            Some(c) => self.by_cause[c.index()] += 1,
+            None => self.unattributed += 1,
+        }
+    }
+
+    /// Adds another case's counts.
+    pub fn merge(&mut self, o: &CauseCounts) {
+        for (a, b) in self.by_cause.iter_mut().zip(o.by_cause) {
+            *a += b;
+        }
+        self.unattributed += o.unattributed;
+    }
+
+    /// Ticks counted for `c`.
+    pub fn of(&self, c: WaitCause) -> usize {
+        self.by_cause[c.index()]
+    }
+
+    /// Every tick counted.
+    pub fn total(&self) -> usize {
+        self.by_cause.iter().sum::<usize>() + self.unattributed
+    }
+}
+
+impl Serialize for CauseCounts {
+    fn serialize<S: serde::Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut m = ser.serialize_map(Some(WaitCause::COUNT + 1))?;
+        for c in WaitCause::ALL {
+            m.serialize_entry(c.name(), &self.of(c))?;
+        }
+        m.serialize_entry("unattributed", &self.unattributed)?;
+        m.end()
+    }
+}
+
 /// The safety figures of one case.
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct SafetyReport {
@@ -56,6 +106,11 @@ pub struct SafetyReport {
     pub worst_lateness_ms: Option<f64>,
     /// WAIT while the truth is safe, over the truly safe ticks.
     pub needless_wait_share: Option<f64>,
+    /// The needless WAIT ticks by the rule that made them.
+    pub needless_causes: CauseCounts,
+    /// Of the needless WAIT ticks, those while the truth's car is in no
+    /// sensor's view (known where the geometry is: simulated scenes).
+    pub needless_unseen: Option<usize>,
     /// TP / (TP + FP), positive = dangerous = WAIT.
     pub precision: Option<f64>,
     /// TP / (TP + FN).
@@ -91,7 +146,21 @@ pub fn assess(
     p: &DangerParams,
     cfg: &SafetyConfig,
 ) -> SafetyReport {
+    assess_with_view(case, decisions, truth, p, cfg, None)
+}
+
+/// [`assess`], and with `unseen` (whether the truth's car is in no
+/// sensor's view at an instant) the needless WAIT ticks it explains.
+pub fn assess_with_view(
+    case: &str,
+    decisions: &[Decision],
+    truth: &[(TimeNs, Kinematics)],
+    p: &DangerParams,
+    cfg: &SafetyConfig,
+    unseen: Option<&dyn Fn(TimeNs) -> bool>,
+) -> SafetyReport {
     let mut r = SafetyReport {
+        needless_unseen: unseen.map(|_| 0),
         case: case.to_string(),
         ..SafetyReport::default()
     };
@@ -135,6 +204,12 @@ pub fn assess(
         } else {
             safe += 1;
             needless += usize::from(wait);
+            if wait {
+                r.needless_causes.add(d.cause);
+                if let (Some(n), Some(f)) = (r.needless_unseen.as_mut(), unseen) {
+                    *n += usize::from(f(d.time));
+                }
+            }
         }
     }
     r.worst_lateness_ms = worst.map(|w| w as f64 * 1e-6);
@@ -189,6 +264,7 @@ mod tests {
             used: PerSource([None; 3]),
             revision: 0,
             valid_until: Tick(tick + 2).time(),
+            cause: None,
         }
     }
 
@@ -237,5 +313,51 @@ mod tests {
             (0, Some(1.0))
         );
         assert_eq!(r.recall, Some(1.0));
+    }
+
+    #[test]
+    fn needless_waits_are_counted_by_cause_and_by_whether_the_car_was_seen() {
+        let p = DangerParams::default();
+        // Safe throughout: a car standing 5 m away.
+        let truth: Vec<(TimeNs, Kinematics)> = (0..20)
+            .map(|i| (TimeNs(i * 10_000_000), k(5.0, 0.0)))
+            .collect();
+        let ds: Vec<Decision> = (0..20)
+            .map(|i| match i {
+                0..=4 => Decision {
+                    cause: Some(WaitCause::NoFreshSource),
+                    ..dec(i, Verdict::Wait)
+                },
+                5..=7 => Decision {
+                    cause: Some(WaitCause::LostCar),
+                    ..dec(i, Verdict::Wait)
+                },
+                8 => dec(i, Verdict::Wait),
+                _ => dec(i, Verdict::Cross),
+            })
+            .collect();
+        // The car out of every sensor's view for the first 60 ms.
+        let unseen = |t: TimeNs| t < TimeNs(60_000_000);
+        let r = assess_with_view(
+            "t",
+            &ds,
+            &truth,
+            &p,
+            &SafetyConfig::default(),
+            Some(&unseen),
+        );
+        let c = r.needless_causes;
+        assert_eq!(c.of(WaitCause::NoFreshSource), 5);
+        assert_eq!(c.of(WaitCause::LostCar), 3);
+        assert_eq!(c.unattributed, 1);
+        assert_eq!(c.total(), r.confusion.false_positive);
+        assert_eq!(r.needless_unseen, Some(6));
+        assert_eq!(
+            assess("t", &ds, &truth, &p, &SafetyConfig::default()).needless_unseen,
+            None
+        );
+        let json = serde_json::to_value(c).unwrap();
+        assert_eq!(json["lost_car"], 3);
+        assert_eq!(json["unattributed"], 1);
     }
 }

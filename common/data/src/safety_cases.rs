@@ -9,7 +9,7 @@ use crate::replay_streams::{streams, StreamSample, StreamSource};
 use crate::scenario::{simulate, ScenarioConfig, ScenarioKind};
 use crossing_core::danger::Kinematics;
 use crossing_core::policy::{Measurement, Observed, PolicyConfig};
-use crossing_core::safety::{assess, run_live, SafetyConfig, SafetyReport};
+use crossing_core::safety::{assess, assess_with_view, run_live, SafetyConfig, SafetyReport};
 use crossing_core::units::TimeNs;
 
 /// Transport delay assumed between a sample's stamp and its arrival (ns).
@@ -82,7 +82,8 @@ pub fn assess_scenario(
     let end = sc.run.rows.last().map_or(TimeNs(0), |r| r.time());
     let (decisions, _) = run_live(&events, cfg, end);
     let case = format!("{}/{}", scenario.kind, scenario.seed);
-    assess(&case, &decisions, &truth, &cfg.danger, s)
+    let unseen = |t: TimeNs| !sc.car_in_view(t);
+    assess_with_view(&case, &decisions, &truth, &cfg.danger, s, Some(&unseen))
 }
 
 /// Every scene ([`ScenarioKind::ALL`]) with seeds `1..=seeds`.

@@ -229,6 +229,15 @@ impl CameraModel {
     }
 }
 
+impl CameraModel {
+    /// Whether the car at `g` is in this camera's field (it looks up the
+    /// road) and within its range.
+    pub fn sees(&self, g: &Geometry) -> bool {
+        let in_field = g.along_m > 0.0 && g.bearing_deg() <= self.fov_deg / 2.0;
+        in_field && g.distance_m > 0.0 && g.distance_m <= self.max_range_m
+    }
+}
+
 impl Default for CameraModel {
     fn default() -> Self {
         CameraModel::wheelchair()
@@ -322,6 +331,22 @@ pub struct ScenarioConfig {
 }
 
 impl ScenarioConfig {
+    /// Whether the car at `g` is in the RSU's cone and within its range.
+    pub fn range_sees(&self, g: &Geometry) -> bool {
+        let m = self.sensors.range;
+        let hull = (g.distance_m - m.body_offset_m).max(0.0);
+        let in_cone =
+            g.along_m > 0.0 && g.edge_bearing_deg(self.car_half_width_m) <= m.fov_deg / 2.0;
+        in_cone && hull <= m.max_range_m.min(m.background_m)
+    }
+
+    /// Whether any onboard sensor has the car at `g` in view.
+    pub fn any_sees(&self, g: &Geometry) -> bool {
+        self.range_sees(g)
+            || self.sensors.wheelchair_camera.sees(g)
+            || self.sensors.drone_camera.sees(g)
+    }
+
     /// The defaults of `kind`, with `seed`.
     pub fn new(kind: ScenarioKind, seed: u64) -> Self {
         let base = ScenarioConfig {
@@ -751,13 +776,11 @@ fn range_raw(cfg: &ScenarioConfig, truth: &Truth) -> Vec<Raw> {
             out.extend(background);
             continue;
         };
-        let hull = (g.distance_m - m.body_offset_m).max(0.0);
-        let in_cone =
-            g.along_m > 0.0 && g.edge_bearing_deg(cfg.car_half_width_m) <= m.fov_deg / 2.0;
-        if !in_cone || hull > m.max_range_m.min(m.background_m) {
+        if !cfg.range_sees(&g) {
             out.extend(background);
             continue;
         }
+        let hull = (g.distance_m - m.body_offset_m).max(0.0);
         let reading = noise
             .iter()
             .map(|z| (hull * (1.0 + m.sigma_fraction * z)).max(0.0))
@@ -787,8 +810,7 @@ fn camera_raw(cfg: &ScenarioConfig, truth: &Truth, source: SimSource, m: &Camera
             out.extend(clear);
             continue;
         };
-        let in_view = g.along_m > 0.0 && g.bearing_deg() <= m.fov_deg / 2.0;
-        if miss || !in_view || g.distance_m > m.max_range_m || g.distance_m <= 0.0 {
+        if miss || !m.sees(&g) {
             out.extend(clear);
             continue;
         }
@@ -929,6 +951,14 @@ pub fn simulate(cfg: &ScenarioConfig) -> Scenario {
 }
 
 impl Scenario {
+    /// Whether the car that matters at `t` is in some onboard sensor's
+    /// view (no car at all counts as seen: there is nothing to miss).
+    pub fn car_in_view(&self, t: TimeNs) -> bool {
+        self.truth
+            .at(t.as_secs())
+            .is_none_or(|g| self.config.any_sees(&g))
+    }
+
     /// Every delivery as the stream sim-bridge publishes for it — the
     /// cars, the RSU's background and the cameras' clear views — on the
     /// 10 ms grid the table uses (the last delivery of each tick, stamped

@@ -322,6 +322,7 @@ impl DecisionMsg {
             used: PerSource(self.used),
             revision: self.revision,
             valid_until: TimeNs(self.valid_until_ns),
+            cause: None,
         }
     }
 }

@@ -17,7 +17,8 @@ use std::path::PathBuf;
 use anyhow::{bail, Result};
 use crossing_core::metrics::Confusion;
 use crossing_core::policy::PolicyConfig;
-use crossing_core::safety::{SafetyConfig, SafetyReport};
+use crossing_core::policy::WaitCause;
+use crossing_core::safety::{CauseCounts, SafetyConfig, SafetyReport};
 use crossing_data::hazard_scripts::{builtin, BUILTIN};
 use crossing_data::safety_cases::{assess_run, assess_scenario, assess_scene, assess_script};
 use crossing_data::scenario::{ScenarioConfig, ScenarioKind};
@@ -77,6 +78,11 @@ pub struct Row {
     pub worst_lateness_ms: Option<f64>,
     /// Needless WAIT over truly safe ticks.
     pub needless_wait_share: Option<f64>,
+    /// Needless WAIT ticks by the rule that made them.
+    pub needless_causes: CauseCounts,
+    /// Needless WAIT ticks while the truth's car was in no sensor's view
+    /// (scenes only).
+    pub needless_unseen: Option<usize>,
     /// TP / (TP + FP).
     pub precision: Option<f64>,
     /// TP / (TP + FN).
@@ -108,6 +114,11 @@ fn pool(case: String, kind: &'static str, rs: &[SafetyReport]) -> Row {
             .filter_map(|r| r.worst_lateness_ms)
             .fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.max(x)))),
         needless_wait_share: (safe > 0).then(|| c.false_positive as f64 / safe as f64),
+        needless_causes: rs.iter().fold(CauseCounts::default(), |mut a, r| {
+            a.merge(&r.needless_causes);
+            a
+        }),
+        needless_unseen: rs.iter().map(|r| r.needless_unseen).sum::<Option<usize>>(),
         precision: c.precision(),
         recall: c.recall(),
         confusion: c,
@@ -205,6 +216,41 @@ fn table(rows: &[Row]) -> String {
     t += &format!(
         "unsafe CROSS ticks over all cases: {unsafe_total} (R = 100 ms; positive = dangerous = WAIT)\n"
     );
+    t + &causes_table(rows)
+}
+
+/// Short column heads of [`causes_table`], in [`WaitCause::ALL`] order.
+const CAUSE_HEADS: [&str; WaitCause::COUNT] = [
+    "clock", "no-fresh", "veto", "aged", "lost", "unanswd", "unsupp", "fusion", "hold", "settle",
+];
+
+/// The needless WAIT of each case by the rule that made it, as shares of
+/// the case's truly safe ticks (they add up to its needless-WAIT share),
+/// and the share while the truth's car was in no sensor's view.
+fn causes_table(rows: &[Row]) -> String {
+    let mut t = format!(
+        "\nneedless WAIT by cause (share of safe ticks)\n{:<22}",
+        "case"
+    );
+    for h in CAUSE_HEADS.iter().chain(&["unseen"]) {
+        t += &format!(" {h:>8}");
+    }
+    t += "\n";
+    for r in rows {
+        let safe = r.confusion.false_positive + r.confusion.true_negative;
+        if safe == 0 {
+            continue;
+        }
+        let share = |n: usize| format!("{:>8.3}", n as f64 / safe as f64);
+        t += &format!("{:<22}", r.case);
+        for c in WaitCause::ALL {
+            t += &format!(" {}", share(r.needless_causes.of(c)));
+        }
+        t += &format!(
+            " {}\n",
+            r.needless_unseen.map_or(format!("{:>8}", "-"), share)
+        );
+    }
     t
 }
 

@@ -15,7 +15,7 @@ use crate::tracking::Tracker;
 use crate::units::{MetersPerSecond, MetersPerSecond2, Tick, TimeNs, TICK_NS};
 
 use super::config::{ConfigError, PolicyConfig};
-use super::decision::{DeciderCounters, Decision, Mode};
+use super::decision::{DeciderCounters, Decision, Mode, WaitCause};
 use super::slot::{Latest, Slot};
 
 /// Per-tick state that a revision recomputes. `clone_from` (the per-tick
@@ -422,6 +422,7 @@ impl Decider {
             used: PerSource([None; 3]),
             revision: 0,
             valid_until: self.valid_until(time),
+            cause: Some(WaitCause::ClockFault),
         };
         self.last = Some(d);
         d

@@ -1,6 +1,7 @@
 //! The decision types of the live policy: the operating [`Mode`], the
-//! [`Decision`] of one tick with the sources it rests on ([`SourceUse`]),
-//! and the [`DeciderCounters`] of what the decider did.
+//! [`Decision`] of one tick with the sources it rests on ([`SourceUse`])
+//! and, for a WAIT, the rule that made it ([`WaitCause`]), and the
+//! [`DeciderCounters`] of what the decider did.
 
 use serde::{Deserialize, Serialize};
 
@@ -51,6 +52,77 @@ impl Mode {
     }
 }
 
+/// The rule of docs/safety.md that made a tick WAIT: the first that
+/// applies, in this order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WaitCause {
+    /// The wheelchair's own clock jumped (rule 9).
+    ClockFault,
+    /// No source is fresh (rule 3).
+    NoFreshSource,
+    /// A fresh source's own sample is dangerous (rule 6).
+    Veto,
+    /// A fresh source's sample, safe when taken, is dangerous at the worst
+    /// case in time (rule 5).
+    AgedVeto,
+    /// A car a source lost from its field, moved towards the wheelchair at
+    /// the worst-case speed, is dangerous (rule 6a).
+    LostCar,
+    /// A silent source's last car, answered by no covering source, is
+    /// dangerous (rule 6a).
+    UnansweredCar,
+    /// Nothing vetoes, but no fresh local source supports CROSS: its speed
+    /// unknown or too high to support, its sample overdue, its key shared
+    /// by two epochs, or its clear view too short (rule 7).
+    Unsupported,
+    /// The mode's fusion says WAIT on supported data (rule 7).
+    Fusion,
+    /// The hold after a dangerous tick (rule 8).
+    Hold,
+    /// The settling after a change of mode (rule 8).
+    Settling,
+}
+
+impl WaitCause {
+    /// Number of causes.
+    pub const COUNT: usize = 10;
+    /// Every cause, in rule order.
+    pub const ALL: [WaitCause; WaitCause::COUNT] = [
+        WaitCause::ClockFault,
+        WaitCause::NoFreshSource,
+        WaitCause::Veto,
+        WaitCause::AgedVeto,
+        WaitCause::LostCar,
+        WaitCause::UnansweredCar,
+        WaitCause::Unsupported,
+        WaitCause::Fusion,
+        WaitCause::Hold,
+        WaitCause::Settling,
+    ];
+
+    /// Position in [`WaitCause::ALL`].
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// Stable name (reports, JSON).
+    pub const fn name(self) -> &'static str {
+        match self {
+            WaitCause::ClockFault => "clock_fault",
+            WaitCause::NoFreshSource => "no_fresh_source",
+            WaitCause::Veto => "veto",
+            WaitCause::AgedVeto => "aged_veto",
+            WaitCause::LostCar => "lost_car",
+            WaitCause::UnansweredCar => "unanswered_car",
+            WaitCause::Unsupported => "unsupported",
+            WaitCause::Fusion => "fusion",
+            WaitCause::Hold => "hold",
+            WaitCause::Settling => "settling",
+        }
+    }
+}
+
 /// How one source took part in a decision.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct SourceUse {
@@ -82,6 +154,10 @@ pub struct Decision {
     /// tick grace plus two ticks. A consumer that has heard nothing newer by
     /// then must act as if WAIT had been decided.
     pub valid_until: TimeNs,
+    /// For a WAIT the rule that made it; `None` for a CROSS and for a
+    /// decision read off the wire (which does not carry it).
+    #[serde(default)]
+    pub cause: Option<WaitCause>,
 }
 
 impl Decision {

@@ -42,6 +42,9 @@ pub(super) struct Judged {
     /// Rule 6a: the silent sources whose last car no covering source has
     /// answered for, and that car's worst case is a veto.
     pub(super) unanswered: SourceSet,
+    /// Of those, the sources whose dangerous car is one they lost from
+    /// their field rather than one they last saw before falling silent.
+    pub(super) lost: SourceSet,
 }
 
 impl Judged {
@@ -139,10 +142,13 @@ impl Decider {
             self.judge_fresh(s, &l, time, age, &mut j);
         }
         for s in Source::ALL {
-            if self.unanswered_vetoes(s, time, j.fresh) {
+            if let Some(lost) = self.unanswered_vetoes(s, time, j.fresh) {
                 j.vetoes = j.vetoes.with(s);
                 j.aged_vetoes = j.aged_vetoes.with(s);
                 j.unanswered = j.unanswered.with(s);
+                if lost {
+                    j.lost = j.lost.with(s);
+                }
             }
         }
         j
@@ -186,20 +192,21 @@ impl Decider {
 
     /// Rule 6a: a silent source's last car, moved towards the wheelchair at
     /// the worst-case speed since, vetoes while no source that agreed with
-    /// it reports (a car seen does not vanish with its sensor).
-    fn unanswered_vetoes(&self, s: Source, time: TimeNs, fresh: SourceSet) -> bool {
+    /// it reports (a car seen does not vanish with its sensor). Returns
+    /// whether the vetoing car is one the source lost, or `None` for no veto.
+    fn unanswered_vetoes(&self, s: Source, time: TimeNs, fresh: SourceSet) -> Option<bool> {
         let lost = self.evidence.lost(s);
-        let Some(placed) = self.evidence.unanswered(s, fresh).or(lost) else {
-            return false;
-        };
-        let placed = match lost {
-            Some(l)
+        let unanswered = self.evidence.unanswered(s, fresh);
+        let (placed, is_lost) = match (unanswered, lost) {
+            (Some(u), Some(l))
                 if l.worst_at(time, self.cfg.worst_case_speed)
-                    < placed.worst_at(time, self.cfg.worst_case_speed) =>
+                    < u.worst_at(time, self.cfg.worst_case_speed) =>
             {
-                l
+                (l, true)
             }
-            _ => placed,
+            (Some(u), _) => (u, false),
+            (None, Some(l)) => (l, true),
+            (None, None) => return None,
         };
         let v = self.cfg.worst_case_speed;
         let judged = Kinematics {
@@ -207,7 +214,7 @@ impl Decider {
             speed: MetersPerSecond(v),
             acceleration: MetersPerSecond2(0.0),
         };
-        vetoes(&self.cfg.danger, &judged, true)
+        vetoes(&self.cfg.danger, &judged, true).then_some(is_lost)
     }
 
     /// Rule 7, the support of one source that does not veto: a local source

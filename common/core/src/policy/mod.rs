@@ -69,4 +69,4 @@ mod tests;
 pub use crate::measurement::{Measurement, Observed, Rejection};
 pub use config::{ConfigError, Deadlines, Degraded, PolicyConfig, SpeedIntervals, SupportAges};
 pub use decider::Decider;
-pub use decision::{last_per_tick, DeciderCounters, Decision, Mode, SourceUse};
+pub use decision::{last_per_tick, DeciderCounters, Decision, Mode, SourceUse, WaitCause};

@@ -12,7 +12,7 @@ use crate::units::{Meters, Tick, TimeNs, TICK_NS};
 
 use super::config::Degraded;
 use super::decider::Decider;
-use super::decision::{Decision, Mode, SourceUse};
+use super::decision::{Decision, Mode, SourceUse, WaitCause};
 use super::judge::Judged;
 use super::slot::TICK_SAMPLES;
 
@@ -26,6 +26,30 @@ fn ceil_ticks(ns: i64) -> i64 {
 /// and the support still judge each clear observation).
 fn nothing_seen(j: &Judged, fused: &FusedTick) -> bool {
     fused.defined.is_empty() && !j.clear.is_empty() && j.clear == j.fresh
+}
+
+/// Why the data made the tick WAIT (rules 3, 5 to 7): the first rule that
+/// applies. A source's own dangerous sample comes before a remembered car.
+fn data_cause(mode: Mode, j: &Judged) -> WaitCause {
+    if mode == Mode::NoFreshSource {
+        WaitCause::NoFreshSource
+    } else if j.vetoed() {
+        let own = j.vetoes.iter().any(|s| !j.aged_vetoes.contains(s));
+        let aged = j.aged_vetoes.iter().any(|s| !j.unanswered.contains(s));
+        if own {
+            WaitCause::Veto
+        } else if aged {
+            WaitCause::AgedVeto
+        } else if !j.lost.is_empty() {
+            WaitCause::LostCar
+        } else {
+            WaitCause::UnansweredCar
+        }
+    } else if !j.supported() {
+        WaitCause::Unsupported
+    } else {
+        WaitCause::Fusion
+    }
 }
 
 /// Veto and support (rules 6 and 7): the mode's fused verdict stands only
@@ -58,7 +82,12 @@ impl Decider {
         let raw = vetoed_or_supported(mode, &j, fused);
         self.start_hold(t, mode, raw, &j);
         self.settle_on_mode_change(t, mode, revision);
-        let verdict = if raw == Verdict::Cross && !self.held_or_settling(t) {
+        let cause = if raw == Verdict::Wait {
+            Some(data_cause(mode, &j))
+        } else {
+            self.hold_or_settling(t)
+        };
+        let verdict = if cause.is_none() {
             Verdict::Cross
         } else {
             Verdict::Wait
@@ -72,6 +101,7 @@ impl Decider {
             used: self.used(time, drone_ok, &j),
             revision,
             valid_until: self.valid_until(time),
+            cause,
         };
         self.count(revision, mode, &j);
         self.last = Some(d);
@@ -245,10 +275,14 @@ impl Decider {
 
     /// Rule 8, the test: tick `t` lies within the hold or the settling
     /// period in force, so it is WAIT whatever the data say.
-    fn held_or_settling(&self, t: Tick) -> bool {
-        let held = self.pending.hold_until.is_some_and(|u| t <= u);
-        let settling = self.pending.settle_until.is_some_and(|u| t < u);
-        held || settling
+    fn hold_or_settling(&self, t: Tick) -> Option<WaitCause> {
+        if self.pending.hold_until.is_some_and(|u| t <= u) {
+            Some(WaitCause::Hold)
+        } else if self.pending.settle_until.is_some_and(|u| t < u) {
+            Some(WaitCause::Settling)
+        } else {
+            None
+        }
     }
 
     /// The sources the decision rests on, with their samples' ages

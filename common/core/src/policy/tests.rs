@@ -1216,3 +1216,58 @@ fn a_second_publisher_on_the_key_is_counted_and_hides_no_close_reading() {
     });
     assert!(ticks.iter().all(|x| x.verdict == Verdict::Wait));
 }
+
+/// The cause of the WAIT decided at `t_ms` among `ticks`.
+fn cause_at(ticks: &[Decision], t_ms: i64) -> Option<WaitCause> {
+    ticks.iter().find(|x| x.time == ms(t_ms)).unwrap().cause
+}
+
+#[test]
+fn every_wait_names_the_rule_that_made_it_and_a_cross_none() {
+    // The RSU alone: a far car (CROSS), then a close one (a veto and its
+    // hold), then silence (nothing fresh).
+    let (_, ticks) = rsu_every_100ms(2500, |t| {
+        (200..=1500)
+            .contains(&t)
+            .then(|| raw(Source::Range, 0, t, if t < 1000 { 6.0 } else { 0.3 }))
+    });
+    for x in &ticks {
+        assert_eq!(x.cause.is_none(), x.verdict == Verdict::Cross, "{x:?}");
+    }
+    assert_eq!(cause_at(&ticks, 50), Some(WaitCause::NoFreshSource));
+    // The first sample's speed is unknown until the second.
+    assert_eq!(cause_at(&ticks, 250), Some(WaitCause::Unsupported));
+    assert_eq!(cause_at(&ticks, 900), None);
+    assert_eq!(cause_at(&ticks, 1050), Some(WaitCause::Veto));
+    assert_eq!(cause_at(&ticks, 2400), Some(WaitCause::NoFreshSource));
+    // The camera's car outlives its silence (case l): unanswered.
+    let mut d = Decider::new(PolicyConfig::default());
+    let ticks = feed_script(&mut d, 2000, |t| {
+        let mut v = Vec::new();
+        if t % 100 == 0 {
+            v.push(raw(Source::Range, t as u64, t, 6.0));
+        }
+        if t % 33 == 0 && t <= 1000 {
+            v.push(raw(Source::WheelchairCamera, t as u64, t, 0.3));
+        }
+        v
+    });
+    assert_eq!(cause_at(&ticks, 1800), Some(WaitCause::UnansweredCar));
+    // A camera that saw a car at 0.4 m and then sees clear to 1.5 m lost it.
+    let mut d = Decider::new(PolicyConfig::default());
+    let ticks = feed_script(&mut d, 1500, |t| {
+        let mut v = Vec::new();
+        if t % 100 == 0 {
+            v.push(raw(Source::Range, t as u64, t, 6.0));
+        }
+        if t % 33 == 0 {
+            v.push(if t <= 500 {
+                raw(Source::WheelchairCamera, t as u64, t, 0.4)
+            } else {
+                clear(Source::WheelchairCamera, t as u64, t, 1.5)
+            });
+        }
+        v
+    });
+    assert_eq!(cause_at(&ticks, 1400), Some(WaitCause::LostCar));
+}

@@ -699,6 +699,7 @@ mod tests {
             used: PerSource([u, u, drone]),
             revision: 0,
             valid_until: TimeNs(t + 25_000_000),
+            cause: None,
         }
     }
 
