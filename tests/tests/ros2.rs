@@ -501,16 +501,23 @@ fn a_bag_replayed_live_decides_as_the_csv_replay_and_records_to_mcap() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-#[test]
-fn an_rmw_zenoh_robot_feeds_the_wheelchair_and_reads_its_decisions() {
-    if !python_ready() {
-        return;
-    }
+/// One live run: the Python robot (`robot_args` on top of its listen
+/// endpoint) and the bridge (`--ros2-config` from `config` when given),
+/// with the wheelchair of a rig. Returns the robot's summary, the bridge's
+/// ready event, its final status and the rig's record.
+struct Live {
+    summary: Value,
+    ready: Value,
+    status: Value,
+    rec: crossing_tests::rig::Recording,
+}
+
+fn live_run(name: &str, robot_args: &[&str], config: Option<&str>) -> Live {
     let _g = serial();
-    let mut rig = Rig::start("ros2-live", &[]).unwrap();
+    let mut rig = Rig::start(name, &[]).unwrap();
     let robot_ep = format!("tcp/127.0.0.1:{}", free_port());
     let status = rig.dir.join("bridge-status.json");
-    let args: Vec<String> = [
+    let mut args: Vec<String> = [
         "ros2",
         "--connect",
         &rig.ep.wheelchair,
@@ -524,10 +531,16 @@ fn an_rmw_zenoh_robot_feeds_the_wheelchair_and_reads_its_decisions() {
     .iter()
     .map(|s| s.to_string())
     .collect();
+    if let Some(c) = config {
+        let p = rig.dir.join("robots.toml");
+        std::fs::write(&p, c).unwrap();
+        args.extend(["--ros2-config".to_string(), p.to_str().unwrap().to_string()]);
+    }
     // The robot listens first (the bridge reaches it as a client reaches rmw_zenohd).
     let robot = Command::new("python3")
         .arg(workspace().join("tools/ros2/fake_robot.py"))
         .args(["--listen", &robot_ep, "--seconds", "5"])
+        .args(robot_args)
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::inherit())
         .spawn()
@@ -546,49 +559,37 @@ fn an_rmw_zenoh_robot_feeds_the_wheelchair_and_reads_its_decisions() {
         .expect("robot summary");
     std::thread::sleep(Duration::from_millis(400));
     bridge.stop(Duration::from_secs(10)).unwrap();
+    assert!(bridge_alive_until_stopped(&mut bridge));
     let rec = rig.finish().unwrap();
+    let st: Value = serde_json::from_slice(&std::fs::read(&status).unwrap()).unwrap();
+    println!("bridge status: {st}");
+    Live {
+        summary,
+        ready,
+        status: st,
+        rec,
+    }
+}
 
-    // The decision topics: exact keys, valid attachments and CDR, a steady stream.
-    assert_eq!(summary["bad_count"], 0, "robot found: {}", summary["bad"]);
-    assert_eq!(
-        summary["safe_key"],
-        "0/rm_w/crossing/safe_to_cross/std_msgs::msg::dds_::Bool_/RIHS01_feb91e995ff9ebd09c0cb3d2aed18b11077585839fb5db80193b62d74528f6c9"
-    );
-    let n = summary["safe"].as_u64().unwrap();
-    assert!(n > 200, "only {n} decisions reached ROS 2 in 5 s");
-    assert_eq!(summary["status"], summary["safe"]);
-    assert_eq!(
-        summary["safe_true"], summary["cross_count"],
-        "Bool agrees with the status text"
-    );
-    assert!(summary["status_sample"]["mode"].is_string());
-    // The graph: the bridge's node and endpoints as rmw_zenoh tokens.
-    let zid = ready["zid"].as_str().unwrap();
-    let tokens: Vec<String> = summary["bridge_tokens"]
+fn tokens_of(summary: &Value) -> Vec<String> {
+    summary["bridge_tokens"]
         .as_array()
         .unwrap()
         .iter()
         .map(|t| t.as_str().unwrap().to_owned())
-        .collect();
-    let want_node = format!("@ros2_lv/0/{zid}/0/0/NN/%/%rm_w/crossing_bridge");
-    assert!(tokens.contains(&want_node), "{want_node} not in {tokens:?}");
-    assert!(tokens.iter().any(|t| t.starts_with(&format!("@ros2_lv/0/{zid}/0/"))
-        && t.contains("/MP/%/%rm_w/crossing_bridge/%rm_w%crossing%safe_to_cross/std_msgs::msg::dds_::Bool_/RIHS01_feb91e99")
-        && t.ends_with("/::,10:,:,:,,")));
-    assert!(tokens.iter().any(
-        |t| t.contains("/MS/%/%rm_w/crossing_bridge/%rm_w%range_0/sensor_msgs::msg::dds_::Range_/")
-    ));
+        .collect()
+}
 
-    // The robot's ranges reached the wheelchair as RSU readings: their minimum.
-    let st: Value = serde_json::from_slice(&std::fs::read(&status).unwrap()).unwrap();
-    println!("bridge status: {st}");
-    let minima: Vec<f64> = summary["range_minima"]
+/// The RSU readings the wheelchair received are minima the robot sent.
+fn assert_rsu_is_the_robots_minima(l: &Live) {
+    let minima: Vec<f64> = l.summary["range_minima"]
         .as_array()
         .unwrap()
         .iter()
         .map(|v| v.as_f64().unwrap())
         .collect();
-    let got: Vec<f64> = rec
+    let got: Vec<f64> = l
+        .rec
         .measurements(Source::Range)
         .iter()
         .map(|(_, m)| m.distance.0)
@@ -605,12 +606,134 @@ fn an_rmw_zenoh_robot_feeds_the_wheelchair_and_reads_its_decisions() {
             "RSU {d} is no minimum the robot sent"
         );
     }
+}
+
+#[test]
+fn an_rmw_zenoh_robot_feeds_the_wheelchair_and_reads_its_decisions() {
+    if !python_ready() {
+        return;
+    }
+    let l = live_run("ros2-live", &["--camera"], None);
+    let (summary, st) = (&l.summary, &l.status);
+
+    // The decision topics: exact keys, valid attachments and CDR, a steady stream.
+    assert_eq!(summary["bad_count"], 0, "robot found: {}", summary["bad"]);
+    assert_eq!(
+        summary["safe_key"],
+        "0/rm_w/crossing/safe_to_cross/std_msgs::msg::dds_::Bool_/RIHS01_feb91e995ff9ebd09c0cb3d2aed18b11077585839fb5db80193b62d74528f6c9"
+    );
+    let n = summary["safe"].as_u64().unwrap();
+    assert!(n > 200, "only {n} decisions reached ROS 2 in 5 s");
+    assert_eq!(summary["status"], summary["safe"]);
+    assert_eq!(
+        summary["safe_true"], summary["cross_count"],
+        "Bool agrees with the status text"
+    );
+    assert!(summary["status_sample"]["mode"].is_string());
+    assert_eq!(st["distro"], "jazzy", "recognised from the robot's tokens");
+    // The graph: the bridge's node and endpoints as rmw_zenoh tokens.
+    let zid = l.ready["zid"].as_str().unwrap();
+    let tokens = tokens_of(summary);
+    let want_node = format!("@ros2_lv/0/{zid}/0/0/NN/%/%rm_w/crossing_bridge");
+    assert!(tokens.contains(&want_node), "{want_node} not in {tokens:?}");
+    assert!(tokens.iter().any(|t| t.starts_with(&format!("@ros2_lv/0/{zid}/0/"))
+        && t.contains("/MP/%/%rm_w/crossing_bridge/%rm_w%crossing%safe_to_cross/std_msgs::msg::dds_::Bool_/RIHS01_feb91e99")
+        && t.ends_with("/::,10:,:,:,,")));
+    assert!(tokens.iter().any(|t| t.contains(
+        "/MS/%/%rm_w/crossing_bridge/%rm_w%range_0/sensor_msgs::msg::dds_::Range_/RIHS01_"
+    )));
+
+    // The on-demand camera streamed because the bridge subscribes to
+    // robomaster_ros's camera/image_color, and its frames reached the wheelchair's camera key.
+    assert_eq!(
+        summary["camera_subscribers"].as_array().map(Vec::len),
+        Some(1),
+        "the bridge's subscription token on /rm_w/camera/image_color: {}",
+        summary["camera_subscribers"]
+    );
+    let frames = summary["camera_frames_sent"].as_u64().unwrap();
+    assert!(frames >= 10, "the on-demand camera sent {frames} frames");
+    assert!(
+        st["forwarded"]["wheelchair_frames"].as_u64().unwrap() + 2 >= frames,
+        "{st}"
+    );
+
+    // The robot's ranges reached the wheelchair as RSU readings: their minimum.
+    assert_rsu_is_the_robots_minima(&l);
     assert!(st["forwarded"]["truth"].as_u64().unwrap() > 100);
     // The three bad samples: each refused and counted, none forwarded.
     assert_eq!(st["refusals"]["malformed_cdr"], 1, "{st}");
     assert_eq!(st["refusals"]["wrong_type_hash"], 1, "{st}");
     assert_eq!(st["refusals"]["missing_attachment"], 1, "{st}");
-    assert!(bridge_alive_until_stopped(&mut bridge));
+}
+
+/// A Humble robot (rmw_zenoh_cpp `upstream/0.1.9`: `TypeHashNotSupported`
+/// in keys and tokens, Range without `variance`) with ToF 1 and 3 enabled:
+/// its inputs are accepted, the decisions reach its Humble-keyed
+/// subscriber, and the bridge's tokens carry Humble's hash field.
+fn assert_humble_both_ways(l: &Live) {
+    let (summary, st) = (&l.summary, &l.status);
+    assert_eq!(summary["bad_count"], 0, "robot found: {}", summary["bad"]);
+    assert_eq!(
+        summary["safe_key"],
+        "0/rm_w/crossing/safe_to_cross/std_msgs::msg::dds_::Bool_/TypeHashNotSupported"
+    );
+    let n = summary["safe"].as_u64().unwrap();
+    assert!(n > 200, "only {n} decisions reached the Humble subscriber");
+    assert_eq!(summary["status"], summary["safe"]);
+    assert_eq!(st["distro"], "humble");
+    let tokens = tokens_of(summary);
+    for topic in [
+        "%rm_w%crossing%safe_to_cross/std_msgs::msg::dds_::Bool_",
+        "%rm_w%crossing%status/std_msgs::msg::dds_::String_",
+    ] {
+        assert!(
+            tokens.iter().any(|t| t.contains(&format!(
+                "/MP/%/%rm_w/crossing_bridge/{topic}/TypeHashNotSupported/"
+            ))),
+            "{topic} in {tokens:?}"
+        );
+    }
+    assert!(tokens.iter().any(|t| t.contains("/MS/%/%rm_w/crossing_bridge/%rm_w%range_1/sensor_msgs::msg::dds_::Range_/TypeHashNotSupported/")));
+    assert!(!tokens.iter().any(|t| t.contains("RIHS01_")), "{tokens:?}");
+    // Two sensors enabled: every reading is theirs, none waited for the others.
+    assert_rsu_is_the_robots_minima(l);
+    assert_eq!(st["refusals"]["wrong_type_hash"], 1, "{st}");
+    assert_eq!(st["refusals"]["malformed_cdr"], 1, "{st}");
+    assert_eq!(st["refusals"]["missing_attachment"], 1, "{st}");
+    assert!(st["forwarded"]["truth"].as_u64().unwrap() > 100);
+}
+
+#[test]
+fn a_humble_robot_is_recognised_and_served_on_humble_keys() {
+    if !python_ready() {
+        return;
+    }
+    let cfg = "[ros2]\nranges = [\"range_1\", \"range_3\"]\n";
+    let l = live_run(
+        "ros2-humble-auto",
+        &["--distro", "humble", "--tof", "1,3"],
+        Some(cfg),
+    );
+    assert_humble_both_ways(&l);
+}
+
+#[test]
+fn a_configured_humble_robot_is_served_on_humble_keys() {
+    if !python_ready() {
+        return;
+    }
+    let cfg = "[ros2]\ndistro = \"humble\"\nranges = [\"range_1\", \"range_3\"]\n";
+    let l = live_run(
+        "ros2-humble",
+        &["--distro", "humble", "--tof", "1,3"],
+        Some(cfg),
+    );
+    assert_humble_both_ways(&l);
+    assert_eq!(
+        l.ready["distro"], "humble",
+        "declared at start, not recognised"
+    );
 }
 
 fn bridge_alive_until_stopped(p: &mut Proc) -> bool {

@@ -8,6 +8,13 @@ would reach rmw_zenohd), declares a node and its publishers as liveliness
 tokens in rmw_zenoh's format (docs/design.md), and publishes the four ToF
 ranges of /<ns>/range_0..3 at 10 Hz (a car approaching at 0.5 m/s from
 4 m) with the 33-byte attachment, and the tracker's poses at 30 Hz. It
+plays either distribution (`--distro`): Humble writes `TypeHashNotSupported`
+where Jazzy writes the RIHS01 hash, in keys and tokens, and its Range has no
+`variance`. `--tof` names the enabled sensors (robomaster_ros publishes only
+those). `--camera` adds robomaster_ros's on-demand camera: bgr8 640x360
+frames on `camera/image_color`, published only while some other session
+declares a subscription token for that topic (the driver's
+`camera.video.raw` = 2, ON_DEMAND, counts subscribers the same way). It
 also sends one sample with malformed CDR, one with a wrong type hash and
 one without attachment. Meanwhile it subscribes, as a plain Zenoh
 subscriber, to the bridge's decision topics and checks every sample's key,
@@ -27,7 +34,8 @@ from rosbags.typesys import Stores, get_typestore
 ts = get_typestore(Stores.ROS2_JAZZY)
 T = ts.types
 H = {t: ts.hash_rihs01(t) for t in ("sensor_msgs/msg/Range", "geometry_msgs/msg/PoseStamped",
-                                    "std_msgs/msg/Bool", "std_msgs/msg/String")}
+                                    "std_msgs/msg/Bool", "std_msgs/msg/String", "sensor_msgs/msg/Image")}
+HUMBLE_HASH = "TypeHashNotSupported"
 
 
 def dds(t):
@@ -37,6 +45,16 @@ def dds(t):
 
 def key(domain, topic, t, h=None):
     return f"{domain}/{topic.strip('/')}/{dds(t)}/{h or H[t]}"
+
+
+def camera_frame(tns, seq):
+    """A 640x360 bgr8 frame (robomaster_ros's default resolution)."""
+    w, h = 640, 360
+    row = bytes((x * 255 // w) for x in range(w)) * 3
+    data = row[: w * 3] * h
+    return T["sensor_msgs/msg/Image"](header=T["std_msgs/msg/Header"](stamp=stamp(tns), frame_id="camera_optical_link"),
+                                      height=h, width=w, encoding="bgr8", is_bigendian=0, step=w * 3,
+                                      data=__import__("numpy").frombuffer(data, dtype="uint8"))
 
 
 def stamp(ns):
@@ -50,8 +68,20 @@ def main():
     p.add_argument("--domain", type=int, default=0)
     p.add_argument("--seconds", type=float, default=6.0)
     p.add_argument("--wait-bridge", type=float, default=15.0)
+    p.add_argument("--distro", choices=["humble", "jazzy"], default="jazzy")
+    p.add_argument("--tof", default="0,1,2,3", help="the enabled ToF sensors")
+    p.add_argument("--camera", action="store_true", help="an on-demand camera/image_color")
     a = p.parse_args()
     ns = a.namespace
+    humble = a.distro == "humble"
+    tofs = [int(x) for x in a.tof.split(",") if x]
+    hts = get_typestore(Stores.ROS2_HUMBLE) if humble else ts
+
+    def hf(t):
+        return HUMBLE_HASH if humble else H[t]
+
+    def rkey(topic, t):
+        return key(a.domain, topic, t, hf(t))
     conf = zenoh.Config()
     conf.insert_json5("mode", '"peer"')
     conf.insert_json5("listen/endpoints", json.dumps([a.listen]))
@@ -62,14 +92,17 @@ def main():
     gids = {}
     pubs = {}
     eid = 10
-    topics = [(f"/{ns}/range_{i}", "sensor_msgs/msg/Range") for i in range(4)]
+    topics = [(f"/{ns}/range_{i}", "sensor_msgs/msg/Range") for i in tofs]
     topics += [("/optitrack/rm_w", "geometry_msgs/msg/PoseStamped"), ("/optitrack/rm_c", "geometry_msgs/msg/PoseStamped")]
+    cam_topic = f"/{ns}/camera/image_color"
+    if a.camera:
+        topics.append((cam_topic, "sensor_msgs/msg/Image"))
     for topic, t in topics:
         tok = (f"@ros2_lv/{a.domain}/{zid}/0/{eid}/MP/%/%{ns}/robomaster/{topic.replace('/', '%')}/"
-               f"{dds(t)}/{H[t]}/::,10:,:,:,,")
+               f"{dds(t)}/{hf(t)}/::,10:,:,:,,")
         tokens.append(s.liveliness().declare_token(tok))
         gids[topic] = bytes((eid * 7 + i) % 256 for i in range(16))
-        pubs[topic] = s.declare_publisher(key(a.domain, topic, t))
+        pubs[topic] = s.declare_publisher(rkey(topic, t))
         eid += 1
     seqs = {t: 0 for t, _ in topics}
 
@@ -78,8 +111,8 @@ def main():
         return struct.pack("<qqB", seqs[topic], time.time_ns(), 16) + gids[topic]
 
     # The bridge's outputs, read back by a plain subscriber.
-    safe_key = key(a.domain, f"/{ns}/crossing/safe_to_cross", "std_msgs/msg/Bool")
-    status_key = key(a.domain, f"/{ns}/crossing/status", "std_msgs/msg/String")
+    safe_key = rkey(f"/{ns}/crossing/safe_to_cross", "std_msgs/msg/Bool")
+    status_key = rkey(f"/{ns}/crossing/status", "std_msgs/msg/String")
     got = {"safe": [], "status": [], "bad": [], "seq": {}}
     lock = threading.Lock()
 
@@ -122,6 +155,27 @@ def main():
                 out.append(str(r.ok.key_expr))
         return [t for t in out if f"/{zid}/" not in t]
 
+    # The on-demand camera: streams while another session subscribes to it.
+    cam_mark = f"/MS/%/%{ns}/"
+    cam_field = f"/{cam_topic.replace('/', '%')}/{dds('sensor_msgs/msg/Image')}/"
+    demand = {"now": False, "first_s": None, "sent": 0}
+    subs_seen = set()
+
+    def on_token(sample):
+        k = str(sample.key_expr)
+        if f"/{zid}/" in k or cam_mark not in k or cam_field not in k:
+            return
+        with lock:
+            if sample.kind == zenoh.SampleKind.PUT:
+                subs_seen.add(k)
+            else:
+                subs_seen.discard(k)
+            demand["now"] = bool(subs_seen)
+            if demand["now"] and demand["first_s"] is None:
+                demand["first_s"] = time.time()
+
+    tok_sub = s.liveliness().declare_subscriber(f"@ros2_lv/{a.domain}/**", on_token, history=True)
+
     # Wait for the bridge (its node token) before publishing.
     deadline = time.time() + a.wait_bridge
     theirs = []
@@ -133,20 +187,27 @@ def main():
     time.sleep(0.5)
 
     # Bad samples first: each must be refused and counted by the bridge.
-    rk = key(a.domain, f"/{ns}/range_0", "sensor_msgs/msg/Range")
-    s.put(rk, b"\x00\x01\x00\x00\x07", attachment=att(f"/{ns}/range_0"))
-    s.put(key(a.domain, f"/{ns}/range_0", "sensor_msgs/msg/Range", "RIHS01_" + "0" * 64),
-          b"\x00\x01\x00\x00", attachment=att(f"/{ns}/range_0"))
-    good = T["sensor_msgs/msg/Range"](header=T["std_msgs/msg/Header"](stamp=stamp(time.time_ns()), frame_id="tof"),
-                                      radiation_type=1, field_of_view=0.35, min_range=0.05, max_range=10.0,
-                                      range=3.0, variance=0.0)
-    s.put(rk, bytes(ts.serialize_cdr(good, "sensor_msgs/msg/Range")))  # no attachment
+    def range_msg(tns, frame, v):
+        kw = dict(header=hts.types["std_msgs/msg/Header"](stamp=hts.types["builtin_interfaces/msg/Time"](
+            sec=tns // 10**9, nanosec=tns % 10**9), frame_id=frame),
+            radiation_type=1, field_of_view=0.35, min_range=0.05, max_range=10.0, range=v)
+        if not humble:
+            kw["variance"] = 0.0
+        return bytes(hts.serialize_cdr(hts.types["sensor_msgs/msg/Range"](**kw), "sensor_msgs/msg/Range"))
+
+    t0_topic = f"/{ns}/range_{tofs[0]}"
+    rk = rkey(t0_topic, "sensor_msgs/msg/Range")
+    s.put(rk, b"\x00\x01\x00\x00\x07", attachment=att(t0_topic))
+    s.put(key(a.domain, t0_topic, "sensor_msgs/msg/Range", "RIHS01_" + "0" * 64),
+          b"\x00\x01\x00\x00", attachment=att(t0_topic))
+    s.put(rk, range_msg(time.time_ns(), "tof", 3.0))  # no attachment
     time.sleep(0.3)
 
     t0 = time.time()
     sent = {"ranges": 0, "poses": 0}
     next_range = t0
     next_pose = t0
+    next_frame = t0
     mins = []
     while time.time() - t0 < a.seconds:
         now = time.time()
@@ -154,13 +215,11 @@ def main():
         if now >= next_range:
             tns = time.time_ns()
             vals = [d + 0.3, d, d + 0.1, d + 0.6]
-            mins.append(min(vals))
-            for i, v in enumerate(vals):
+            mins.append(min(vals[i] for i in tofs))
+            for i in tofs:
                 topic = f"/{ns}/range_{i}"
-                m = T["sensor_msgs/msg/Range"](header=T["std_msgs/msg/Header"](stamp=stamp(tns + i * 1_000_000), frame_id=f"tof_{i}"),
-                                               radiation_type=1, field_of_view=0.35, min_range=0.05,
-                                               max_range=10.0, range=v, variance=0.0)
-                pubs[topic].put(bytes(ts.serialize_cdr(m, "sensor_msgs/msg/Range")), attachment=att(topic))
+                m = range_msg(tns + i * 1_000_000, f"tof_{i}", vals[i])
+                pubs[topic].put(m, attachment=att(topic))
                 sent["ranges"] += 1
             next_range += 0.1
         if now >= next_pose:
@@ -173,6 +232,14 @@ def main():
                 pubs[topic].put(bytes(ts.serialize_cdr(m, "geometry_msgs/msg/PoseStamped")), attachment=att(topic))
                 sent["poses"] += 1
             next_pose += 1 / 30
+        if a.camera and now >= next_frame:
+            with lock:
+                on = demand["now"]
+            if on:
+                m = camera_frame(time.time_ns(), demand["sent"])
+                pubs[cam_topic].put(bytes(ts.serialize_cdr(m, "sensor_msgs/msg/Image")), attachment=att(cam_topic))
+                demand["sent"] += 1
+            next_frame += 0.2
         time.sleep(0.002)
     time.sleep(0.5)
     theirs = bridge_tokens()
@@ -192,9 +259,13 @@ def main():
             "bridge_tokens": theirs,
             "safe_key": safe_key,
             "status_key": status_key,
+            "distro": a.distro,
+            "camera_frames_sent": demand["sent"],
+            "camera_subscribers": sorted(subs_seen),
         }
     print(json.dumps(summary), flush=True)
     sub.undeclare()
+    tok_sub.undeclare()
     for t in tokens:
         t.undeclare()
     s.close()

@@ -1,6 +1,7 @@
 //! ROS 2 data formats for the RoboMaster robots, in one place: CDR codecs
 //! of exactly the message types this project reads and writes, the
-//! rmw_zenoh key expressions, sample attachments and liveliness tokens, and
+//! rmw_zenoh key expressions, sample attachments and liveliness tokens, the
+//! zenoh-plugin-ros2dds route tokens, and
 //! a reader of rosbag2 recordings (MCAP and sqlite3).
 //!
 //! It moves bytes to typed messages and back; it decides nothing and opens
@@ -11,6 +12,7 @@ pub mod bag;
 pub mod cdr;
 pub mod msgs;
 pub mod rmw_zenoh;
+pub mod ros2dds;
 
 /// Why a ROS 2 sample was refused.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, thiserror::Error, serde::Serialize)]

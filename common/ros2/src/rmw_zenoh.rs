@@ -28,6 +28,100 @@
 
 use crate::Refusal;
 
+/// The ROS 2 distribution of an rmw_zenoh peer, as far as keys and tokens
+/// differ: Humble writes `TypeHashNotSupported` where Jazzy (and every
+/// later distribution) writes the type's RIHS01 hash.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Distro {
+    /// Recognised from the peer's own liveliness tokens ([`recognise_distro`]).
+    #[default]
+    Auto,
+    /// ROS 2 Humble: no type hashes.
+    Humble,
+    /// ROS 2 Jazzy and later: RIHS01 type hashes.
+    Jazzy,
+}
+
+impl Distro {
+    /// The type-hash field this distribution writes for `ros_type` (one of
+    /// this project's types); `None` for [`Distro::Auto`] or an unknown type.
+    pub fn hash_field(self, ros_type: &str) -> Option<&'static str> {
+        match self {
+            Distro::Auto => None,
+            Distro::Humble => Some(HASH_NOT_SUPPORTED),
+            Distro::Jazzy => crate::msgs::type_hash(ros_type),
+        }
+    }
+    /// The distribution a type-hash field was written by, if it says.
+    pub fn of_hash_field(hash: &str) -> Option<Distro> {
+        if hash == HASH_NOT_SUPPORTED {
+            Some(Distro::Humble)
+        } else if hash.starts_with("RIHS01_") {
+            Some(Distro::Jazzy)
+        } else {
+            None
+        }
+    }
+}
+
+/// The parts of a publisher's or subscription's liveliness token.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct EntityToken<'a> {
+    /// Zenoh session id of the entity's process.
+    pub zid: &'a str,
+    /// `MP` or `MS` (publisher or subscription).
+    pub kind: &'a str,
+    /// Namespace field (`%rm_w`, `%` for none).
+    pub namespace: &'a str,
+    /// Topic field, `/` written `%` (`%rm_w%range_0`).
+    pub topic: &'a str,
+    /// Type-hash field.
+    pub type_hash: &'a str,
+}
+
+/// Splits a publisher's or subscription's token (`@ros2_lv/<domain>/<zid>/
+/// <nid>/<eid>/MP|MS/<enclave>/<ns>/<node>/<topic>/<type>/<hash>/<qos>`);
+/// `None` for any other token or another domain.
+pub fn parse_entity_token(token: &str, domain: u32) -> Option<EntityToken<'_>> {
+    let f: Vec<&str> = token.split('/').collect();
+    if f.len() != 13 || f[0] != LIVELINESS_PREFIX || f[1] != domain.to_string() {
+        return None;
+    }
+    if f[5] != "MP" && f[5] != "MS" {
+        return None;
+    }
+    Some(EntityToken {
+        zid: f[2],
+        kind: f[5],
+        namespace: f[7],
+        topic: f[9],
+        type_hash: f[11],
+    })
+}
+
+/// The distribution of a robot recognised from one of its tokens: a
+/// publisher or subscription of another session (`own_zid` excluded) in the
+/// robot's namespace (`/rm_w`) or on one of `topics` (fully qualified).
+pub fn recognise_distro(
+    token: &str,
+    domain: u32,
+    own_zid: &str,
+    namespace: &str,
+    topics: &[String],
+) -> Option<Distro> {
+    let t = parse_entity_token(token, domain)?;
+    if t.zid == own_zid {
+        return None;
+    }
+    let ours =
+        t.namespace == namespace_field(namespace) || topics.iter().any(|q| mangle(q) == t.topic);
+    if !ours {
+        return None;
+    }
+    Distro::of_hash_field(t.type_hash)
+}
+
 /// The hermetic prefix of rmw_zenoh's liveliness tokens.
 pub const LIVELINESS_PREFIX: &str = "@ros2_lv";
 
@@ -356,5 +450,41 @@ mod tests {
         bad[16] = 15;
         assert_eq!(Attachment::decode(&bad), Err(Refusal::MalformedAttachment));
         assert_ne!(gid_for("a"), gid_for("b"));
+    }
+
+    #[test]
+    fn the_distro_is_recognised_from_the_robots_own_tokens() {
+        // A Humble robomaster_ros publisher (rmw_zenoh_cpp
+        // `src/detail/rmw_publisher_data.cpp` at `upstream/0.1.9`: the hash
+        // field is the constant `TypeHashNotSupported`).
+        let humble = "@ros2_lv/0/aac3178e146ba6f1fc6e6a4085e77f21/0/11/MP/%/%rm_w/rm_w/%rm_w%range_0/sensor_msgs::msg::dds_::Range_/TypeHashNotSupported/::,10:,:,:,,";
+        let jazzy = humble.replace(
+            "TypeHashNotSupported",
+            "RIHS01_b42b62562e93cbfe9d42b82fe5994dfa3d63d7d5c90a317981703f7388adff3a",
+        );
+        let topics = ["/optitrack/rm_c".to_string()];
+        let r = |t: &str, zid: &str| recognise_distro(t, 0, zid, "rm_w", &topics);
+        assert_eq!(r(humble, "ours"), Some(Distro::Humble));
+        assert_eq!(r(&jazzy, "ours"), Some(Distro::Jazzy));
+        // Our own tokens, another robot's namespace, another domain, a node token: not the robot.
+        assert_eq!(r(humble, "aac3178e146ba6f1fc6e6a4085e77f21"), None);
+        assert_eq!(
+            r(&humble.replace("/%rm_w/rm_w/", "/%rm_d/rm_d/"), "ours"),
+            None
+        );
+        assert_eq!(recognise_distro(humble, 1, "ours", "rm_w", &topics), None);
+        assert_eq!(r("@ros2_lv/0/aac3/0/0/NN/%/%rm_w/robomaster", "ours"), None);
+        // A tracker node outside the namespace, on a configured topic.
+        let tracker = "@ros2_lv/0/bb/0/3/MP/%/%/optitrack/%optitrack%rm_c/geometry_msgs::msg::dds_::PoseStamped_/TypeHashNotSupported/::,10:,:,:,,";
+        assert_eq!(r(tracker, "ours"), Some(Distro::Humble));
+        assert_eq!(
+            Distro::Humble.hash_field("std_msgs/msg/Bool"),
+            Some(HASH_NOT_SUPPORTED)
+        );
+        assert_eq!(
+            Distro::Jazzy.hash_field("std_msgs/msg/Bool"),
+            Some("RIHS01_feb91e995ff9ebd09c0cb3d2aed18b11077585839fb5db80193b62d74528f6c9")
+        );
+        assert_eq!(Distro::Auto.hash_field("std_msgs/msg/Bool"), None);
     }
 }

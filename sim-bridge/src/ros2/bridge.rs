@@ -8,7 +8,13 @@
 //! input. Out: every `<p>/wheelchair/decision` becomes a std_msgs/Bool
 //! (`safe_to_cross`: true only on CROSS) and a std_msgs/String (JSON with
 //! verdict, mode, danger, tick) under the wheelchair's namespace, with the
-//! rmw_zenoh attachment and the liveliness tokens `ros2 topic list` reads.
+//! rmw_zenoh attachment and the liveliness tokens `ros2 topic list` reads
+//! (in the ros2dds layout, the route tokens a zenoh-bridge-ros2dds reads).
+//!
+//! rmw_zenoh keys and tokens carry the robots' distribution's type-hash
+//! field (`[ros2] distro`); with `auto` it is recognised from the
+//! wheelchair robot's own tokens, and the subscription tokens and the
+//! decision outputs are declared once it is.
 //!
 //! A separate process and not part of the wheelchair: the decider stays
 //! free of ROS and of OpenCV (raw images are JPEG-encoded here).
@@ -24,7 +30,8 @@ use crossing_core::Source;
 use crossing_net::process::{write_json_atomic, Lifetime, Wake};
 use crossing_net::session::{process_epoch, wall_now, NetArgs};
 use crossing_ros2::msgs::{Bool, RosMessage, StringMsg};
-use crossing_ros2::rmw_zenoh::{self, qualified_name, Attachment, EntityKind, NodeId};
+use crossing_ros2::rmw_zenoh::{self, qualified_name, Attachment, Distro, EntityKind, NodeId};
+use crossing_ros2::ros2dds::{self, Route};
 use crossing_ros2::Refusal;
 use crossing_wire::wire::{self, DecisionMsg};
 use zenoh::qos::{CongestionControl, Priority};
@@ -127,34 +134,94 @@ pub fn status_text(d: &DecisionMsg) -> String {
 /// A liveliness token of the node and its entities (rmw_zenoh layout).
 type Token = zenoh::liveliness::LivelinessToken;
 
+/// The graph entities of the bridge, announced once the distribution is
+/// known: the node, its entity counter and every token declared.
+struct Graph {
+    node: NodeId,
+    entity: u32,
+    tokens: Vec<Token>,
+}
+
+impl Graph {
+    /// Declares the token of a publisher or subscription of `topic`
+    /// (`ros_type`): rmw_zenoh's entity token with `distro`'s hash field,
+    /// or in the ros2dds layout the plugin's route token.
+    async fn announce(
+        &mut self,
+        ros: &zenoh::Session,
+        cfg: &Ros2Config,
+        distro: Distro,
+        kind: EntityKind,
+        topic: &str,
+        ros_type: &str,
+    ) -> Result<String> {
+        self.entity += 1;
+        let token = match cfg.layout {
+            Layout::RmwZenoh => self.node.entity_token(
+                kind,
+                self.entity,
+                topic,
+                &crossing_ros2::msgs::dds_type_name(ros_type),
+                distro
+                    .hash_field(ros_type)
+                    .unwrap_or(rmw_zenoh::HASH_NOT_SUPPORTED),
+            ),
+            Layout::Ros2dds => ros2dds::route_token(
+                match kind {
+                    EntityKind::Publisher => Route::Publisher,
+                    EntityKind::Subscription => Route::Subscription,
+                },
+                &self.node.zid,
+                topic.trim_matches('/'),
+                ros_type,
+                &ros2dds::qos_field(
+                    10,
+                    Distro::Jazzy
+                        .hash_field(ros_type)
+                        .filter(|_| distro == Distro::Jazzy),
+                ),
+            ),
+        };
+        self.tokens
+            .push(crossing_net::process::declare_token(ros, token.clone()).await?);
+        Ok(token)
+    }
+}
+
+/// The subscription tokens of every configured input (what makes
+/// robomaster_ros's on-demand camera stream).
+async fn announce_inputs(
+    ros: &zenoh::Session,
+    cfg: &Ros2Config,
+    distro: Distro,
+    graph: &mut Graph,
+) -> Result<()> {
+    for (topic, role) in cfg.topics() {
+        graph
+            .announce(
+                ros,
+                cfg,
+                distro,
+                EntityKind::Subscription,
+                &topic,
+                role.ros_type(),
+            )
+            .await?;
+    }
+    Ok(())
+}
+
 /// One subscriber per configured input topic, each forwarding into `tx`
-/// (a full queue counts in `dropped`); with the rmw_zenoh layout each is
-/// announced by a subscription token.
+/// (a full queue counts in `dropped`).
 async fn subscribe_inputs(
     ros: &zenoh::Session,
     cfg: &Ros2Config,
-    node: &NodeId,
-    entity: &mut u32,
-    tokens: &mut Vec<Token>,
     tx: tokio::sync::mpsc::Sender<Incoming>,
     dropped: &Arc<AtomicU64>,
 ) -> Result<Vec<zenoh::pubsub::Subscriber<()>>> {
-    let rmw = cfg.layout == Layout::RmwZenoh;
     let mut subs = Vec::new();
     for (topic, role) in cfg.topics() {
         let key = cfg.subscribe_key(&topic, role);
-        if rmw {
-            *entity += 1;
-            let dds = crossing_ros2::msgs::dds_type_name(role.ros_type());
-            let hash = crossing_ros2::msgs::type_hash(role.ros_type()).unwrap_or("");
-            tokens.push(
-                crossing_net::process::declare_token(
-                    ros,
-                    node.entity_token(EntityKind::Subscription, *entity, &topic, &dds, hash),
-                )
-                .await?,
-            );
-        }
         let tx = tx.clone();
         let dropped = dropped.clone();
         let t = topic.clone();
@@ -180,43 +247,41 @@ async fn subscribe_inputs(
 }
 
 /// The two decision outputs (`safe_to_cross`, the status text) under the
-/// wheelchair's namespace; with the rmw_zenoh layout each is announced by a
+/// wheelchair's namespace, on `distro`'s keys, each announced by a
 /// publisher token.
 async fn decision_publishers(
     ros: &zenoh::Session,
     cfg: &Ros2Config,
-    node: &NodeId,
-    entity: &mut u32,
-    tokens: &mut Vec<Token>,
+    distro: Distro,
+    graph: &mut Graph,
 ) -> Result<Vec<RosPub>> {
     let rmw = cfg.layout == Layout::RmwZenoh;
     let mut pubs = Vec::new();
     let ns = &cfg.wheelchair_namespace;
-    for (topic, ros_type, dds, hash) in [
+    for (topic, ros_type, dds) in [
         (
             qualified_name(ns, &cfg.safe_topic),
             Bool::ROS_TYPE,
             Bool::dds_type(),
-            Bool::TYPE_HASHES[0],
         ),
         (
             qualified_name(ns, &cfg.status_topic),
             StringMsg::ROS_TYPE,
             StringMsg::dds_type(),
-            StringMsg::TYPE_HASHES[0],
         ),
     ] {
-        *entity += 1;
-        let token = node.entity_token(EntityKind::Publisher, *entity, &topic, &dds, hash);
+        let hash = distro
+            .hash_field(ros_type)
+            .unwrap_or(rmw_zenoh::HASH_NOT_SUPPORTED);
+        let token = graph
+            .announce(ros, cfg, distro, EntityKind::Publisher, &topic, ros_type)
+            .await?;
         let key = if rmw {
             rmw_zenoh::topic_key(cfg.domain, &topic, &dds, hash)
         } else {
             topic.trim_matches('/').to_owned()
         };
-        if rmw {
-            tokens.push(crossing_net::process::declare_token(ros, token.clone()).await?);
-        }
-        tracing::info!(topic, key, ros_type, "ROS 2 output");
+        tracing::info!(topic, key, ros_type, ?distro, "ROS 2 output");
         pubs.push(RosPub {
             key,
             gid: rmw_zenoh::gid_for(&token),
@@ -278,16 +343,15 @@ fn convert_input(
 }
 
 /// The bridge's counters as JSON (`--status-file`, the end event).
-fn status_json(
-    conv: &Converter,
-    fwd: &[u64; 4],
-    decisions_out: u64,
-    dropped: u64,
-) -> serde_json::Value {
+fn status_json(conv: &Converter, fwd: &[u64; 4], out: &Outputs, dropped: u64) -> serde_json::Value {
+    let decisions_out = out.sent;
     serde_json::json!({
+        "distro": out.distro,
+        "decisions_before_distro": out.before_distro,
         "refusals": conv.refusals.to_json(),
         "refused_total": conv.refusals.total(),
         "unknown_topics": conv.unknown_topics,
+        "ranges": conv.ranges.counts,
         "forwarded": {"rsu": fwd[0], "wheelchair_frames": fwd[1], "drone_frames": fwd[2], "truth": fwd[3]},
         "decisions_out": decisions_out,
         "queue_dropped": dropped,
@@ -325,6 +389,64 @@ async fn subscribe_decisions(
         .map_err(|e| anyhow!("subscribing to decisions: {e}"))
 }
 
+/// The decision outputs and what became of the decisions.
+struct Outputs {
+    /// The distribution the outputs are declared for (`None`: not yet recognised).
+    distro: Option<Distro>,
+    pubs: Vec<RosPub>,
+    /// Decisions published.
+    sent: u64,
+    /// Decisions that came before the distribution was known (not published).
+    before_distro: u64,
+}
+
+/// The robots' liveliness tokens, when the distribution is to be recognised
+/// (`auto` with the rmw_zenoh layout): a subscriber with history into `tx`.
+async fn watch_tokens(
+    ros: &zenoh::Session,
+    cfg: &Ros2Config,
+    tx: tokio::sync::mpsc::Sender<String>,
+) -> Result<Option<zenoh::pubsub::Subscriber<()>>> {
+    if cfg.layout != Layout::RmwZenoh || cfg.distro != Distro::Auto {
+        return Ok(None);
+    }
+    let key = format!("{}/{}/**", rmw_zenoh::LIVELINESS_PREFIX, cfg.domain);
+    let sub = ros
+        .liveliness()
+        .declare_subscriber(key.clone())
+        .history(true)
+        .callback(move |s| {
+            if s.kind() == zenoh::sample::SampleKind::Put {
+                let _ = tx.try_send(s.key_expr().as_str().to_owned());
+            }
+        })
+        .await
+        .map_err(|e| anyhow!("subscribing to {key}: {e}"))?;
+    Ok(Some(sub))
+}
+
+/// Announces the inputs and declares the decision outputs for `distro`.
+async fn go_live(
+    ros: &zenoh::Session,
+    cfg: &Ros2Config,
+    distro: Distro,
+    graph: &mut Graph,
+    out: &mut Outputs,
+    decisions: bool,
+) -> Result<()> {
+    announce_inputs(ros, cfg, distro, graph).await?;
+    if decisions {
+        out.pubs = decision_publishers(ros, cfg, distro, graph).await?;
+    }
+    out.distro = Some(distro);
+    crate::event(serde_json::json!({
+        "event": "ros2_distro",
+        "distro": distro,
+        "outputs": out.pubs.iter().map(|p| p.key.clone()).collect::<Vec<_>>(),
+    }));
+    Ok(())
+}
+
 /// Runs the bridge.
 pub async fn run(a: Ros2Args) -> Result<()> {
     let cfg = match &a.ros2_config {
@@ -334,26 +456,30 @@ pub async fn run(a: Ros2Args) -> Result<()> {
     let keys = a.net.keys();
     let project = a.net.open().await?;
     let ros = ros_session(&a, &project).await?;
-    let rmw = cfg.layout == Layout::RmwZenoh;
-    let node = NodeId {
-        domain: cfg.domain,
-        zid: ros.zid().to_string(),
-        node_id: 0,
-        namespace: format!("/{}", cfg.wheelchair_namespace.trim_matches('/')),
-        name: cfg.node_name.clone(),
+    let mut graph = Graph {
+        node: NodeId {
+            domain: cfg.domain,
+            zid: ros.zid().to_string(),
+            node_id: 0,
+            namespace: format!("/{}", cfg.wheelchair_namespace.trim_matches('/')),
+            name: cfg.node_name.clone(),
+        },
+        entity: 0,
+        tokens: Vec::new(),
     };
-    let mut tokens = Vec::new();
-    let mut entity = 0u32;
-    if rmw {
-        tokens.push(crossing_net::process::declare_token(&ros, node.node_token()).await?);
+    if cfg.layout == Layout::RmwZenoh {
+        let t = graph.node.node_token();
+        graph
+            .tokens
+            .push(crossing_net::process::declare_token(&ros, t).await?);
     }
 
     // In: one subscriber per topic, feeding one channel.
     let (tx, mut rx) = tokio::sync::mpsc::channel::<Incoming>(512);
     let dropped = Arc::new(AtomicU64::new(0));
-    let subs = subscribe_inputs(&ros, &cfg, &node, &mut entity, &mut tokens, tx, &dropped).await?;
+    let subs = subscribe_inputs(&ros, &cfg, tx, &dropped).await?;
 
-    let outs = crossing_net::session::declare_feed_publishers(
+    let feeds = crossing_net::session::declare_feed_publishers(
         &project,
         &[
             keys.rsu_ranges(),
@@ -364,28 +490,60 @@ pub async fn run(a: Ros2Args) -> Result<()> {
     )
     .await?;
 
-    // Out: decisions to ROS 2.
+    // Out: decisions to ROS 2, once the distribution is known.
     let (dtx, mut drx) = tokio::sync::mpsc::channel::<DecisionMsg>(256);
-    let mut pubs: Vec<RosPub> = Vec::new();
     let _decision_sub = if a.no_decisions {
         None
     } else {
-        pubs = decision_publishers(&ros, &cfg, &node, &mut entity, &mut tokens).await?;
         Some(subscribe_decisions(&project, &keys.decision(), dtx, dropped.clone()).await?)
     };
+    let mut out = Outputs {
+        distro: None,
+        pubs: Vec::new(),
+        sent: 0,
+        before_distro: 0,
+    };
+    let (ltx, mut lrx) = tokio::sync::mpsc::channel::<String>(1024);
+    let _token_sub = watch_tokens(&ros, &cfg, ltx).await?;
+    if cfg.layout == Layout::Ros2dds || cfg.distro != Distro::Auto {
+        go_live(
+            &ros,
+            &cfg,
+            cfg.distro,
+            &mut graph,
+            &mut out,
+            !a.no_decisions,
+        )
+        .await?;
+    }
+    let own_zid = graph.node.zid.clone();
+    let wheelchair_topics: Vec<String> = cfg
+        .topics()
+        .into_iter()
+        .filter(|(_, r)| {
+            !matches!(
+                r,
+                Role::Image(Source::DroneCamera)
+                    | Role::Compressed(Source::DroneCamera)
+                    | Role::WheelchairPose
+                    | Role::CarPose
+            )
+        })
+        .map(|(t, _)| t)
+        .collect();
 
     let mut conv = Converter::new(&cfg, process_epoch());
     let mut forwarded = [0u64; 4];
-    let mut decisions_out = 0u64;
-    let status = |conv: &Converter, fwd: &[u64; 4], dec: u64| {
-        status_json(conv, fwd, dec, dropped.load(Ordering::Relaxed))
+    let status = |conv: &Converter, fwd: &[u64; 4], out: &Outputs| {
+        status_json(conv, fwd, out, dropped.load(Ordering::Relaxed))
     };
     crate::event(serde_json::json!({
         "event": "ros2_bridge_ready",
         "zid": ros.zid().to_string(),
         "layout": cfg.layout,
+        "distro": out.distro,
         "topics": cfg.topics().into_iter().map(|(t, _)| t).collect::<Vec<_>>(),
-        "outputs": pubs.iter().map(|p| p.key.clone()).collect::<Vec<_>>(),
+        "outputs": out.pubs.iter().map(|p| p.key.clone()).collect::<Vec<_>>(),
     }));
     let mut stop_rx = stop_signal(a.duration)?;
     let mut tick = tokio::time::interval(Duration::from_millis(200));
@@ -393,30 +551,44 @@ pub async fn run(a: Ros2Args) -> Result<()> {
         tokio::select! {
             Some(inc) = rx.recv() => {
                 let Some((i, bytes)) = convert_input(&cfg, &mut conv, &inc) else { continue };
-                outs[i].put(bytes).await.map_err(|e| anyhow!("publishing: {e}"))?;
+                feeds[i].put(bytes).await.map_err(|e| anyhow!("publishing: {e}"))?;
                 forwarded[i] += 1;
             }
+            Some(token) = lrx.recv() => {
+                if out.distro.is_some() {
+                    continue;
+                }
+                let ns = graph.node.namespace.clone();
+                if let Some(d) = rmw_zenoh::recognise_distro(&token, cfg.domain, &own_zid, &ns, &wheelchair_topics) {
+                    tracing::info!(?d, token, "ROS 2 distribution recognised");
+                    go_live(&ros, &cfg, d, &mut graph, &mut out, !a.no_decisions).await?;
+                }
+            }
             Some(d) = drx.recv() => {
+                if out.pubs.is_empty() {
+                    out.before_distro += 1;
+                    continue;
+                }
                 let safe = Bool { data: d.verdict == Verdict::Cross }.encode();
                 let text = StringMsg { data: status_text(&d) }.encode();
-                pubs[0].put(&ros, safe).await?;
-                pubs[1].put(&ros, text).await?;
-                decisions_out += 1;
+                out.pubs[0].put(&ros, safe).await?;
+                out.pubs[1].put(&ros, text).await?;
+                out.sent += 1;
             }
             _ = tick.tick() => {
                 if let Some(p) = &a.status_file {
-                    write_json_atomic(p, &status(&conv, &forwarded, decisions_out));
+                    write_json_atomic(p, &status(&conv, &forwarded, &out));
                 }
             }
             _ = &mut stop_rx => break,
         }
     }
-    let st = status(&conv, &forwarded, decisions_out);
+    let st = status(&conv, &forwarded, &out);
     if let Some(p) = &a.status_file {
         write_json_atomic(p, &st);
     }
     crate::event(serde_json::json!({"event": "ros2_bridge_end", "status": st}));
-    drop(tokens);
+    drop(graph);
     drop(subs);
     let _ = project.close().await;
     Ok(())

@@ -1,6 +1,6 @@
 //! The RoboMaster robots' ROS 2 topics as this project's inputs, without
 //! any network: which topic is which input (the `[ros2]` configuration),
-//! the four ToF ranges combined into one RSU reading, the tracker's two
+//! the enabled ToF ranges combined into one RSU reading, the tracker's two
 //! poses into a truth sample, and camera images into JPEG frames.
 //!
 //! The live bridge (`sim-bridge ros2`), the bag replay and `preprocess`
@@ -13,7 +13,7 @@ use std::path::Path;
 use anyhow::{bail, Context, Result};
 use crossing_core::Source;
 use crossing_ros2::msgs::{CompressedImage, Image, PoseStamped, Range, RosMessage};
-use crossing_ros2::rmw_zenoh::{self, qualified_name};
+use crossing_ros2::rmw_zenoh::{self, qualified_name, Distro};
 use crossing_ros2::{Refusal, RefusalCounters};
 use crossing_wire::wire::{FrameMsg, RsuReading, TruthSample};
 use serde::{Deserialize, Serialize};
@@ -38,9 +38,11 @@ pub struct Ros2Config {
     pub domain: u32,
     /// The wheelchair robot's namespace (RM_w).
     pub wheelchair_namespace: String,
-    /// The four ToF range topics, relative to the wheelchair's namespace.
-    pub ranges: [String; 4],
-    /// The four ranges of one reading must lie within this window (ms).
+    /// The enabled ToF range topics (one to four), relative to the
+    /// wheelchair's namespace: robomaster_ros publishes `range_<i>` only for
+    /// a sensor enabled (`tof_<i>:=true`) and connected.
+    pub ranges: Vec<String>,
+    /// The ranges of one reading lie within this window (ms) of its first.
     pub range_window_ms: f64,
     /// Wheelchair camera topic (sensor_msgs/Image), relative; empty: none.
     pub wheelchair_camera: String,
@@ -62,8 +64,9 @@ pub struct Ros2Config {
     pub safe_topic: String,
     /// Decision output: std_msgs/String with verdict, mode and danger.
     pub status_topic: String,
-    /// Accept samples keyed `TypeHashNotSupported` (ROS 2 Humble peers).
-    pub accept_humble: bool,
+    /// The robots' ROS 2 distribution (rmw_zenoh layout): its inputs are
+    /// accepted, the decisions published and advertised on its keys.
+    pub distro: Distro,
     /// More accepted type hashes per ROS type (`"sensor_msgs/msg/Range" = ["RIHS01_..."]`).
     pub extra_type_hashes: BTreeMap<String, Vec<String>>,
     /// The ROS node name this bridge appears as.
@@ -76,19 +79,21 @@ impl Default for Ros2Config {
             layout: Layout::RmwZenoh,
             domain: 0,
             wheelchair_namespace: "rm_w".into(),
-            ranges: ["range_0", "range_1", "range_2", "range_3"].map(String::from),
+            ranges: ["range_0", "range_1", "range_2", "range_3"]
+                .map(String::from)
+                .to_vec(),
             range_window_ms: 50.0,
-            wheelchair_camera: "camera/image_raw".into(),
-            wheelchair_camera_compressed: "camera/image_raw/compressed".into(),
+            wheelchair_camera: "camera/image_color".into(),
+            wheelchair_camera_compressed: String::new(),
             drone_namespace: "rm_d".into(),
-            drone_camera: "camera/image_raw".into(),
-            drone_camera_compressed: "camera/image_raw/compressed".into(),
+            drone_camera: "camera/image_color".into(),
+            drone_camera_compressed: String::new(),
             wheelchair_pose: "/optitrack/rm_w".into(),
             car_pose: "/optitrack/rm_c".into(),
             pose_window_ms: 20.0,
             safe_topic: "crossing/safe_to_cross".into(),
             status_topic: "crossing/status".into(),
-            accept_humble: false,
+            distro: Distro::Auto,
             extra_type_hashes: BTreeMap::new(),
             node_name: "crossing_bridge".into(),
         }
@@ -98,7 +103,7 @@ impl Default for Ros2Config {
 /// What a topic feeds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Role {
-    /// ToF sensor `0..4`.
+    /// The `i`-th configured ToF sensor.
     Range(usize),
     /// A camera's raw images.
     Image(Source),
@@ -145,8 +150,17 @@ impl Ros2Config {
         if !(self.range_window_ms > 0.0 && self.pose_window_ms > 0.0) {
             bail!("ros2.range_window_ms and ros2.pose_window_ms must be positive");
         }
-        if self.ranges.iter().any(|r| r.is_empty()) {
-            bail!("ros2.ranges: four topic names needed");
+        if self.ranges.is_empty()
+            || self.ranges.len() > 4
+            || self.ranges.iter().any(|r| r.is_empty())
+        {
+            bail!("ros2.ranges: one to four topic names needed (the enabled ToF sensors)");
+        }
+        let mut seen = self.ranges.clone();
+        seen.sort();
+        seen.dedup();
+        if seen.len() != self.ranges.len() {
+            bail!("ros2.ranges: a topic is named twice");
         }
         Ok(())
     }
@@ -192,10 +206,15 @@ impl Ros2Config {
         v
     }
 
-    /// Whether `hash` is accepted for `ros_type`.
+    /// Whether `hash` is accepted for `ros_type`: `TypeHashNotSupported`
+    /// from Humble, one of the type's RIHS01 hashes from Jazzy; both with
+    /// [`Distro::Auto`], where each sample's key says its distribution.
     pub fn hash_ok(&self, ros_type: &str, hash: &str) -> bool {
-        (self.accept_humble && hash == rmw_zenoh::HASH_NOT_SUPPORTED)
-            || crossing_ros2::msgs::accepted_hashes(ros_type).is_some_and(|h| h.contains(&hash))
+        let humble = self.distro != Distro::Jazzy && hash == rmw_zenoh::HASH_NOT_SUPPORTED;
+        let rihs = self.distro != Distro::Humble
+            && crossing_ros2::msgs::accepted_hashes(ros_type).is_some_and(|h| h.contains(&hash));
+        humble
+            || rihs
             || self
                 .extra_type_hashes
                 .get(ros_type)
@@ -218,7 +237,7 @@ impl Ros2Config {
 /// A converted sample, in the sender's clock (ns).
 #[derive(Debug, Clone, PartialEq)]
 pub enum Output {
-    /// The RSU's four ranges.
+    /// The RSU's ranges (slots of sensors not in the reading carry its minimum).
     Rsu(RsuReading),
     /// A camera frame for the camera node.
     Frame(FrameMsg),
@@ -258,10 +277,120 @@ impl<const N: usize, T: Copy> Combiner<N, T> {
     }
 }
 
+/// What one ToF reading says.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum RangeValue {
+    /// An object at this distance (m).
+    Distance(f64),
+    /// No distance: robomaster_ros's invalid reading (`range = max_range`,
+    /// also what a too-close object gives) or REP-117 `+Inf`. Not a far
+    /// car: it carries no evidence of a clear road.
+    NoEvidence,
+}
+
+/// The counts of [`RangeRounds`].
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+pub struct RangeCounts {
+    /// Enabled sensors absent from a reading's window (counted per sensor).
+    pub missing: u64,
+    /// Readings withheld because a sensor answered [`RangeValue::NoEvidence`].
+    pub withheld: u64,
+    /// Samples not newer than the last reading's first (too late to join one).
+    pub late: u64,
+}
+
+/// One reading being gathered: its first stamp and each sensor's answer.
+type Round = (i64, Vec<Option<RangeValue>>);
+
+/// Groups the enabled sensors' samples into readings: a reading opens with
+/// the first sample after the last one and takes every sensor's sample
+/// stamped within `window_ns` of it; it closes when every enabled sensor
+/// answered, or when a sample beyond the window (or a second one of a
+/// sensor) arrives. Its distance is the minimum of the sensors that
+/// answered; one that did not is counted, not waited for. A reading with
+/// a [`RangeValue::NoEvidence`] answer is withheld (counted): the RSU says
+/// nothing rather than the other sensors' farther distance.
+#[derive(Debug, Clone)]
+pub struct RangeRounds {
+    n: usize,
+    window_ns: i64,
+    open: Option<Round>,
+    last_start: i64,
+    /// What was counted.
+    pub counts: RangeCounts,
+}
+
+impl RangeRounds {
+    /// Readings of `n` sensors within `window_ms`.
+    pub fn new(n: usize, window_ms: f64) -> Self {
+        RangeRounds {
+            n,
+            window_ns: (window_ms * 1e6) as i64,
+            open: None,
+            last_start: i64::MIN,
+            counts: RangeCounts::default(),
+        }
+    }
+
+    /// Sensor `i` read `v` at `t` (ns); returns the reading this closes, if any.
+    pub fn push(&mut self, i: usize, t: i64, v: RangeValue) -> Option<Round> {
+        if i >= self.n {
+            return None;
+        }
+        if t <= self.last_start {
+            self.counts.late += 1;
+            return None;
+        }
+        let mut closed = None;
+        if let Some((start, got)) = &self.open {
+            if t > start + self.window_ns || t < *start || got[i].is_some() {
+                closed = self.close();
+            }
+        }
+        let n = self.n;
+        let (_, got) = self.open.get_or_insert_with(|| (t, vec![None; n]));
+        got[i] = Some(v);
+        if got.iter().all(Option::is_some) {
+            return self.close().or(closed);
+        }
+        closed
+    }
+
+    /// Closes the open reading: `None` if withheld (or none open).
+    fn close(&mut self) -> Option<Round> {
+        let (start, got) = self.open.take()?;
+        self.last_start = start;
+        self.counts.missing += got.iter().filter(|g| g.is_none()).count() as u64;
+        if got.contains(&Some(RangeValue::NoEvidence)) {
+            self.counts.withheld += 1;
+            return None;
+        }
+        Some((start, got))
+    }
+}
+
+/// The four wire slots of a reading: each answered sensor's distance in its
+/// slot, every other slot the reading's minimum (so the RSU's distance, the
+/// minimum of the four, is the minimum of the sensors that answered).
+fn rsu_slots(got: &[Option<RangeValue>]) -> Option<[f64; 4]> {
+    let d: Vec<Option<f64>> = got
+        .iter()
+        .map(|g| match g {
+            Some(RangeValue::Distance(x)) => Some(*x),
+            _ => None,
+        })
+        .collect();
+    let min = d.iter().flatten().copied().reduce(f64::min)?;
+    Some(std::array::from_fn(|k| {
+        d.get(k).copied().flatten().unwrap_or(min)
+    }))
+}
+
 /// Converts ROS 2 messages into this project's inputs.
 pub struct Converter {
     roles: BTreeMap<String, Role>,
-    ranges: Combiner<4, f64>,
+    /// The ToF sensors' readings.
+    pub ranges: RangeRounds,
     poses: Combiner<2, [f64; 3]>,
     seq: [u64; 4],
     prev_truth: Option<(i64, f64, f64)>,
@@ -272,19 +401,24 @@ pub struct Converter {
     pub unknown_topics: u64,
 }
 
-/// A range reading as a distance: REP-117 `+Inf` (nothing within range)
-/// reads as the maximum range, `-Inf` (too close) as 0 m; both err towards
-/// danger. NaN and negative values are refused.
-fn range_value(r: &Range) -> Option<f64> {
+/// What a range message says. robomaster_ros (`modules/tof.py`, 0.2.0)
+/// writes `range = max_range` (10 m) for every reading the sensor flags
+/// invalid, whatever the cause (nothing in range, or an object too close):
+/// that and REP-117 `+Inf` are [`RangeValue::NoEvidence`]; REP-117 `-Inf`
+/// (too close) is 0 m. NaN and other negative values are refused (`None`).
+pub fn range_value(r: &Range) -> Option<RangeValue> {
     let v = r.range;
-    if v == f32::INFINITY {
-        let m = r.max_range;
-        return (m.is_finite() && m >= 0.0).then_some(m as f64);
-    }
     if v == f32::NEG_INFINITY {
-        return Some(0.0);
+        return Some(RangeValue::Distance(0.0));
     }
-    (v.is_finite() && v >= 0.0).then_some(v as f64)
+    if v.is_nan() || v < 0.0 {
+        return None;
+    }
+    let m = r.max_range;
+    if v == f32::INFINITY || (m.is_finite() && m > 0.0 && v >= m) {
+        return Some(RangeValue::NoEvidence);
+    }
+    Some(RangeValue::Distance(v as f64))
 }
 
 fn stamp_or(h: &crossing_ros2::msgs::Header, fallback_ns: i64) -> i64 {
@@ -348,7 +482,7 @@ impl Converter {
     pub fn new(cfg: &Ros2Config, epoch: u64) -> Self {
         Converter {
             roles: cfg.topics().into_iter().collect(),
-            ranges: Combiner::new(cfg.range_window_ms),
+            ranges: RangeRounds::new(cfg.ranges.len(), cfg.range_window_ms),
             poses: Combiner::new(cfg.pose_window_ms),
             seq: [0; 4],
             prev_truth: None,
@@ -387,15 +521,19 @@ impl Converter {
                 let r = Range::decode(cdr).map_err(bad_cdr)?;
                 let v = range_value(&r).ok_or(Refusal::BadValue)?;
                 let t = stamp_or(&r.header, recv_ns);
-                Ok(self.ranges.push(i, t, v).map(|(t, ranges)| {
-                    self.seq[0] += 1;
-                    Output::Rsu(RsuReading {
-                        epoch: self.epoch,
-                        seq: self.seq[0] - 1,
-                        time_ns: t,
-                        ranges,
-                    })
-                }))
+                let Some((t, got)) = self.ranges.push(i, t, v) else {
+                    return Ok(None);
+                };
+                let Some(ranges) = rsu_slots(&got) else {
+                    return Ok(None);
+                };
+                self.seq[0] += 1;
+                Ok(Some(Output::Rsu(RsuReading {
+                    epoch: self.epoch,
+                    seq: self.seq[0] - 1,
+                    time_ns: t,
+                    ranges,
+                })))
             }
             Role::Image(src) => {
                 let img = Image::decode(cdr).map_err(bad_cdr)?;
@@ -495,13 +633,13 @@ mod tests {
             .on_message("/rm_w/range_1", &range(t + 2_000_000, 1.5), 0)
             .is_none());
         assert!(c
-            .on_message("/rm_w/range_2", &range(t + 4_000_000, f32::INFINITY), 0)
+            .on_message("/rm_w/range_2", &range(t + 4_000_000, 9.5), 0)
             .is_none());
         let Some(Output::Rsu(r)) = c.on_message("/rm_w/range_3", &range(t + 6_000_000, 3.0), 0)
         else {
             panic!("no reading")
         };
-        assert_eq!(r.ranges, [2.0, 1.5, 10.0, 3.0]);
+        assert_eq!(r.ranges, [2.0, 1.5, 9.5, 3.0]);
         assert_eq!(r.time_ns, t);
         assert_eq!(r.measurement().distance.0, 1.5);
         // The next round's first sensor alone does not make a reading.
@@ -517,6 +655,115 @@ mod tests {
         assert_eq!(c.refusals.get(Refusal::MalformedCdr), 1);
         assert!(c.on_message("/elsewhere", &[], 0).is_none());
         assert_eq!(c.unknown_topics, 1);
+    }
+
+    fn rsu(o: Option<Output>) -> Option<RsuReading> {
+        match o {
+            Some(Output::Rsu(r)) => Some(r),
+            _ => None,
+        }
+    }
+
+    #[test]
+    fn a_subset_of_sensors_reads_without_waiting_for_the_others() {
+        // robomaster_ros publishes range_<i> only for an enabled, connected sensor.
+        let cfg = Ros2Config {
+            ranges: vec!["range_1".into(), "range_3".into()],
+            ..Ros2Config::default()
+        };
+        cfg.validate().unwrap();
+        let mut c = Converter::new(&cfg, 1);
+        let t = 1_000_000_000;
+        assert!(c.on_message("/rm_w/range_1", &range(t, 2.5), 0).is_none());
+        let r = rsu(c.on_message("/rm_w/range_3", &range(t + 1_000_000, 1.25), 0)).unwrap();
+        assert_eq!(r.ranges, [2.5, 1.25, 1.25, 1.25]);
+        assert_eq!(r.measurement().distance.0, 1.25);
+        assert_eq!(r.time_ns, t);
+        // range_3 falls silent: the next round closes with range_1 alone
+        // when a sample beyond the window arrives, and the silence is counted.
+        let t2 = t + 100_000_000;
+        assert!(c.on_message("/rm_w/range_1", &range(t2, 2.0), 0).is_none());
+        let r = rsu(c.on_message("/rm_w/range_1", &range(t2 + 100_000_000, 1.9), 0)).unwrap();
+        assert_eq!((r.time_ns, r.measurement().distance.0), (t2, 2.0));
+        assert_eq!(c.ranges.counts.missing, 1);
+        // A sensor not configured is an unknown topic, not a slot.
+        assert!(c.on_message("/rm_w/range_0", &range(t2, 0.1), 0).is_none());
+        assert_eq!(c.unknown_topics, 1);
+        // One sensor configured: every sample is a reading.
+        let one = Ros2Config {
+            ranges: vec!["range_2".into()],
+            ..Ros2Config::default()
+        };
+        let mut c = Converter::new(&one, 1);
+        assert!(rsu(c.on_message("/rm_w/range_2", &range(t, 4.0), 0)).is_some());
+        assert!(rsu(c.on_message("/rm_w/range_2", &range(t + 100_000_000, 3.9), 0)).is_some());
+        // None, five, or a topic twice: refused at load.
+        for bad in [
+            vec![],
+            vec!["range_0".to_string(); 2],
+            vec!["range_0".to_string(); 5],
+        ] {
+            assert!(Ros2Config {
+                ranges: bad,
+                ..Ros2Config::default()
+            }
+            .validate()
+            .is_err());
+        }
+    }
+
+    /// Hazard: a ToF flags its reading invalid because the car is too
+    /// close; robomaster_ros publishes it as `range = max_range` (10 m), the
+    /// value of an empty road. It must not read as a far car.
+    #[test]
+    fn a_max_range_reading_is_no_far_car_and_withholds_the_reading() {
+        let cfg = Ros2Config::default();
+        let mut c = Converter::new(&cfg, 1);
+        let t = 1_000_000_000;
+        for (i, v) in [(0, 6.0), (1, 10.0), (2, 7.0)] {
+            assert!(c
+                .on_message(&format!("/rm_w/range_{i}"), &range(t + i as i64, v), 0)
+                .is_none());
+        }
+        // The fourth completes the round, but a sensor said max_range: withheld.
+        assert!(c
+            .on_message("/rm_w/range_3", &range(t + 3, 8.0), 0)
+            .is_none());
+        assert_eq!(c.ranges.counts.withheld, 1);
+        // REP-117 +Inf likewise; -Inf (too close) is 0 m.
+        let r = |v: f32| {
+            range_value(&Range {
+                range: v,
+                max_range: 10.0,
+                ..Default::default()
+            })
+        };
+        assert_eq!(r(10.0), Some(RangeValue::NoEvidence));
+        assert_eq!(r(f32::INFINITY), Some(RangeValue::NoEvidence));
+        assert_eq!(r(f32::NEG_INFINITY), Some(RangeValue::Distance(0.0)));
+        assert_eq!(r(9.99), Some(RangeValue::Distance(9.99f32 as f64)));
+        assert_eq!(r(f32::NAN), None);
+        assert_eq!(r(-1.0), None);
+        // The next round with honest values reads again.
+        let t2 = t + 100_000_000;
+        for i in 0..3 {
+            c.on_message(&format!("/rm_w/range_{i}"), &range(t2 + i, 6.0), 0);
+        }
+        let got = rsu(c.on_message("/rm_w/range_3", &range(t2 + 3, 0.5), 0)).unwrap();
+        assert_eq!(got.measurement().distance.0, 0.5);
+    }
+
+    #[test]
+    fn the_documented_ros2_table_is_the_default() {
+        let doc = include_str!("../../../docs/ros2.md");
+        let start = doc
+            .find("```toml\n[ros2]")
+            .expect("docs/ros2.md has the [ros2] block")
+            + 8;
+        let end = start + doc[start..].find("```").unwrap();
+        let v: toml::Value = toml::from_str(&doc[start..end]).unwrap();
+        let c: Ros2Config = v.get("ros2").unwrap().clone().try_into().unwrap();
+        assert_eq!(c, Ros2Config::default());
     }
 
     #[test]
@@ -545,11 +792,17 @@ mod tests {
     #[test]
     fn hashes_are_checked() {
         let mut cfg = Ros2Config::default();
+        let humble = rmw_zenoh::HASH_NOT_SUPPORTED;
+        // Auto: each sample's key says its distribution.
         assert!(cfg.hash_ok(Range::ROS_TYPE, Range::TYPE_HASHES[1]));
+        assert!(cfg.hash_ok(Range::ROS_TYPE, humble));
         assert!(!cfg.hash_ok(Range::ROS_TYPE, "RIHS01_00"));
-        assert!(!cfg.hash_ok(Range::ROS_TYPE, rmw_zenoh::HASH_NOT_SUPPORTED));
-        cfg.accept_humble = true;
-        assert!(cfg.hash_ok(Range::ROS_TYPE, rmw_zenoh::HASH_NOT_SUPPORTED));
+        cfg.distro = Distro::Humble;
+        assert!(cfg.hash_ok(Range::ROS_TYPE, humble));
+        assert!(!cfg.hash_ok(Range::ROS_TYPE, Range::TYPE_HASHES[0]));
+        cfg.distro = Distro::Jazzy;
+        assert!(!cfg.hash_ok(Range::ROS_TYPE, humble));
+        assert!(cfg.hash_ok(Range::ROS_TYPE, Range::TYPE_HASHES[0]));
         assert_eq!(
             cfg.subscribe_key("/rm_w/range_0", Role::Range(0)),
             "0/rm_w/range_0/sensor_msgs::msg::dds_::Range_/*"
