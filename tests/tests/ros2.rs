@@ -512,6 +512,18 @@ struct Live {
     rec: crossing_tests::rig::Recording,
 }
 
+/// The Python robot, killed if the test fails before it exits.
+struct RobotGuard(Option<std::process::Child>);
+
+impl Drop for RobotGuard {
+    fn drop(&mut self) {
+        if let Some(mut c) = self.0.take() {
+            let _ = c.kill();
+            let _ = c.wait();
+        }
+    }
+}
+
 fn live_run(name: &str, robot_args: &[&str], config: Option<&str>) -> Live {
     let _g = serial();
     let mut rig = Rig::start(name, &[]).unwrap();
@@ -537,20 +549,22 @@ fn live_run(name: &str, robot_args: &[&str], config: Option<&str>) -> Live {
         args.extend(["--ros2-config".to_string(), p.to_str().unwrap().to_string()]);
     }
     // The robot listens first (the bridge reaches it as a client reaches rmw_zenohd).
-    let robot = Command::new("python3")
-        .arg(workspace().join("tools/ros2/fake_robot.py"))
-        .args(["--listen", &robot_ep, "--seconds", "5"])
-        .args(robot_args)
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::inherit())
-        .spawn()
-        .unwrap();
+    let mut robot = RobotGuard(Some(
+        Command::new("python3")
+            .arg(workspace().join("tools/ros2/fake_robot.py"))
+            .args(["--listen", &robot_ep, "--seconds", "5"])
+            .args(robot_args)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::inherit())
+            .spawn()
+            .unwrap(),
+    ));
     std::thread::sleep(Duration::from_millis(800));
     let mut bridge = Proc::start("ros2-bridge", &bin("sim-bridge"), &args, &rig.dir).unwrap();
     let ready = bridge
         .wait_json("ros2_bridge_ready", Duration::from_secs(15))
         .unwrap();
-    let out = robot.wait_with_output().unwrap();
+    let out = robot.0.take().unwrap().wait_with_output().unwrap();
     assert!(out.status.success(), "fake robot failed");
     let summary: Value = String::from_utf8_lossy(&out.stdout)
         .lines()
