@@ -754,3 +754,84 @@ fn bridge_alive_until_stopped(p: &mut Proc) -> bool {
     // `stop` above succeeded: the bridge exited on SIGTERM, not by a panic.
     !p.alive()
 }
+
+/// In the ros2dds layout the bridge declares zenoh-plugin-ros2dds's route
+/// tokens (`zenoh-plugin-ros2dds/src/liveliness_mgt.rs`, tag 1.10.0:
+/// `@/<zid>/@ros2_lv/MP|MS/<key with / as §>/<type with / as §>/<qos>`),
+/// which is how a robot's bridge learns to create the DDS writers of the
+/// decision topics and the readers of the inputs. A plain Zenoh peer
+/// (Python) reads them.
+#[test]
+fn the_ros2dds_layout_declares_the_bridges_route_tokens() {
+    if !python_ready() {
+        return;
+    }
+    let _g = serial();
+    let dir = temp_dir("ros2dds-tokens");
+    let ep = format!("tcp/127.0.0.1:{}", free_port());
+    let cfg = dir.join("robots.toml");
+    std::fs::write(&cfg, "[ros2]\nlayout = \"ros2dds\"\ndistro = \"jazzy\"\n").unwrap();
+    let script = r#"
+import json, sys, time, zenoh
+c = zenoh.Config()
+c.insert_json5("mode", '"peer"')
+c.insert_json5("listen/endpoints", json.dumps([sys.argv[1]]))
+c.insert_json5("scouting/multicast/enabled", "false")
+s = zenoh.open(c)
+seen = []
+deadline = time.time() + 15
+while time.time() < deadline:
+    seen = [str(r.ok.key_expr) for r in s.liveliness().get("@/*/@ros2_lv/**", timeout=1.0) if r.ok is not None]
+    if any("/MP/" in t for t in seen) and any("/MS/" in t for t in seen):
+        break
+    time.sleep(0.2)
+print(json.dumps(seen), flush=True)
+s.close()
+"#;
+    let peer = RobotGuard(Some(
+        Command::new("python3")
+            .args(["-c", script, &ep])
+            .stdout(std::process::Stdio::piped())
+            .spawn()
+            .unwrap(),
+    ));
+    std::thread::sleep(Duration::from_millis(800));
+    let args: Vec<String> = [
+        "ros2",
+        "--listen",
+        &format!("tcp/127.0.0.1:{}", free_port()),
+        "--ros-connect",
+        &ep,
+        "--ros2-config",
+        cfg.to_str().unwrap(),
+        "--duration",
+        "20",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    let mut bridge = Proc::start("ros2dds-bridge", &bin("sim-bridge"), &args, &dir).unwrap();
+    let ready = bridge
+        .wait_json("ros2_bridge_ready", Duration::from_secs(15))
+        .unwrap();
+    let mut peer = peer;
+    let out = peer.0.take().unwrap().wait_with_output().unwrap();
+    bridge.stop(Duration::from_secs(10)).unwrap();
+    let tokens: Vec<String> = serde_json::from_slice(out.stdout.trim_ascii()).expect("token list");
+    let zid = ready["zid"].as_str().unwrap();
+    let bool_hash = Bool::TYPE_HASHES[0];
+    let want = format!(
+        "@/{zid}/@ros2_lv/MP/rm_w§crossing§safe_to_cross/std_msgs§msg§Bool/:1:0:0,10:typehash={bool_hash};"
+    );
+    assert!(tokens.contains(&want), "{want} not in {tokens:?}");
+    assert!(tokens.iter().any(|t| t.starts_with(&format!(
+        "@/{zid}/@ros2_lv/MP/rm_w§crossing§status/std_msgs§msg§String/:1:0:0,10:"
+    ))));
+    assert!(tokens.iter().any(|t| t.starts_with(&format!(
+        "@/{zid}/@ros2_lv/MS/rm_w§range_0/sensor_msgs§msg§Range/"
+    ))));
+    assert!(tokens.iter().any(|t| t.starts_with(&format!(
+        "@/{zid}/@ros2_lv/MS/rm_w§camera§image_color/sensor_msgs§msg§Image/"
+    ))));
+    let _ = std::fs::remove_dir_all(&dir);
+}
