@@ -27,4 +27,11 @@ if ! python3 -c "import rosbags, mcap, zenoh" 2>/dev/null; then
     || python3 -m pip install -q --break-system-packages rosbags mcap eclipse-zenoh \
     || echo "setup: pip install rosbags mcap eclipse-zenoh failed; the ROS 2 tests will say so"
 fi
+# The bag reader tests (tests/tests/bags.rs): zstandard and lz4, the
+# compressors of the mcap package's writer and of rosbags' compressed bags.
+if ! python3 -c "import zstandard, lz4" 2>/dev/null; then
+  python3 -m pip install -q zstandard lz4 2>/dev/null \
+    || python3 -m pip install -q --break-system-packages zstandard lz4 \
+    || echo "setup: pip install zstandard lz4 failed; the bag tests will say so"
+fi
 command -v cargo >/dev/null || { echo "setup: cargo not found: install Rust (rustup) first" >&2; exit 1; }

@@ -16,6 +16,7 @@
 //! from consecutive speeds; stamps rounded up to the next 10 ms tick,
 //! values carried forward, the last sample of a tick kept.
 
+use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use anyhow::{anyhow, Context, Result};
@@ -25,8 +26,10 @@ use crossing_core::units::{Meters, MetersPerSecond, MetersPerSecond2, TICK_NS};
 use crossing_core::Source;
 use crossing_data::dataset::{Cell, Row, Run};
 use crossing_net::session::process_epoch;
+use crossing_ros2::bag::BagCounters;
+use crossing_ros2::Refusal;
 
-use crate::ros2::inputs::{Converter, Output, Ros2Config};
+use crate::ros2::inputs::{Converter, Output, Role, Ros2Config};
 
 /// A bag converted: the outputs in time order, with counters.
 pub struct Converted {
@@ -38,6 +41,11 @@ pub struct Converted {
     pub span_ns: i64,
     /// The converter (for its refusal counters).
     pub converter: Converter,
+    /// Topics recorded with a type their role does not decode: topic ->
+    /// (recorded type, expected type, messages refused).
+    pub wrong_types: BTreeMap<String, (String, &'static str, u64)>,
+    /// What the reader passed over (non-CDR, out of order).
+    pub bag: BagCounters,
 }
 
 fn out_time(o: &Output) -> i64 {
@@ -48,26 +56,108 @@ fn out_time(o: &Output) -> i64 {
     }
 }
 
-/// Reads and converts the bag at `path`.
-pub fn convert(path: &std::path::Path, cfg: &Ros2Config) -> Result<Converted> {
-    let msgs = crossing_ros2::bag::read(path)?;
-    let mut conv = Converter::new(cfg, process_epoch());
-    let mut outputs = Vec::new();
-    for m in &msgs {
-        if let Some(o) = conv.on_message(&m.topic, &m.data, m.time_ns) {
-            outputs.push((out_time(&o), o));
+/// A ROS type name in its `pkg/msg/Type` form (`pkg/Type` is accepted too).
+fn full_type_name(t: &str) -> String {
+    match t.split('/').collect::<Vec<_>>()[..] {
+        [pkg, name] => format!("{pkg}/msg/{name}"),
+        _ => t.to_owned(),
+    }
+}
+
+/// Where a bag's messages go by the type the bag recorded: the configured
+/// topic whose role decodes that type.
+struct Routes {
+    roles: BTreeMap<String, Role>,
+    topics: Vec<(String, Role)>,
+}
+
+/// What to do with one recorded message.
+enum Route<'a> {
+    /// Convert it as a message of this configured topic.
+    Topic(&'a str),
+    /// Not a configured topic (the converter counts it).
+    Unknown,
+    /// Recorded as a type its topic's role does not decode: refused.
+    WrongType(&'static str),
+}
+
+impl Routes {
+    fn new(cfg: &Ros2Config) -> Self {
+        let t = cfg.topics();
+        Routes {
+            roles: t.iter().cloned().collect(),
+            topics: t,
         }
     }
+
+    /// A camera's raw topic recorded as compressed images (or the other
+    /// way) goes to the same camera's topic of the recorded type, if one is
+    /// configured; any other mismatch is refused.
+    fn route<'a>(&'a self, topic: &'a str, recorded: &str) -> Route<'a> {
+        let Some(&role) = self.roles.get(topic) else {
+            return Route::Unknown;
+        };
+        let recorded = full_type_name(recorded);
+        if recorded == role.ros_type() {
+            return Route::Topic(topic);
+        }
+        let other = match role {
+            Role::Image(s) => Role::Compressed(s),
+            Role::Compressed(s) => Role::Image(s),
+            _ => return Route::WrongType(role.ros_type()),
+        };
+        match self.topics.iter().find(|(_, r)| *r == other) {
+            Some((t, _)) if other.ros_type() == recorded => Route::Topic(t),
+            _ => Route::WrongType(role.ros_type()),
+        }
+    }
+}
+
+/// Reads and converts the bag at `path`, message by message, each topic
+/// decoded as the type the bag recorded for it.
+pub fn convert(path: &std::path::Path, cfg: &Ros2Config) -> Result<Converted> {
+    let mut msgs = crossing_ros2::bag::open(path)?;
+    let routes = Routes::new(cfg);
+    let mut conv = Converter::new(cfg, process_epoch());
+    let mut outputs = Vec::new();
+    let mut wrong_types: BTreeMap<String, (String, &'static str, u64)> = BTreeMap::new();
+    let (mut count, mut first, mut last) = (0usize, i64::MAX, i64::MIN);
+    while let Some(m) = msgs.next() {
+        let m = m?;
+        count += 1;
+        first = first.min(m.time_ns);
+        last = last.max(m.time_ns);
+        let topic = match routes.route(&m.topic, &m.ros_type) {
+            Route::Topic(t) => t,
+            Route::Unknown => &m.topic,
+            Route::WrongType(expected) => {
+                conv.refusals.count(Refusal::WrongTypeName);
+                let e = wrong_types.entry(m.topic.clone()).or_insert_with(|| {
+                    tracing::warn!(
+                        topic = %m.topic,
+                        recorded = %m.ros_type,
+                        expected,
+                        "bag topic recorded as another type: its messages are refused"
+                    );
+                    (m.ros_type.clone(), expected, 0)
+                });
+                e.2 += 1;
+                continue;
+            }
+        };
+        if let Some(o) = conv.on_message(topic, &m.data, m.time_ns) {
+            outputs.push((out_time(&o), o));
+        }
+        msgs.recycle(m.data);
+    }
     outputs.sort_by_key(|(t, _)| *t);
-    let span_ns = match (msgs.first(), msgs.last()) {
-        (Some(a), Some(b)) => b.time_ns - a.time_ns,
-        _ => 0,
-    };
     Ok(Converted {
         outputs,
-        messages: msgs.len(),
-        span_ns,
+        messages: count,
+        span_ns: if count > 0 { last - first } else { 0 },
         converter: conv,
+        wrong_types,
+        bag: msgs.counters(),
     })
 }
 
@@ -285,6 +375,9 @@ pub fn preprocess(a: PreprocessArgs) -> Result<()> {
         "frames": {"wheelchair": frames[0], "drone": frames[1]},
         "detected": {"wheelchair": detected[0], "drone": detected[1]},
         "refusals": c.converter.refusals.to_json(),
+        "wrong_types": c.wrong_types.iter().map(|(t, (rec, exp, n))| (t.clone(), serde_json::json!({"recorded": rec, "expected": exp, "refused": n}))).collect::<serde_json::Map<_, _>>(),
+        "bag_not_cdr": c.bag.not_cdr,
+        "bag_out_of_order": c.bag.out_of_order,
         "origin_ns": origin,
         "bag_span_s": c.span_ns as f64 * 1e-9,
         "read_convert_s": read_s,
@@ -297,6 +390,56 @@ pub fn preprocess(a: PreprocessArgs) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn messages_go_by_their_recorded_type() {
+        let cfg = Ros2Config {
+            wheelchair_camera: "camera/image_raw".into(),
+            wheelchair_camera_compressed: "camera/image_raw/compressed".into(),
+            ..Ros2Config::default()
+        };
+        let routes = Routes::new(&cfg);
+        let raw = "/rm_w/camera/image_raw";
+        let compressed = "/rm_w/camera/image_raw/compressed";
+        let range0 = "/rm_w/range_0";
+        let to = |topic, ty| match routes.route(topic, ty) {
+            Route::Topic(t) => Ok(t.to_owned()),
+            Route::WrongType(e) => Err(e),
+            Route::Unknown => Err("unknown"),
+        };
+        assert_eq!(to(range0, "sensor_msgs/msg/Range"), Ok(range0.to_owned()));
+        assert_eq!(to(range0, "sensor_msgs/Range"), Ok(range0.to_owned()));
+        assert_eq!(
+            to(range0, "rm_msgs/msg/Range"),
+            Err("sensor_msgs/msg/Range")
+        );
+        assert_eq!(
+            to(range0, "sensor_msgs/msg/Image"),
+            Err("sensor_msgs/msg/Range")
+        );
+        // A camera topic recorded as the other image type goes to that type's topic.
+        assert_eq!(to(raw, "sensor_msgs/msg/Image"), Ok(raw.to_owned()));
+        assert_eq!(
+            to(raw, "sensor_msgs/msg/CompressedImage"),
+            Ok(compressed.to_owned())
+        );
+        assert_eq!(to(compressed, "sensor_msgs/msg/Image"), Ok(raw.to_owned()));
+        assert_eq!(
+            to(raw, "sensor_msgs/msg/Range"),
+            Err("sensor_msgs/msg/Image")
+        );
+        assert_eq!(to("/elsewhere", "sensor_msgs/msg/Range"), Err("unknown"));
+        // Without a compressed topic configured, compressed images on the raw one are refused.
+        let only_raw = Ros2Config {
+            wheelchair_camera_compressed: String::new(),
+            ..cfg
+        };
+        let routes = Routes::new(&only_raw);
+        assert!(matches!(
+            routes.route(raw, "sensor_msgs/msg/CompressedImage"),
+            Route::WrongType("sensor_msgs/msg/Image")
+        ));
+    }
 
     #[test]
     fn merge_smooth_and_rates() {
