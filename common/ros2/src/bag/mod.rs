@@ -132,9 +132,14 @@ pub fn storage_files(path: &Path) -> Result<Vec<PathBuf>, BagError> {
         .collect())
 }
 
-/// Whether `path` looks like a rosbag2 recording (not a CSV table).
+/// Whether `path` looks like a rosbag2 recording (not a CSV table): it
+/// has storage files, readable or not (a bag whose `metadata.yaml` names an
+/// unsupported compression is a bag, and [`open`] says why it cannot read it).
 pub fn is_bag(path: &Path) -> bool {
-    layout::layout(path).is_ok()
+    matches!(
+        layout::layout(path),
+        Ok(_) | Err(BagError::Unsupported { .. })
+    )
 }
 
 fn absolute(topic: &str) -> String {
@@ -319,6 +324,14 @@ mod tests {
             read(&bad),
             Err(BagError::Mcap { .. } | BagError::Io { .. })
         ));
+        std::fs::write(
+            d.join("metadata.yaml"),
+            "compression_mode: FILE\ncompression_format: lz4\n",
+        )
+        .unwrap();
+        assert!(is_bag(&d));
+        assert!(matches!(open(&d), Err(BagError::Unsupported { .. })));
+        std::fs::remove_file(d.join("metadata.yaml")).unwrap();
         let bad = d.join("w.db3.zstd");
         std::fs::write(&bad, b"not zstd").unwrap();
         assert!(matches!(read(&bad), Err(BagError::Decompress { .. })));
