@@ -22,13 +22,21 @@ it with a `clock_fault` WAIT) without any decision being missed in real
 time. The gap must match the measured step's size within 20 ticks; such
 gaps are reported as `clock_step_gaps`, the steps as `host_clock_steps`.
 
+`--width`/`--height` set the rendered frames' size (default 1280x720;
+the robots' own stream is 640x360); the camera nodes get the renderer's
+focal length for it, and `--detect-width N` sets their
+`vision.detect_width`. Per process the report gives RSS, its peak
+(VmHWM) and CPU share of one core since the previous report.
+
 Usage: scripts/soak.py DURATION_S [--out DIR] [--bin target/release]
+       [--width 640 --height 360] [--detect-width N]
 Exit status 0 when every target held, 1 otherwise.
 """
 
 import argparse
 import itertools
 import json
+import math
 import os
 import random
 import signal
@@ -68,6 +76,18 @@ def proc_stats(pid):
         return rss, cpu
     except (OSError, IndexError, ValueError):
         return None
+
+
+def vm_hwm_mb(pid):
+    """Peak RSS (VmHWM) in MB, or None."""
+    try:
+        with open(f"/proc/{pid}/status") as f:
+            for line in f:
+                if line.startswith("VmHWM:"):
+                    return round(int(line.split()[1]) / 1024, 1)
+    except (OSError, IndexError, ValueError):
+        return None
+    return None
 
 
 def write_syscalls(pid):
@@ -124,6 +144,9 @@ def main():
     ap.add_argument("--out", default=None, help="working directory (default: a fresh temp dir)")
     ap.add_argument("--bin", default=str(ROOT / os.environ.get("CARGO_TARGET_DIR", "target") / "release"))
     ap.add_argument("--every", type=float, default=60.0, help="report period (s)")
+    ap.add_argument("--width", type=int, default=1280, help="rendered frame width (px)")
+    ap.add_argument("--height", type=int, default=720, help="rendered frame height (px)")
+    ap.add_argument("--detect-width", type=int, default=None, help="the camera nodes' vision.detect_width")
     a = ap.parse_args()
     b = Path(a.bin)
     out = Path(a.out or f"/tmp/crossing-soak-{os.getpid()}")
@@ -140,15 +163,20 @@ def main():
         return subprocess.Popen([str(b / args[0])] + args[1:], stdout=stdout or log, stderr=log, env=env)
 
     net_w = ["--prefix", prefix, "--connect", w_ep]
+    cam_cfg = out / "camera.toml"
+    focal = a.width / 2 / math.tan(math.radians(60))  # the renderer's 120° field of view
+    cam_cfg.write_text(("" if a.detect_width is None else f"[vision]\ndetect_width = {a.detect_width}\n")
+                       + f"[vision.distance]\nfocal_px = {focal}\nobject_width_m = 0.24\n")
+    cam = ["--config", str(cam_cfg)]
     procs = {
         "wheelchair": start("wheelchair", ["wheelchair", "run", "--listen", w_ep, "--prefix", prefix,
                                            "--record", str(out / "wheelchair")]),
         "drone": start("drone", ["drone", "run", "--listen", d_ep, "--connect", w_ep, "--prefix", prefix,
                                  "--record", str(out / "drone")]),
         "camera-wheelchair": start("camera-wheelchair", ["crossing-camera", "run", "--robot", "wheelchair",
-                                                         "--camera", "zenoh"] + net_w),
+                                                         "--camera", "zenoh"] + cam + net_w),
         "camera-drone": start("camera-drone", ["crossing-camera", "run", "--robot", "drone", "--camera", "zenoh",
-                                               "--prefix", prefix, "--connect", d_ep]),
+                                               "--prefix", prefix, "--connect", d_ep] + cam),
     }
     listener = start("listener", ["sim-bridge", "record", "--out", str(out / "listener"),
                                   "--stats-every", "5"] + net_w, stdout=subprocess.PIPE)
@@ -186,7 +214,8 @@ def main():
         sim_net = ["--prefix", prefix, "--connect", w_ep, "--connect", d_ep]
         # Frames first: render waits for the simulation's replay_start line.
         r = start(f"render-{seed % 2}", ["sim-bridge", "render", "--scenario", kind, "--seed", str(seed),
-                                         "--publish", "--base-file", str(base)] + sim_net)
+                                         "--publish", "--base-file", str(base),
+                                         "--width", str(a.width), "--height", str(a.height)] + sim_net)
         s = subprocess.Popen([str(b / "sim-bridge"), "simulate", "--scenario", kind, "--seed", str(seed),
                               "--publish", "--lead-ms", "2000"] + sim_net,
                              stdout=open(base, "w"), stderr=open(out / f"simulate-{seed % 2}.log", "w"), env=env)
@@ -231,7 +260,8 @@ def main():
             prev = cpu_prev.get(name, (0.0, 0.0))
             cpu_prev[name] = (cpu, el)
             share = (cpu - prev[0]) / max(el - prev[1], 1e-9)
-            per[name] = {"rss_mb": round(rss / 2**20, 1), "cpu_s": round(cpu, 1), "cpu_share": round(share, 3),
+            per[name] = {"rss_mb": round(rss / 2**20, 1), "vm_hwm_mb": vm_hwm_mb(p.pid),
+                         "cpu_s": round(cpu, 1), "cpu_share": round(share, 3),
                          "write_syscalls": write_syscalls(p.pid)}
             if el >= 60 and name not in baseline:
                 baseline[name] = rss
@@ -294,6 +324,7 @@ def main():
             failed_exit.append([n, "hung at stop"])
     report(final=True)
     final = rows[-1]
+    last_minute = next((r for r in reversed(rows) if r["event"] == "soak_minute"), final)
     retention_ok = all(v <= 2 * RETENTION_BYTES for v in final["record_bytes"].values())
     status = {}
     for n in ["wheelchair", "drone"]:
@@ -323,6 +354,10 @@ def main():
         "record_dropped": {n: status[n].get("record_dropped") for n in status},
         "record_errors": {n: status[n].get("record_errors") for n in status},
         "wheelchair_published": status["wheelchair"].get("published"),
+        "frame_size": f"{a.width}x{a.height}",
+        # Per process over the last report period while everything ran.
+        "cost": {n: {k: last_minute["procs"][n].get(k) for k in ("cpu_share", "rss_mb", "vm_hwm_mb")}
+                 for n in last_minute["procs"]},
         "feed_failures": failed_exit,
         "out": str(out),
     }

@@ -5,7 +5,7 @@
 
 use clap::{Parser, Subcommand};
 use sim_bridge::feed::{hostile, inject, render, replay, simulate};
-use sim_bridge::lab::{faultlab, filtered_fusion, fuzz_safety, latency, safety};
+use sim_bridge::lab::{faultlab, filtered_fusion, frame_latency, fuzz_safety, latency, safety};
 use sim_bridge::observe::{record, router, status};
 use sim_bridge::ros2::{bag, bridge, to_mcap};
 
@@ -31,6 +31,8 @@ enum Command {
     Hostile(hostile::HostileArgs),
     /// Measure decision latency (drone publication -> wheelchair decision) against bare Zenoh.
     Latency(latency::LatencyArgs),
+    /// Measure frame-to-decision latency (camera capture -> wheelchair decision) on both camera paths.
+    FrameLatency(frame_latency::FrameLatencyArgs),
     /// Simulate a scenario with ground truth: publish it live and/or write it as a table.
     Simulate(simulate::Args),
     /// Render camera frames of a run or scenario: publish them on Zenoh or write an MP4.
@@ -74,6 +76,7 @@ fn main() -> anyhow::Result<()> {
         Command::Score(a) => record::score_cmd(a),
         Command::Hostile(a) => rt.block_on(hostile::run(a)),
         Command::Latency(a) => rt.block_on(latency::run(a)),
+        Command::FrameLatency(a) => rt.block_on(frame_latency::run(a)),
         Command::Simulate(a) => rt.block_on(simulate::run(a)),
         Command::Render(a) => rt.block_on(render::run(a)),
         Command::Robustness(a) => render::robustness(a),

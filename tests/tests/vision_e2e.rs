@@ -460,3 +460,56 @@ fn unreadable_frames_are_counted_not_fatal() {
     assert_eq!(st["camera"]["frames"], 0, "{st}");
     assert_eq!(st["published"], 0, "{st}");
 }
+
+/// `sim-bridge frame-latency`, briefly: rendered frames through both
+/// camera nodes, the drone and the wheelchair; the report has the floor and
+/// both camera paths, each with finite, positive, ordered percentiles.
+#[test]
+fn frame_latency_reports_both_camera_paths_and_the_floor() {
+    let _g = serial();
+    let base = crossing_tests::free_port().min(31_000);
+    let out = crossing_tests::run_bounded(
+        Command::new(bin("sim-bridge")).args([
+            "frame-latency",
+            "--frames",
+            "90",
+            "--size",
+            "640x360",
+            "--base-port",
+            &base.to_string(),
+        ]),
+        Duration::from_secs(120),
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rows: Vec<Value> = text
+        .lines()
+        .filter_map(|l| serde_json::from_str::<Value>(l).ok())
+        .filter(|v| v["event"] == "frame_latency")
+        .collect();
+    let paths: Vec<&str> = rows.iter().filter_map(|r| r["path"].as_str()).collect();
+    assert_eq!(
+        paths,
+        ["bare_zenoh_floor", "own_camera", "drone_camera"],
+        "{text}"
+    );
+    for r in &rows {
+        assert_eq!(
+            (r["transport"].as_str(), r["width"].as_u64()),
+            (Some("tcp"), Some(640)),
+            "{r}"
+        );
+        let n = r["n"].as_u64().unwrap_or(0);
+        assert!(n >= 10, "most frames measured: {r}");
+        let f = |k: &str| r[k].as_f64().unwrap_or(f64::NAN);
+        let (p50, p99, max) = (f("p50_ms"), f("p99_ms"), f("max_ms"));
+        assert!(
+            p50.is_finite() && max.is_finite() && 0.0 < p50 && p50 <= p99 && p99 <= max,
+            "{r}"
+        );
+    }
+}

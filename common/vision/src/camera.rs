@@ -88,6 +88,7 @@ impl CameraSpec {
 /// [vision.detector]
 /// kind = "marker"             # or "yolo" with model = "...", classes = [...]
 /// min_box_px = 16.0          # smallest box trusted: sets the clear range
+/// detect_width = 640          # decode Zenoh frames reduced to at least this width
 /// [vision.distance]
 /// focal_px = 1400.0           # real RoboMaster cameras; default: the renderer's camera
 /// object_width_m = 0.24
@@ -116,6 +117,11 @@ pub struct CameraSettings {
     /// wheelchair's [`Plausibility::min_box_px`]. A frame without a
     /// detection is a clear road up to [`CameraSettings::clear_range`].
     pub min_box_px: f64,
+    /// Frames from Zenoh are decoded at the largest JPEG reduction (1/2,
+    /// 1/4, 1/8) that leaves them at least this many pixels wide, and the
+    /// detector runs on that; boxes are scaled back to the frame's pixels.
+    /// `None`: every pixel is decoded.
+    pub detect_width: Option<u32>,
 }
 
 impl Default for CameraSettings {
@@ -128,6 +134,7 @@ impl Default for CameraSettings {
             detector: DetectorConfig::default(),
             distance: None,
             min_box_px: Plausibility::default().min_box_px,
+            detect_width: None,
         }
     }
 }
@@ -153,6 +160,9 @@ impl CameraSettings {
         let p = self.distance_params();
         if p.distance(1.0).is_none() {
             bail!("vision.distance: focal_px and object_width_m must be positive");
+        }
+        if self.detect_width == Some(0) {
+            bail!("vision.detect_width must be positive");
         }
         if !(self.min_box_px.is_finite() && self.min_box_px > 0.0) {
             bail!(
@@ -211,13 +221,19 @@ pub fn open_camera(
     start: TimeNs,
 ) -> Result<OpenedCamera> {
     settings.validate()?;
+    // One frame at a time on one thread: OpenCV's worker pool would cost
+    // more in wake-ups on a small robot computer than it saves.
+    opencv::core::set_num_threads(1).context("setting OpenCV to one thread")?;
     let (source, frames): (Box<dyn FrameSource>, _) = match spec {
         CameraSpec::Zenoh => {
             let (tx, src) = EncodedFrameSource::bounded(
                 settings.queue,
                 Duration::from_millis(settings.stall_ms),
             );
-            (Box::new(src), Some(tx))
+            (
+                Box::new(src.with_min_width(settings.detect_width)),
+                Some(tx),
+            )
         }
         CameraSpec::Video(p) => (
             FrameSourceConfig::Video {

@@ -32,6 +32,9 @@ pub struct Frame {
     pub index: u64,
     /// Time spent reading and decoding this frame.
     pub decode: Duration,
+    /// How much smaller than the captured frame `image` was decoded: box
+    /// coordinates found in it are multiplied by its factor.
+    pub reduction: Reduction,
 }
 
 /// What asking a source for a frame gave.
@@ -56,6 +59,11 @@ pub trait FrameSource: Send {
     fn next_frame(&mut self) -> Result<FrameResult>;
     /// A short human-readable description, for logs.
     fn describe(&self) -> String;
+    /// Gives back a processed frame's image, for a source that decodes
+    /// into it again instead of allocating a new one (default: dropped).
+    fn recycle(&mut self, image: Mat) {
+        drop(image);
+    }
 }
 
 fn wall_clock_now() -> TimeNs {
@@ -100,22 +108,77 @@ pub fn encode_jpeg_quality(image: &Mat, quality: i32) -> Result<Vec<u8>> {
 /// ([`crossing_wire::jpeg::check_jpeg`]), so another format or a
 /// decompression bomb is refused without decoding.
 pub fn decode_jpeg(bytes: &[u8]) -> Result<Mat> {
+    let mut m = Mat::default();
+    decode_jpeg_into(bytes, Reduction::Full, &mut m)?;
+    Ok(m)
+}
+
+/// How much smaller than the JPEG an image is decoded: the decoder's own
+/// DCT scaling (OpenCV's `IMREAD_REDUCED_COLOR_2/4/8`), far cheaper than
+/// decoding in full and resizing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum Reduction {
+    /// Every pixel.
+    #[default]
+    Full,
+    /// Half the width and height.
+    Half,
+    /// A quarter.
+    Quarter,
+    /// An eighth.
+    Eighth,
+}
+
+impl Reduction {
+    /// Full-frame pixels per decoded pixel (1, 2, 4 or 8).
+    pub fn factor(self) -> u32 {
+        match self {
+            Reduction::Full => 1,
+            Reduction::Half => 2,
+            Reduction::Quarter => 4,
+            Reduction::Eighth => 8,
+        }
+    }
+
+    /// The largest reduction that leaves a `width`-pixel frame at least
+    /// `min_width` pixels wide (`Full` when the frame is not wider).
+    pub fn keeping_width(width: u32, min_width: u32) -> Reduction {
+        [Reduction::Eighth, Reduction::Quarter, Reduction::Half]
+            .into_iter()
+            .find(|r| width / r.factor() >= min_width.max(1))
+            .unwrap_or(Reduction::Full)
+    }
+
+    fn imread_flag(self) -> i32 {
+        match self {
+            Reduction::Full => imgcodecs::IMREAD_COLOR,
+            Reduction::Half => imgcodecs::IMREAD_REDUCED_COLOR_2,
+            Reduction::Quarter => imgcodecs::IMREAD_REDUCED_COLOR_4,
+            Reduction::Eighth => imgcodecs::IMREAD_REDUCED_COLOR_8,
+        }
+    }
+}
+
+/// [`decode_jpeg`] into `dst`, reduced by `reduction`: a `dst` of the
+/// right size is reused (no allocation), and the bytes are read in place
+/// (no copy). Returns the JPEG's own width and height.
+pub fn decode_jpeg_into(bytes: &[u8], reduction: Reduction, dst: &mut Mat) -> Result<(u32, u32)> {
     if bytes.is_empty() {
         bail!("cannot decode an empty JPEG payload");
     }
-    crossing_wire::jpeg::check_jpeg(bytes).map_err(|e| {
+    let size = crossing_wire::jpeg::check_jpeg(bytes).map_err(|e| {
         anyhow::anyhow!(
             "frame of {} bytes refused before decoding: {e}",
             bytes.len()
         )
     })?;
-    let buf = Vector::<u8>::from_slice(bytes);
-    let m = imgcodecs::imdecode(&buf, imgcodecs::IMREAD_COLOR)
+    let buf = Mat::from_slice(bytes).context("wrapping the JPEG payload")?;
+    imgcodecs::imdecode_to(&buf, reduction.imread_flag(), dst)
         .context("OpenCV failed to decode the JPEG payload")?;
-    if m.empty() {
+    if dst.empty() {
         bail!("payload of {} bytes is not a decodable image", bytes.len());
     }
-    Ok(m)
+    Ok((size.width, size.height))
 }
 
 /// A camera device read through V4L2 (or whatever backend OpenCV picks).
@@ -194,6 +257,7 @@ impl FrameSource for CameraSource {
             capture_time,
             index,
             decode: t0.elapsed(),
+            reduction: Reduction::Full,
         }))
     }
 
@@ -274,6 +338,7 @@ impl FrameSource for VideoFileSource {
             capture_time: frame_time(self.start, index, self.fps),
             index,
             decode: t0.elapsed(),
+            reduction: Reduction::Full,
         }))
     }
 
@@ -351,6 +416,7 @@ impl FrameSource for ImageDirSource {
             capture_time: frame_time(self.start, index, self.fps),
             index,
             decode: t0.elapsed(),
+            reduction: Reduction::Full,
         }))
     }
 
@@ -387,6 +453,8 @@ pub struct EncodedFrameSource {
     rx: mpsc::Receiver<EncodedFrame>,
     timeout: Duration,
     index: u64,
+    min_width: Option<u32>,
+    spare: Mat,
 }
 
 impl EncodedFrameSource {
@@ -399,6 +467,8 @@ impl EncodedFrameSource {
                 rx,
                 timeout,
                 index: 0,
+                min_width: None,
+                spare: Mat::default(),
             },
         )
     }
@@ -414,8 +484,18 @@ impl EncodedFrameSource {
                 rx,
                 timeout,
                 index: 0,
+                min_width: None,
+                spare: Mat::default(),
             },
         )
+    }
+
+    /// Decodes each frame at the largest [`Reduction`] that keeps it at
+    /// least `min_width` pixels wide (the detector's working width);
+    /// `None` decodes every pixel.
+    pub fn with_min_width(mut self, min_width: Option<u32>) -> Self {
+        self.min_width = min_width;
+        self
     }
 
     /// A source that plays `frames` in order and then ends.
@@ -443,8 +523,13 @@ impl FrameSource for EncodedFrameSource {
         };
         // Decoding time only: waiting for the frame to arrive is not decoding.
         let t0 = Instant::now();
-        let image =
-            decode_jpeg(&ef.jpeg).with_context(|| format!("in-memory frame {}", self.index))?;
+        let reduction = match (self.min_width, crossing_wire::jpeg::check_jpeg(&ef.jpeg)) {
+            (Some(w), Ok(size)) => Reduction::keeping_width(size.width, w),
+            _ => Reduction::Full,
+        };
+        let mut image = std::mem::take(&mut self.spare);
+        decode_jpeg_into(&ef.jpeg, reduction, &mut image)
+            .with_context(|| format!("in-memory frame {}", self.index))?;
         let index = self.index;
         self.index += 1;
         Ok(FrameResult::Frame(Frame {
@@ -452,11 +537,19 @@ impl FrameSource for EncodedFrameSource {
             capture_time: ef.capture_time,
             index,
             decode: t0.elapsed(),
+            reduction,
         }))
     }
 
     fn describe(&self) -> String {
-        "in-memory JPEG frames".to_string()
+        match self.min_width {
+            Some(w) => format!("in-memory JPEG frames (decoded at least {w} px wide)"),
+            None => "in-memory JPEG frames".to_string(),
+        }
+    }
+
+    fn recycle(&mut self, image: Mat) {
+        self.spare = image;
     }
 }
 

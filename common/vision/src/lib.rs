@@ -31,8 +31,8 @@ pub use detector::{BBox, Detection, Detector, DetectorConfig};
 pub use distance::{fit_focal_length, DistanceParams, FocalFit};
 pub use filters::{robustness_markdown, robustness_table, Filter, FilterKind, RobustnessRow};
 pub use frame_source::{
-    decode_jpeg, encode_jpeg, EncodedFrame, EncodedFrameSource, Frame, FrameResult, FrameSource,
-    FrameSourceConfig,
+    decode_jpeg, decode_jpeg_into, encode_jpeg, EncodedFrame, EncodedFrameSource, Frame,
+    FrameResult, FrameSource, FrameSourceConfig, Reduction,
 };
 pub use marker::{MarkerConfig, MarkerDetector};
 pub use render::{CameraModel, CarPose, RenderConfig, Renderer, VideoFormat, VideoSink};
@@ -146,7 +146,9 @@ impl VisionPipeline {
             FrameResult::End => return Ok(Step::End),
             FrameResult::Stalled { waited } => return Ok(Step::Stalled { waited }),
         };
-        let mut e = estimate_frame(self.detector.as_mut(), &self.params, &frame)?;
+        let e = estimate_frame(self.detector.as_mut(), &self.params, &frame);
+        self.source.recycle(frame.image);
+        let mut e = e?;
         e.timings.total = t0.elapsed();
         Ok(Step::Estimate(e))
     }
@@ -163,7 +165,9 @@ impl VisionPipeline {
 }
 
 /// Detect in one frame and estimate the distance (the pipeline's step
-/// without the source; `timings.total` covers decode + detect here).
+/// without the source; `timings.total` covers decode + detect here). The
+/// detection is in the captured frame's pixels: a reduced decode's boxes
+/// are scaled back by its factor.
 pub fn estimate_frame(
     detector: &mut dyn Detector,
     params: &DistanceParams,
@@ -172,9 +176,19 @@ pub fn estimate_frame(
     let t = Instant::now();
     let dets = detector.detect(&frame.image)?;
     let detect = t.elapsed();
+    let k = f64::from(frame.reduction.factor());
     let detection = dets
         .into_iter()
-        .max_by(|a, b| a.confidence.total_cmp(&b.confidence));
+        .max_by(|a, b| a.confidence.total_cmp(&b.confidence))
+        .map(|d| Detection {
+            bbox: BBox {
+                x: d.bbox.x * k,
+                y: d.bbox.y * k,
+                w: d.bbox.w * k,
+                h: d.bbox.h * k,
+            },
+            ..d
+        });
     let distance = detection.and_then(|d| params.distance(d.bbox.w));
     Ok(Estimate {
         capture_time: frame.capture_time,

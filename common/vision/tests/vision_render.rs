@@ -330,3 +330,53 @@ fn robustness_table_under_filters() {
         }
     }
 }
+
+/// A 1280x720 JPEG decoded at half size (`with_min_width(640)`): the
+/// detector sees 640x360 pixels, the box comes back in the frame's own
+/// pixels, and the distance stays within 3 % of the full decode's at every
+/// distance; a frame no wider than the minimum is decoded whole.
+#[test]
+fn a_reduced_decode_keeps_boxes_in_frame_pixels_and_distances_close() {
+    let mut r = Renderer::new(RenderConfig::default()).unwrap();
+    let params = r.config().camera.distance_params();
+    let distances = [0.8, 1.5, 2.5, 3.5, 4.5];
+    let encoded: Vec<EncodedFrame> = distances
+        .iter()
+        .enumerate()
+        .map(|(i, d)| {
+            let f = r.render(&CarPose::ahead(*d)).unwrap();
+            EncodedFrame::encode(&f, TimeNs(i as i64)).unwrap()
+        })
+        .collect();
+    let mut full_src = EncodedFrameSource::from_frames(encoded.clone());
+    let mut half_src = EncodedFrameSource::from_frames(encoded).with_min_width(Some(640));
+    let mut marker = MarkerDetector::new(MarkerConfig::default()).unwrap();
+    for d in distances {
+        let (FrameResult::Frame(full), FrameResult::Frame(half)) = (
+            full_src.next_frame().unwrap(),
+            half_src.next_frame().unwrap(),
+        ) else {
+            panic!("both sources have a frame at {d} m");
+        };
+        assert_eq!((full.image.cols(), full.reduction), (1280, Reduction::Full));
+        assert_eq!((half.image.cols(), half.image.rows()), (640, 360));
+        assert_eq!(half.reduction, Reduction::Half);
+        let ef = estimate_frame(&mut marker, &params, &full).unwrap();
+        let eh = estimate_frame(&mut marker, &params, &half).unwrap();
+        let (bf, bh) = (ef.detection.unwrap().bbox, eh.detection.unwrap().bbox);
+        assert!(
+            (bf.x - bh.x).abs() <= 3.0 && (bf.w - bh.w).abs() <= 3.0,
+            "{d} m: {bf:?} {bh:?}"
+        );
+        let (df, dh) = (ef.distance.unwrap().0, eh.distance.unwrap().0);
+        assert!(
+            (dh / df - 1.0).abs() < 0.03,
+            "{d} m: full {df} m, half {dh} m"
+        );
+        half_src.recycle(half.image);
+    }
+    assert_eq!(Reduction::keeping_width(640, 640), Reduction::Full);
+    assert_eq!(Reduction::keeping_width(1280, 640), Reduction::Half);
+    assert_eq!(Reduction::keeping_width(2560, 640), Reduction::Quarter);
+    assert_eq!(Reduction::keeping_width(1280, 641), Reduction::Full);
+}

@@ -68,6 +68,13 @@ pub struct Args {
     /// Frames per second.
     #[arg(long, default_value_t = 30.0)]
     pub fps: f64,
+    /// Frame width (pixels); the camera keeps its 120° field of view, so
+    /// its focal length scales with the width (`W / 2 / tan 60°`).
+    #[arg(long, default_value_t = 1280, value_parser = clap::value_parser!(u32).range(64..=4096))]
+    pub width: u32,
+    /// Frame height (pixels).
+    #[arg(long, default_value_t = 720, value_parser = clap::value_parser!(u32).range(64..=4096))]
+    pub height: u32,
     /// Per-pixel sensor noise (grey levels; default: the renderer's).
     #[arg(long)]
     pub noise_sigma: Option<f64>,
@@ -234,7 +241,7 @@ fn cameras(a: &Args) -> Result<Vec<Cam>> {
             bail!("--drone-lateral-m must be finite");
         }
         let mut render = RenderConfig {
-            camera: CameraModel::default(),
+            camera: CameraModel::from_hfov(a.width, a.height, 120.0, 0.5),
             seed,
             ..RenderConfig::default()
         };

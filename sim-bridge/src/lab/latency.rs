@@ -67,7 +67,7 @@ pub struct ProbePubArgs {
     lead_ms: u64,
 }
 
-const PROBE_KEY: &str = "latency/probe";
+pub(crate) const PROBE_KEY: &str = "latency/probe";
 
 /// Publishes timestamped probes.
 pub async fn probe_pub(a: ProbePubArgs) -> Result<()> {
@@ -105,7 +105,7 @@ fn sibling(name: &str) -> Result<PathBuf> {
 }
 
 /// A sibling binary as a supervised child (logs discarded; killed on drop).
-fn spawn(bin: &str, args: &[String]) -> Result<Proc> {
+pub(crate) fn spawn(bin: &str, args: &[String]) -> Result<Proc> {
     Proc::spawn(Spec::new(bin, &sibling(bin)?).args(args))
         .with_context(|| format!("starting {bin}"))
 }
@@ -114,7 +114,7 @@ fn net(listen: u16, connect: &[u16], prefix: &str) -> NetArgs {
     net_on("tcp", None, listen, connect, prefix)
 }
 
-fn net_on(
+pub(crate) fn net_on(
     scheme: &str,
     config: Option<PathBuf>,
     listen: u16,
@@ -134,7 +134,7 @@ fn net_on(
     }
 }
 
-fn net_args(n: &NetArgs) -> Vec<String> {
+pub(crate) fn net_args(n: &NetArgs) -> Vec<String> {
     let mut v = vec!["--prefix".into(), n.prefix.clone()];
     if let Some(c) = &n.zenoh_config {
         v.extend(["--zenoh-config".into(), c.display().to_string()]);
@@ -149,7 +149,7 @@ fn net_args(n: &NetArgs) -> Vec<String> {
 }
 
 /// p50, p99, max in microseconds.
-fn percentiles(mut v: Vec<f64>) -> Option<(f64, f64, f64)> {
+pub(crate) fn percentiles(mut v: Vec<f64>) -> Option<(f64, f64, f64)> {
     if v.is_empty() {
         return None;
     }
@@ -215,47 +215,7 @@ pub async fn run(a: LatencyArgs) -> Result<()> {
     let size = wire::encode(&probe).len();
 
     // 1. The floor: bare Zenoh between two processes.
-    let me = net(p, &[], &prefix);
-    let session = me.open().await?;
-    let floor: Arc<Mutex<Vec<f64>>> = Arc::default();
-    let f = floor.clone();
-    let _probe_sub = session
-        .declare_subscriber(PROBE_KEY)
-        .callback(move |s| {
-            let now = wall_now().0;
-            let b = s.payload().to_bytes();
-            if b.len() >= 8 {
-                let sent = i64::from_le_bytes(b[..8].try_into().unwrap_or([0; 8]));
-                f.lock()
-                    .unwrap_or_else(|p| p.into_inner())
-                    .push((now - sent) as f64 / 1e3);
-            }
-        })
-        .await
-        .map_err(|e| anyhow!("{e}"))?;
-    let mut child_args = vec!["probe-pub".to_string()];
-    child_args.extend(net_args(&net(p + 3, &[p], &prefix)));
-    child_args.extend([
-        "--count".into(),
-        a.samples.to_string(),
-        "--rate".into(),
-        a.rate.to_string(),
-        "--size".into(),
-        size.to_string(),
-    ]);
-    let mut pubber = spawn("sim-bridge", &child_args)?;
-    let budget = Duration::from_secs_f64(a.samples as f64 / a.rate + 15.0);
-    let t0 = std::time::Instant::now();
-    while pubber.alive() {
-        if t0.elapsed() > budget {
-            pubber.kill();
-            bail!("the probe publisher did not finish in {budget:?}");
-        }
-        tokio::time::sleep(Duration::from_millis(50)).await;
-    }
-    let floor = std::mem::take(&mut *floor.lock().unwrap_or_else(|p| p.into_inner()));
-    drop(_probe_sub);
-    let _ = session.close().await;
+    let floor = bare_zenoh(p, &prefix, a.samples, a.rate, size).await?;
 
     // 2. The system: drone process -> wheelchair process -> this process.
     let size_line = format!(
@@ -274,6 +234,60 @@ pub async fn run(a: LatencyArgs) -> Result<()> {
 
     print_figures(&size_line, &floor, &plain, tls.as_deref());
     Ok(())
+}
+
+/// The bare-Zenoh floor: `samples` probes of `size` bytes at `rate` from a
+/// `sim-bridge probe-pub` child (ports `p + 3`) to this process (port
+/// `p`), over TCP; the intervals in microseconds.
+pub(crate) async fn bare_zenoh(
+    p: u16,
+    prefix: &str,
+    samples: usize,
+    rate: f64,
+    size: usize,
+) -> Result<Vec<f64>> {
+    let me = net(p, &[], prefix);
+    let session = me.open().await?;
+    let floor: Arc<Mutex<Vec<f64>>> = Arc::default();
+    let f = floor.clone();
+    let probe_sub = session
+        .declare_subscriber(PROBE_KEY)
+        .callback(move |s| {
+            let now = wall_now().0;
+            let b = s.payload().to_bytes();
+            if b.len() >= 8 {
+                let sent = i64::from_le_bytes(b[..8].try_into().unwrap_or([0; 8]));
+                f.lock()
+                    .unwrap_or_else(|p| p.into_inner())
+                    .push((now - sent) as f64 / 1e3);
+            }
+        })
+        .await
+        .map_err(|e| anyhow!("{e}"))?;
+    let mut child_args = vec!["probe-pub".to_string()];
+    child_args.extend(net_args(&net(p + 3, &[p], prefix)));
+    child_args.extend([
+        "--count".into(),
+        samples.to_string(),
+        "--rate".into(),
+        rate.to_string(),
+        "--size".into(),
+        size.to_string(),
+    ]);
+    let mut pubber = spawn("sim-bridge", &child_args)?;
+    let budget = Duration::from_secs_f64(samples as f64 / rate + 15.0);
+    let t0 = std::time::Instant::now();
+    while pubber.alive() {
+        if t0.elapsed() > budget {
+            pubber.kill();
+            bail!("the probe publisher did not finish in {budget:?}");
+        }
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+    let floor = std::mem::take(&mut *floor.lock().unwrap_or_else(|p| p.into_inner()));
+    drop(probe_sub);
+    let _ = session.close().await;
+    Ok(floor)
 }
 
 /// Zenoh files of (this process, the wheelchair, the drone).

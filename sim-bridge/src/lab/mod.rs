@@ -1,13 +1,15 @@
 //! The laboratories: experiments that run the agents' code or binaries
 //! under controlled conditions and report figures. [`faultlab`] injects
 //! network faults between the agents in network namespaces, [`latency`]
-//! measures decision latency against bare Zenoh, [`safety`] scores the live
+//! measures decision latency against bare Zenoh, [`frame_latency`]
+//! the latency from a camera frame's capture to the decision, [`safety`] scores the live
 //! policy's safety per case, [`fuzz_safety`] searches for single faults
 //! that make it cross unsafely, and [`filtered_fusion`] re-measures the
 //! cameras through environmental filters and scores the fusions.
 
 pub mod faultlab;
 pub mod filtered_fusion;
+pub mod frame_latency;
 pub mod fuzz_safety;
 pub mod latency;
 pub mod safety;
