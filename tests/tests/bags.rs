@@ -18,7 +18,7 @@ use serde_json::Value;
 
 /// The bag's clock (tools/ros2/bag_writer.py BASE_NS).
 const BASE_NS: i64 = 1_700_000_000 * 1_000_000_000;
-const CAMERA: &str = "/rm_w/camera/image_raw";
+const CAMERA: &str = "/rm_w/camera/image_color";
 /// The peak RSS the reader may reach on the large bag.
 const RSS_BOUND_KB: u64 = 32 * 1024;
 /// The large bag: 400 frames of 640x360 bgr8 (264 MiB of pixels) at 30 fps.
@@ -334,7 +334,7 @@ fn each_topic_is_decoded_as_the_type_the_bag_recorded() {
     let cfg = dir.join("robots.toml");
     std::fs::write(
         &cfg,
-        "[ros2]\nwheelchair_camera = \"camera/image_raw\"\nwheelchair_camera_compressed = \"camera/image_raw/compressed\"\n",
+        "[ros2]\nwheelchair_camera = \"camera/image_color\"\nwheelchair_camera_compressed = \"camera/image_color/compressed\"\n",
     )
     .unwrap();
     let table = dir.join("t.csv");

@@ -248,7 +248,7 @@ fn bags_in_both_storages_read_and_decode() {
         assert!(count("/rm_w/range_0") >= 24, "{storage}: ranges");
         assert_eq!(count("/rm_w/range_0"), count("/rm_w/range_3"));
         assert!(count("/optitrack/rm_c") >= 115, "{storage}: poses");
-        assert_eq!(count("/rm_w/camera/image_raw"), 3);
+        assert_eq!(count("/rm_w/camera/image_color"), 3);
         assert!(msgs.windows(2).all(|w| w[0].time_ns <= w[1].time_ns));
         for m in &msgs {
             let (_, again) = project_decode(&m.ros_type, &m.data);

@@ -24,8 +24,8 @@ import numpy as np
 from rosbags.typesys import Stores, get_typestore, get_types_from_msg
 
 BASE_NS = 1_700_000_000 * 1_000_000_000
-CAMERA = "/rm_w/camera/image_raw"
-COMPRESSED = "/rm_w/camera/image_raw/compressed"
+CAMERA = "/rm_w/camera/image_color"
+COMPRESSED = "/rm_w/camera/image_color/compressed"
 RANGES = [f"/rm_w/range_{i}" for i in range(4)]
 POSES = ["/optitrack/rm_w", "/optitrack/rm_c"]
 # A type with sensor_msgs/msg/Range's exact fields under another name: its

@@ -186,7 +186,7 @@ def cmd_bag(a):
         data = np.zeros((h, w, 3), dtype=np.uint8)
         data[:, :, 0] = np.arange(w, dtype=np.uint8)[None, :] * 3
         data[:, :, 2] = 200
-        msgs.append((tns, f"/{ns}/camera/image_raw", "sensor_msgs/msg/Image",
+        msgs.append((tns, f"/{ns}/camera/image_color", "sensor_msgs/msg/Image",
                      T["sensor_msgs/msg/Image"](header=T["std_msgs/msg/Header"](stamp=st, frame_id="camera"),
                                                 height=h, width=w, encoding="bgr8", is_bigendian=0,
                                                 step=w * 3, data=data.reshape(-1))))

@@ -394,13 +394,13 @@ mod tests {
     #[test]
     fn messages_go_by_their_recorded_type() {
         let cfg = Ros2Config {
-            wheelchair_camera: "camera/image_raw".into(),
-            wheelchair_camera_compressed: "camera/image_raw/compressed".into(),
+            wheelchair_camera: "camera/image_color".into(),
+            wheelchair_camera_compressed: "camera/image_color/compressed".into(),
             ..Ros2Config::default()
         };
         let routes = Routes::new(&cfg);
-        let raw = "/rm_w/camera/image_raw";
-        let compressed = "/rm_w/camera/image_raw/compressed";
+        let raw = "/rm_w/camera/image_color";
+        let compressed = "/rm_w/camera/image_color/compressed";
         let range0 = "/rm_w/range_0";
         let to = |topic, ty| match routes.route(topic, ty) {
             Route::Topic(t) => Ok(t.to_owned()),
