@@ -27,4 +27,11 @@ if ! python3 -c "import rosbags, mcap, zenoh" 2>/dev/null; then
     || python3 -m pip install -q --break-system-packages rosbags mcap eclipse-zenoh \
     || echo "setup: pip install rosbags mcap eclipse-zenoh failed; the ROS 2 tests will say so"
 fi
+# The live view's MCAP check (tools/view/mcap_check.py): mcap reads the file,
+# protobuf decodes the foxglove.* messages, jsonschema checks the JSON ones.
+if ! python3 -c "import mcap, google.protobuf, jsonschema" 2>/dev/null; then
+  python3 -m pip install -q mcap protobuf jsonschema 2>/dev/null \
+    || python3 -m pip install -q --break-system-packages mcap protobuf jsonschema \
+    || echo "setup: pip install mcap protobuf jsonschema failed; the live view's MCAP test will say so"
+fi
 command -v cargo >/dev/null || { echo "setup: cargo not found: install Rust (rustup) first" >&2; exit 1; }

@@ -6,7 +6,7 @@
 use clap::{Parser, Subcommand};
 use sim_bridge::feed::{hostile, inject, render, replay, simulate};
 use sim_bridge::lab::{faultlab, filtered_fusion, fuzz_safety, latency, safety};
-use sim_bridge::observe::{record, router, status};
+use sim_bridge::observe::{record, router, status, view};
 use sim_bridge::ros2::{bag, bridge, to_mcap};
 
 #[derive(Parser)]
@@ -39,8 +39,10 @@ enum Command {
     Robustness(render::RobustnessArgs),
     /// RMSE and unsafe CROSS of distance and tracking fusion with the cameras re-measured under each filter.
     FilteredFusion(filtered_fusion::FilteredFusionArgs),
-    /// Ask an agent for its status counters (a Zenoh get on `<prefix>/<id>/status`).
+    /// An agent's status for a person (`--json` for scripts, `--watch` to refresh): its counters, the last decision, the clocks.
     Status(status::StatusArgs),
+    /// The live view for Foxglove: a WebSocket server (and `--record` MCAP) fed by a read-only Zenoh session.
+    View(view::ViewArgs),
     /// A Zenoh router for the operator station: observers join it as clients; it connects to the wheelchair as a peer.
     Router(router::RouterArgs),
     /// Network-fault laboratory: agents in network namespaces, faults, report.
@@ -49,7 +51,7 @@ enum Command {
     Ros2(bridge::Ros2Args),
     /// Turn a rosbag2 recording (MCAP or sqlite3) into the synchronised table (dataset CSV).
     Preprocess(bag::PreprocessArgs),
-    /// Write a wheelchair recording (inputs.jsonl, decisions.jsonl) as MCAP for Foxglove.
+    /// Write a wheelchair recording (inputs, decisions) as MCAP with the live view's channels.
     ToMcap(to_mcap::ToMcapArgs),
     /// Publish a hand-made script of sensor messages (the hazard tests' publisher).
     Inject(inject::InjectArgs),
@@ -79,6 +81,7 @@ fn main() -> anyhow::Result<()> {
         Command::Robustness(a) => render::robustness(a),
         Command::FilteredFusion(a) => filtered_fusion::run(a),
         Command::Status(a) => rt.block_on(status::run(a)),
+        Command::View(a) => rt.block_on(view::run(a)),
         Command::Router(a) => rt.block_on(router::run(a)),
         Command::Faultlab(a) => rt.block_on(faultlab::run(a)),
         Command::Ros2(a) => rt.block_on(bridge::run(a)),

@@ -41,7 +41,7 @@ fn query_status(connect: &str, prefix: &str, id: &str, extra: &[&str]) -> serde_
         "--id",
         id,
     ])
-    .args(["--timeout-ms", "8000"])
+    .args(["--timeout-ms", "8000", "--json"])
     .args(extra);
     let out = run_bounded(&mut c, Duration::from_secs(20));
     assert!(

@@ -17,7 +17,9 @@ use crossing_ros2::msgs::{
     Bool, CompressedImage, Header, Image, PoseStamped, Range, RosMessage, StringMsg, Time,
 };
 use crossing_tests::rig::Rig;
-use crossing_tests::{bin, dataset_path, free_port, serial, temp_dir, workspace, Proc};
+use crossing_tests::{
+    bin, dataset_path, free_port, run_bounded, serial, temp_dir, workspace, Proc,
+};
 use serde_json::{json, Value};
 
 /// The bag's clock: recording time + this (tools/ros2/fixtures.py BASE_S).
@@ -456,7 +458,8 @@ fn a_bag_replayed_live_decides_as_the_csv_replay_and_records_to_mcap() {
     // About 92 % agree on an idle machine, 87 % on a loaded one.
     assert!(agree >= 0.85, "only {:.1}% agree", agree * 100.0);
 
-    // MCAP out, read back by the `mcap` Python package.
+    // MCAP out with the live view's channels, read back and checked against
+    // its schemas by the `mcap` Python package (tools/view/mcap_check.py).
     let mcap = dir.join("run.mcap");
     let ev = sim_bridge(&[
         "to-mcap",
@@ -465,13 +468,20 @@ fn a_bag_replayed_live_decides_as_the_csv_replay_and_records_to_mcap() {
         mcap.to_str().unwrap(),
     ]);
     assert_eq!(ev["event"], "mcap_written");
-    let back: Value =
-        serde_json::from_str(&fixtures(&["mcap-check", mcap.to_str().unwrap()])).unwrap();
-    let msgs = back["messages"].as_array().unwrap();
-    let decisions: Vec<&Value> = msgs
-        .iter()
-        .filter(|m| m["topic"] == "/wheelchair/decisions")
-        .collect();
+    let out = run_bounded(
+        Command::new("python3")
+            .arg(workspace().join("tools/view/mcap_check.py"))
+            .arg(&mcap)
+            .args(["--dump", "/decision"]),
+        Duration::from_secs(60),
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let back: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(back["errors"], json!([]), "{back}");
     let lines = |f: &str| -> Vec<Value> {
         crossing_data::segments::read_recording::<Value>(&rec_bag.dir.join(f))
             .unwrap()
@@ -479,25 +489,27 @@ fn a_bag_replayed_live_decides_as_the_csv_replay_and_records_to_mcap() {
     };
     let want_dec = lines("decisions.jsonl");
     let want_inp = lines("inputs.jsonl");
+    let decisions = back["messages"]["/decision"].as_array().unwrap();
     assert_eq!(decisions.len(), want_dec.len());
-    assert_eq!(msgs.len(), want_dec.len() + want_inp.len());
     for (m, w) in decisions.iter().zip(&want_dec) {
-        assert_eq!(&m["data"], w);
-        assert_eq!(m["encoding"], "json");
+        assert_eq!(m["data"]["tick"], w["tick"]);
+        assert_eq!(m["log_time"], w["time"]);
     }
-    let inputs: Vec<&Value> = msgs
+    let measurements = want_inp
         .iter()
-        .filter(|m| m["topic"] != "/wheelchair/decisions")
-        .collect();
-    let mut inputs_data: Vec<String> = inputs.iter().map(|m| m["data"].to_string()).collect();
-    let mut want_data: Vec<String> = want_inp.iter().map(|v| v.to_string()).collect();
-    inputs_data.sort();
-    want_data.sort();
-    assert_eq!(inputs_data, want_data, "every input record intact");
-    let schemas = back["schemas"].as_object().unwrap();
-    assert!(schemas
-        .values()
-        .all(|s| s["encoding"] == "jsonschema" && s["data"]["type"] == "object"));
+        .filter(|v| v["event"] == "measurement")
+        .count() as u64;
+    let estimates: u64 = back["topics"]
+        .as_object()
+        .unwrap()
+        .iter()
+        .filter(|(t, _)| t.starts_with("/estimate/"))
+        .map(|(_, v)| v["count"].as_u64().unwrap())
+        .sum();
+    assert_eq!(
+        estimates, measurements,
+        "every measurement on /estimate/<source>"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -1,8 +1,10 @@
-//! `sim-bridge to-mcap`: a wheelchair recording (`inputs.jsonl`,
-//! `decisions.jsonl`) as one MCAP file that Foxglove opens: JSON messages
-//! with `jsonschema` schemas, one topic per kind of record
-//! (`/wheelchair/decisions`, `/wheelchair/inputs/<event>`), log times from
-//! the records' own clocks.
+//! `sim-bridge to-mcap`: a wheelchair recording (its `inputs` and
+//! `decisions` streams) as one MCAP file with the live view's channels and
+//! schemas ([`crate::observe::view_channels`]), so a recording opens in the
+//! same Foxglove layout as the live view: decisions on `/decision`, the
+//! measurements the decider was given on `/estimate/<source>`, the truth on
+//! `/truth`, clock offsets on `/clock/<source>`, liveliness changes and
+//! refused payloads on `/log`; log times from the records' own clocks.
 //!
 //! A converter of finished recordings rather than a second live recorder:
 //! the wheelchair's recorder stays the one source of truth.
@@ -11,149 +13,187 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, Context, Result};
-use serde_json::{json, Value};
+use crossing_core::policy::Decision;
+use crossing_core::DangerParams;
+use crossing_data::record::InputEvent;
+use foxglove::messages::log::Level;
+use serde_json::json;
+
+use crate::observe::view_channels::{ClockView, ViewChannels};
 
 /// `sim-bridge to-mcap` options.
 #[derive(Debug, clap::Args)]
 pub struct ToMcapArgs {
-    /// The wheelchair's record directory (inputs.jsonl, decisions.jsonl).
+    /// The wheelchair's record directory (inputs.jsonl, decisions.jsonl, or their segment directories).
     pub dir: PathBuf,
     /// The MCAP file to write.
     #[arg(long)]
     pub out: PathBuf,
+    /// The decision threshold shown beside the danger (the wheelchair's `g*`).
+    #[arg(long, default_value_t = DangerParams::default().threshold)]
+    pub danger_threshold: f64,
+    /// Also draw the layout's plots (distance per source vs truth, danger
+    /// vs threshold, verdict and mode) into this PNG.
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
 }
 
-/// A JSON schema describing `v` (types of its fields, recursively).
-pub fn schema_of(v: &Value) -> Value {
-    match v {
-        Value::Null => json!({}),
-        Value::Bool(_) => json!({"type": "boolean"}),
-        Value::Number(n) if n.is_i64() || n.is_u64() => json!({"type": "integer"}),
-        Value::Number(_) => json!({"type": "number"}),
-        Value::String(_) => json!({"type": "string"}),
-        Value::Array(a) => match a.first() {
-            Some(x) => json!({"type": "array", "items": schema_of(x)}),
-            None => json!({"type": "array"}),
-        },
-        Value::Object(o) => {
-            let props: serde_json::Map<String, Value> =
-                o.iter().map(|(k, x)| (k.clone(), schema_of(x))).collect();
-            json!({"type": "object", "properties": props})
-        }
+/// One record of either stream, for ordering by time.
+enum Item {
+    Input(InputEvent),
+    Decision(Decision),
+}
+
+fn read<T: serde::de::DeserializeOwned>(dir: &Path, stream: &str) -> Result<Vec<T>> {
+    // A plain `X.jsonl`, or the agent's segment directory `X/`.
+    let p = dir.join(format!("{stream}.jsonl"));
+    if !p.exists() && !dir.join(stream).exists() {
+        return Ok(Vec::new());
     }
+    Ok(crossing_data::segments::read_recording::<T>(&p)
+        .with_context(|| format!("reading {}", p.display()))?
+        .events)
 }
 
-/// Merges two inferred schemas (a field seen once with a value, once null, ...).
-fn merge(a: Value, b: &Value) -> Value {
-    match (a, b) {
-        (Value::Object(mut x), Value::Object(y)) => {
-            if let (Some(Value::Object(px)), Some(Value::Object(py))) =
-                (x.get("properties").cloned(), y.get("properties"))
-            {
-                let mut p = px;
-                for (k, v) in py {
-                    let m = match p.remove(k) {
-                        Some(old) => merge(old, v),
-                        None => v.clone(),
-                    };
-                    p.insert(k.clone(), m);
-                }
-                x.insert("properties".into(), Value::Object(p));
-                Value::Object(x)
-            } else if x.is_empty() {
-                Value::Object(y.clone())
-            } else {
-                Value::Object(x)
-            }
+/// Logs one input event on its channel; returns the topic it went to.
+fn input(ch: &mut ViewChannels, e: &InputEvent) -> Option<String> {
+    match e {
+        InputEvent::Measurement { m, .. } => {
+            ch.measurement(m);
+            Some(format!("/estimate/{}", m.source.name()))
         }
-        (a, _) => a,
-    }
-}
-
-fn log_time(v: &Value, fallback: u64) -> u64 {
-    for k in ["now_ns", "time_ns", "time"] {
-        if let Some(t) = v.get(k).and_then(Value::as_i64) {
-            return u64::try_from(t).unwrap_or(0);
+        InputEvent::Truth { truth, .. } => {
+            ch.truth(truth);
+            Some("/truth".into())
         }
-    }
-    fallback
-}
-
-/// Writes the recording in `dir` to `out`; returns the messages per topic.
-pub fn convert(dir: &Path, out: &Path) -> Result<BTreeMap<String, usize>> {
-    let mut topics: BTreeMap<String, Vec<Value>> = BTreeMap::new();
-    for (stream, base) in [
-        ("decisions", "/wheelchair/decisions"),
-        ("inputs", "/wheelchair/inputs"),
-    ] {
-        // A plain `X.jsonl`, or the agent's segment directory `X/`.
-        let p = dir.join(format!("{stream}.jsonl"));
-        if !p.exists() && !dir.join(stream).exists() {
-            continue;
-        }
-        let events = crossing_data::segments::read_recording::<Value>(&p)
-            .with_context(|| format!("reading {}", p.display()))?
-            .events;
-        for v in events {
-            let topic = match (stream, v.get("event").and_then(Value::as_str)) {
-                ("inputs", Some(e)) => format!("{base}/{e}"),
-                _ => base.to_string(),
+        InputEvent::ClockOffset {
+            now_ns,
+            source,
+            estimate,
+            step,
+        } => {
+            let view = ClockView {
+                state: None,
+                offset_ns: estimate.map(|e| e.offset.0),
+                uncertainty_ns: estimate.map(|e| e.uncertainty().0),
+                step: *step,
             };
-            topics.entry(topic).or_default().push(v);
+            ch.clock(source.name(), *now_ns, view);
+            Some(format!("/clock/{}", source.name()))
         }
+        InputEvent::Liveliness {
+            now_ns,
+            source,
+            alive,
+        } => {
+            let what = if *alive { "up" } else { "gone" };
+            ch.log(
+                *now_ns,
+                Level::Info,
+                "wheelchair",
+                format!("{} liveliness {what}", source.name()),
+            );
+            Some("/log".into())
+        }
+        InputEvent::Refused {
+            now_ns,
+            key,
+            reason,
+            bytes,
+        } => {
+            let text = format!("refused {bytes} bytes on {key}: {reason}");
+            ch.log(*now_ns, Level::Warning, "wheelchair", text);
+            Some("/log".into())
+        }
+        InputEvent::Clock { .. } => None,
     }
-    if topics.is_empty() {
+}
+
+/// The two streams of a recording.
+struct Streams {
+    inputs: Vec<InputEvent>,
+    decisions: Vec<Decision>,
+}
+
+fn read_streams(dir: &Path) -> Result<Streams> {
+    let inputs: Vec<InputEvent> = read(dir, "inputs")?;
+    let decisions: Vec<Decision> = read(dir, "decisions")?;
+    if inputs.is_empty() && decisions.is_empty() {
         return Err(anyhow!(
             "{}: no inputs or decisions recording",
             dir.display()
         ));
     }
-    let f = std::io::BufWriter::new(
-        std::fs::File::create(out).with_context(|| format!("creating {}", out.display()))?,
-    );
-    let err = |e: mcap::McapError| anyhow!("writing {}: {e}", out.display());
-    let mut w = mcap::Writer::new(f).map_err(err)?;
-    let mut counts = BTreeMap::new();
-    // Messages of all topics in time order.
-    let mut all: Vec<(u64, u16, u32, Vec<u8>)> = Vec::new();
-    for (topic, msgs) in &topics {
-        let schema = msgs
-            .iter()
-            .map(schema_of)
-            .reduce(|a, b| merge(a, &b))
-            .unwrap_or_else(|| json!({"type": "object"}));
-        let name = format!("crossing{}", topic.replace('/', "."));
-        let sid = w
-            .add_schema(&name, "jsonschema", &serde_json::to_vec(&schema)?)
-            .map_err(err)?;
-        let cid = w
-            .add_channel(sid, topic, "json", &BTreeMap::new())
-            .map_err(err)?;
-        for (i, m) in msgs.iter().enumerate() {
-            all.push((log_time(m, i as u64), cid, i as u32, serde_json::to_vec(m)?));
+    Ok(Streams { inputs, decisions })
+}
+
+/// Draws the layout's plots of the recording into `png`.
+fn plot(s: &Streams, png: &Path, threshold: f64) -> Result<()> {
+    let mut measurements = Vec::new();
+    let mut truth = Vec::new();
+    for e in &s.inputs {
+        match e {
+            InputEvent::Measurement { m, .. } => measurements.push(*m),
+            InputEvent::Truth { truth: t, .. } => truth.push((t.time_ns, t.distance)),
+            _ => {}
         }
-        counts.insert(topic.clone(), msgs.len());
     }
-    all.sort_by_key(|m| m.0);
-    for (t, cid, seq, data) in all {
-        w.write_to_known_channel(
-            &mcap::records::MessageHeader {
-                channel_id: cid,
-                sequence: seq,
-                log_time: t,
-                publish_time: t,
-            },
-            &data,
-        )
-        .map_err(err)?;
+    crate::observe::view_plot::write(
+        png,
+        &crate::observe::view_plot::PlotData {
+            decisions: &s.decisions,
+            measurements: &measurements,
+            truth: &truth,
+            threshold,
+        },
+    )
+}
+
+/// Writes the recording in `dir` to `out`; returns the messages per topic.
+pub fn convert(dir: &Path, out: &Path, threshold: f64) -> Result<BTreeMap<String, usize>> {
+    write_mcap(read_streams(dir)?, out, threshold)
+}
+
+fn write_mcap(s: Streams, out: &Path, threshold: f64) -> Result<BTreeMap<String, usize>> {
+    let Streams { inputs, decisions } = s;
+    let mut all: Vec<(i64, Item)> = inputs
+        .into_iter()
+        .map(|e| (e.now_ns(), Item::Input(e)))
+        .chain(decisions.into_iter().map(|d| (d.time.0, Item::Decision(d))))
+        .collect();
+    all.sort_by_key(|(t, _)| *t);
+    let ctx = foxglove::Context::new();
+    let writer = ctx
+        .mcap_writer()
+        .create_new_buffered_file(out)
+        .map_err(|e| anyhow!("creating {}: {e}", out.display()))?;
+    let mut ch = ViewChannels::new(&ctx, threshold)?;
+    let mut counts: BTreeMap<String, usize> = BTreeMap::new();
+    for (_, item) in &all {
+        let topic = match item {
+            Item::Decision(d) => {
+                ch.decision(d, None);
+                Some("/decision".to_string())
+            }
+            Item::Input(e) => input(&mut ch, e),
+        };
+        if let Some(t) = topic {
+            *counts.entry(t).or_default() += 1;
+        }
     }
-    w.finish().map_err(err)?;
+    writer
+        .close()
+        .map_err(|e| anyhow!("writing {}: {e}", out.display()))?;
     Ok(counts)
 }
 
 /// Runs the command.
 pub fn run(a: ToMcapArgs) -> Result<()> {
-    let counts = convert(&a.dir, &a.out)?;
+    let streams = read_streams(&a.dir)?;
+    if let Some(png) = &a.plot {
+        plot(&streams, png, a.danger_threshold)?;
+    }
+    let counts = write_mcap(streams, &a.out, a.danger_threshold)?;
     crate::event(
         json!({"event": "mcap_written", "out": a.out.display().to_string(), "topics": counts}),
     );
@@ -163,35 +203,53 @@ pub fn run(a: ToMcapArgs) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use serde_json::Value;
 
     #[test]
-    fn writes_and_reads_back() {
+    fn writes_the_view_channels_and_reads_back() {
         let d = std::env::temp_dir().join(format!("to-mcap-{}", std::process::id()));
         std::fs::create_dir_all(&d).unwrap();
-        std::fs::write(
-            d.join("decisions.jsonl"),
-            "{\"tick\":1,\"time\":10,\"danger\":null}\n{\"tick\":2,\"time\":20,\"danger\":0.5}\n",
-        )
-        .unwrap();
+        let dec = |tick: i64| {
+            let d = Decision {
+                tick: crossing_core::Tick(tick),
+                time: crossing_core::TimeNs(tick * 10),
+                danger: crossing_core::Danger::Unknown,
+                verdict: crossing_core::Verdict::Wait,
+                mode: crossing_core::policy::Mode::NoFreshSource,
+                used: crossing_core::PerSource([None; 3]),
+                revision: 0,
+                valid_until: crossing_core::TimeNs(tick * 10 + 30),
+            };
+            serde_json::to_string(&d).unwrap() + "\n"
+        };
+        let decision_lines = [dec(1), dec(2)].concat();
+        std::fs::write(d.join("decisions.jsonl"), decision_lines).unwrap();
         std::fs::write(
             d.join("inputs.jsonl"),
-            "{\"event\":\"clock\",\"now_ns\":15}\n",
+            "{\"event\":\"refused\",\"now_ns\":15,\"key\":\"k\",\"reason\":\"truncated\",\"bytes\":3}\n",
         )
         .unwrap();
         let out = d.join("run.mcap");
-        let c = convert(&d, &out).unwrap();
-        assert_eq!(c["/wheelchair/decisions"], 2);
+        let c = convert(&d, &out, 1.0).unwrap();
+        assert_eq!(c["/decision"], 2, "{c:?}");
+        assert_eq!(c["/log"], 1, "{c:?}");
         let bytes = std::fs::read(&out).unwrap();
         let msgs: Vec<_> = mcap::MessageStream::new(&bytes)
             .unwrap()
             .map(|m| m.unwrap())
             .collect();
         assert_eq!(msgs.len(), 3);
-        assert_eq!(msgs[1].channel.topic, "/wheelchair/inputs/clock");
+        assert_eq!(msgs[1].channel.topic, "/log");
+        assert_eq!(msgs[1].log_time, 15);
         let s = msgs[0].channel.schema.as_ref().unwrap();
         assert_eq!(s.encoding, "jsonschema");
         let schema: Value = serde_json::from_slice(&s.data).unwrap();
-        assert_eq!(schema["properties"]["danger"]["type"], "number");
+        assert_eq!(schema["title"], "crossing.Decision");
+        let m: Value = serde_json::from_slice(&msgs[2].data).unwrap();
+        assert_eq!(
+            (m["tick"].as_i64(), m["verdict"].as_str()),
+            (Some(2), Some("WAIT"))
+        );
         let _ = std::fs::remove_dir_all(&d);
     }
 }
