@@ -2,7 +2,7 @@
 //! real binaries: the wheelchair and the drone deciding on a simulated
 //! scene, the view joined to the wheelchair over Zenoh, and a Foxglove
 //! WebSocket client written here from the protocol
-//! (`foxglove.websocket.v1`: serverInfo, advertise, subscribe, binary
+//! (`foxglove.sdk.v1`, the successor of `foxglove.websocket.v1`: serverInfo, advertise, subscribe, binary
 //! message data). What the client receives is compared with the
 //! wheelchair's own recording; the view's MCAP is read back by the
 //! independent `mcap` Python package (`tools/view/mcap_check.py`).
@@ -28,10 +28,8 @@ fn connect(port: u16) -> (Ws, String) {
     let mut req = format!("ws://127.0.0.1:{port}")
         .into_client_request()
         .unwrap();
-    req.headers_mut().insert(
-        "Sec-WebSocket-Protocol",
-        "foxglove.websocket.v1".parse().unwrap(),
-    );
+    req.headers_mut()
+        .insert("Sec-WebSocket-Protocol", "foxglove.sdk.v1".parse().unwrap());
     let (mut ws, resp) = tungstenite::connect(req).expect("the view accepts a WebSocket");
     if let MaybeTlsStream::Plain(s) = ws.get_mut() {
         s.set_read_timeout(Some(Duration::from_millis(200)))
@@ -121,7 +119,7 @@ fn a_foxglove_client_sees_the_decisions_the_wheelchair_recorded() {
     let mcap = rig.dir.join("view.mcap");
     let (mut view, port) = start_view(&rig, &mcap);
     let (mut ws, proto) = connect(port);
-    assert_eq!(proto, "foxglove.websocket.v1");
+    assert_eq!(proto, "foxglove.sdk.v1");
 
     // serverInfo first, then the advertised channels.
     let mut channels: BTreeMap<String, Value> = BTreeMap::new();
@@ -195,14 +193,19 @@ fn a_foxglove_client_sees_the_decisions_the_wheelchair_recorded() {
                     .push(serde_json::from_slice(payload).expect("JSON message data"));
             }
         }
-        if !matches!(sb.try_wait(), Ok(None)) {
+        if let Ok(Some(status)) = sb.try_wait() {
+            assert!(status.success(), "simulate failed");
             break;
         }
     }
-    assert!(sb.wait_exit(Duration::from_secs(30)).unwrap().success());
+    assert!(
+        t0.elapsed() < Duration::from_secs(60),
+        "simulate did not end"
+    );
     std::thread::sleep(Duration::from_millis(300));
-    while let Some(m) = next(&mut ws) {
-        if let Message::Binary(b) = m {
+    let drain = Instant::now();
+    while drain.elapsed() < Duration::from_millis(500) {
+        if let Some(Message::Binary(b)) = next(&mut ws) {
             if let Some((sub, _, payload)) = message_data(&b) {
                 got.entry(sub)
                     .or_default()
@@ -485,13 +488,15 @@ fn a_stranger_without_a_certificate_gets_nothing_through_the_view() {
         from_operator > 100,
         "the operator's view got {from_operator} decisions"
     );
-    // No certificate: either no session at all, or a view with no data.
+    // No certificate: the view's WebSocket is up, its Zenoh side gets no session.
     let mut stranger = view_as("view-stranger", None);
-    let from_stranger = match stranger.wait_json("view_listening", Duration::from_secs(15)) {
-        Ok(ev) => decisions_within(ev["port"].as_u64().unwrap() as u16, Duration::from_secs(3)),
-        Err(_) => 0,
-    };
-    stranger.stop(Duration::from_secs(10)).unwrap();
+    let port = stranger
+        .wait_json("view_listening", Duration::from_secs(20))
+        .unwrap()["port"]
+        .as_u64()
+        .unwrap() as u16;
+    let from_stranger = decisions_within(port, Duration::from_secs(3));
+    let _ = stranger.stop(Duration::from_secs(10));
     println!("through the view: operator {from_operator} decisions, stranger {from_stranger}");
     assert_eq!(from_stranger, 0, "a stranger's view got decisions");
     rig.finish().unwrap();
@@ -591,7 +596,7 @@ fn measure_the_view_at_full_rates() {
                     let _ = rt.block_on(async { session.put(k, wire::encode(&f)).await });
                 }
                 for (k, source) in est_keys.iter().zip(Source::ALL) {
-                    if source == Source::Range && seq % 3 != 0 {
+                    if source == Source::Range && !seq.is_multiple_of(3) {
                         continue;
                     }
                     let e = DistanceEstimate {
@@ -621,12 +626,9 @@ fn measure_the_view_at_full_rates() {
         let dt = t0.elapsed().as_secs_f64();
         let w = (cpu_s(wpid) - w0) / dt;
         let v = view.zip(v0).map(|(p, c)| (cpu_s(p) - c) / dt);
-        (
-            w,
-            v,
-            p99(late.lock().unwrap().clone()),
-            late.lock().unwrap().len(),
-        )
+        let lateness = late.lock().unwrap().clone();
+        let n = lateness.len();
+        (w, v, p99(lateness), n)
     };
     std::thread::sleep(Duration::from_secs(2));
     let before = phase(8, None);

@@ -223,8 +223,18 @@ pub async fn run(a: ViewArgs) -> Result<()> {
         frames_dropped: 0,
         counts: Default::default(),
     }));
+    crate::event(json!({"event": "view_listening", "port": server.port(),
+        "record": a.record.as_ref().map(|p| p.display().to_string())}));
+    let mut sigterm = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate())?;
     let keys = a.net.keys();
-    let session = a.net.open().await?;
+    // Opening may wait long for a router that refuses this host (no
+    // certificate): the WebSocket server is up meanwhile, with no data.
+    let session = tokio::select! {
+        s = a.net.open() => s?,
+        _ = tokio::signal::ctrl_c() => return Ok(()),
+        _ = sigterm.recv() => return Ok(()),
+    };
+    tracing::info!("joined the crossing over Zenoh");
     let subs = [
         subscribe(&session, keys.decision(), &state, |s, m: &DecisionMsg| {
             s.on_decision(m)
@@ -258,15 +268,12 @@ pub async fn run(a: ViewArgs) -> Result<()> {
         .await?,
         subscribe(&session, keys.drone_camera_frame(), &state, State::on_frame).await?,
     ];
-    crate::event(json!({"event": "view_listening", "port": server.port(),
-        "record": a.record.as_ref().map(|p| p.display().to_string())}));
     let stop = async {
         match a.duration {
             Some(d) => tokio::time::sleep(Duration::from_secs_f64(d)).await,
             None => std::future::pending().await,
         }
     };
-    let mut sigterm = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate())?;
     let every = Duration::from_millis(a.status_every_ms.max(100));
     let polling = async {
         loop {

@@ -44,6 +44,9 @@ const COLOURS: [RGBColor; 3] = [
     RGBColor(214, 39, 40),
 ];
 
+/// A labelled, coloured line of (s, value) points.
+type Line<'a> = (&'a str, RGBColor, Vec<(f64, f64)>);
+
 type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
 
 /// One panel: `lines` of (label, colour, points) over `t0..t1`, `0..y_max`.
@@ -52,7 +55,7 @@ fn panel(
     title: &str,
     y_label: &str,
     (t0, t1, y_max): (f64, f64, f64),
-    lines: &[(&str, RGBColor, Vec<(f64, f64)>)],
+    lines: &[Line],
 ) -> Result<()> {
     let labels = fonts();
     let err = |e: &dyn std::fmt::Display| anyhow!("drawing {title}: {e}");
@@ -105,7 +108,7 @@ pub fn write(path: &Path, d: &PlotData) -> Result<()> {
         .map_err(|e| anyhow!("drawing {}: {e}", path.display()))?;
     let areas = root.split_evenly((3, 1));
     let in_range = |t: f64| (0.0..=t1).contains(&t);
-    let mut dist: Vec<(&str, RGBColor, Vec<(f64, f64)>)> = vec![(
+    let mut dist: Vec<Line> = vec![(
         "truth",
         BLACK,
         d.truth
