@@ -104,6 +104,7 @@ fn schema_decision() -> Value {
         "revision": {"type": "integer"},
         "valid_until_ns": {"type": "integer"},
         "published_ns": {"type": ["integer", "null"]},
+        "cause": {"type": ["string", "null"], "description": "the rule that made a WAIT (recordings only; the wire does not carry it)"},
         "used": {"type": "object", "properties": {
             "range": used, "wheelchair_camera": used, "drone_camera": used}}},
         "required": ["tick", "time_ns", "verdict", "mode", "danger", "used"]})
@@ -219,6 +220,7 @@ impl ViewChannels {
             "danger": d.danger.level(), "threshold": self.threshold,
             "revision": d.revision, "valid_until_ns": d.valid_until.0,
             "published_ns": published_ns, "used": used,
+            "cause": d.cause.map(|c| c.name()),
         });
         Self::put(&self.decision, d.time.0, &v);
     }

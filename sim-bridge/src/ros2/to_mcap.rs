@@ -219,6 +219,7 @@ mod tests {
                 used: crossing_core::PerSource([None; 3]),
                 revision: 0,
                 valid_until: crossing_core::TimeNs(tick * 10 + 30),
+                cause: Some(crossing_core::policy::WaitCause::NoFreshSource),
             };
             serde_json::to_string(&d).unwrap() + "\n"
         };
