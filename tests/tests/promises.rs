@@ -745,7 +745,8 @@ fn record_follow_and_score_see_the_wheelchairs_decisions() {
         "{} lines, {changes} changes",
         follow.len()
     );
-    // What it stored is what the wheelchair decided.
+    // What it stored is what the wheelchair decided (all but the cause of
+    // a WAIT, which the wire does not carry).
     let stored: Vec<Decision> = read_jsonl(&out.join("decisions.jsonl")).unwrap();
     assert!(stored.len() > 300, "{}", stored.len());
     let by_tick: std::collections::HashMap<i64, &Decision> =
@@ -753,7 +754,8 @@ fn record_follow_and_score_see_the_wheelchairs_decisions() {
     let mut matched = 0;
     for d in &stored {
         if let Some(w) = by_tick.get(&d.tick.0) {
-            assert_eq!(d, *w, "tick {}", d.tick.0);
+            assert_eq!(d.cause, None, "tick {}", d.tick.0);
+            assert_eq!(*d, Decision { cause: None, ..**w }, "tick {}", d.tick.0);
             matched += 1;
         }
     }
