@@ -20,6 +20,29 @@ pub fn dataset_path() -> Option<PathBuf> {
     crossing_data::dataset::recorded_run_for_tests(&workspace())
 }
 
+/// Whether `python3` imports every module of `modules` (the Python side
+/// of a test: rosbags, mcap, ...). In CI a missing module is a failure;
+/// elsewhere the test is reported skipped
+/// ([`crossing_data::dataset::report_skip`]) and should return.
+pub fn python_ready(modules: &[&str]) -> bool {
+    let ok = std::process::Command::new("python3")
+        .args(["-c", &format!("import {}", modules.join(", "))])
+        .status()
+        .map(|s| s.success())
+        .unwrap_or(false);
+    if !ok {
+        let need = modules.join(", ");
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "python3 with {need} is required in CI (scripts/setup.sh)"
+        );
+        crossing_data::dataset::report_skip(&format!(
+            "python3 lacks one of {need}; run scripts/setup.sh"
+        ));
+    }
+    ok
+}
+
 /// The arguments `v` as owned strings (for [`Proc::start`] and the rig).
 pub fn strings(v: &[&str]) -> Vec<String> {
     v.iter().map(|x| x.to_string()).collect()

@@ -13,7 +13,7 @@ use std::time::{Duration, Instant};
 
 use crossing_ros2::bag::{self, BagMessage};
 use crossing_ros2::msgs::{Image, Range, RosMessage};
-use crossing_tests::{bin, run_bounded, temp_dir, workspace};
+use crossing_tests::{bin, python_ready, run_bounded, temp_dir, workspace};
 use serde_json::Value;
 
 /// The bag's clock (tools/ros2/bag_writer.py BASE_NS).
@@ -24,24 +24,8 @@ const RSS_BOUND_KB: u64 = 32 * 1024;
 /// The large bag: 400 frames of 640x360 bgr8 (264 MiB of pixels) at 30 fps.
 const LARGE_FRAMES: u32 = 400;
 
-/// Whether the Python side is installed; panics in CI when it is not.
-fn python_ready() -> bool {
-    let ok = Command::new("python3")
-        .args(["-c", "import rosbags, mcap, numpy, zstandard, lz4"])
-        .status()
-        .map(|s| s.success())
-        .unwrap_or(false);
-    if !ok {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "python3 with rosbags, mcap, numpy, zstandard and lz4 is required in CI (scripts/setup.sh)"
-        );
-        crossing_data::dataset::report_skip(
-            "python3 lacks rosbags/mcap/numpy/zstandard/lz4; run scripts/setup.sh",
-        );
-    }
-    ok
-}
+/// The Python modules this test's writers and peers need.
+const PYTHON: &[&str] = &["rosbags", "mcap", "numpy", "zstandard", "lz4"];
 
 /// Runs the writer; returns its JSON line (counts, span, bytes).
 fn write(args: &[&str]) -> Value {
@@ -160,7 +144,7 @@ fn only_file(dir: &Path) -> PathBuf {
 
 #[test]
 fn compressed_bags_from_other_writers_read_back_exactly() {
-    if !python_ready() {
+    if !python_ready(PYTHON) {
         return;
     }
     let dir = temp_dir("bags-compressed");
@@ -247,7 +231,7 @@ fn child_read(bag: &Path) -> Value {
 
 #[test]
 fn a_bag_many_times_the_memory_bound_streams() {
-    if !python_ready() {
+    if !python_ready(PYTHON) {
         return;
     }
     let dir = temp_dir("bags-large");
@@ -312,7 +296,7 @@ fn a_bag_many_times_the_memory_bound_streams() {
 
 #[test]
 fn each_topic_is_decoded_as_the_type_the_bag_recorded() {
-    if !python_ready() {
+    if !python_ready(PYTHON) {
         return;
     }
     let dir = temp_dir("bags-types");

@@ -406,18 +406,6 @@ fn decisions_within(port: u16, window: Duration) -> usize {
     n
 }
 
-fn deploy(args: &[String]) {
-    let out = run_bounded(
-        Command::new(bin("crossing-deploy")).args(args),
-        Duration::from_secs(60),
-    );
-    assert!(
-        out.status.success(),
-        "crossing-deploy {args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-}
-
 #[test]
 fn a_stranger_without_a_certificate_gets_nothing_through_the_view() {
     let _g = serial();
@@ -425,28 +413,34 @@ fn a_stranger_without_a_certificate_gets_nothing_through_the_view() {
     let prefix = format!("view-tls-{}", std::process::id());
     let p = |x: &str| dir.join(x).display().to_string();
     let names = "wheelchair,drone,operator";
-    deploy(&strings(&[
-        "certs",
-        "--out",
-        &p("certs"),
-        "--names",
-        names,
-        "--san",
-        "127.0.0.1",
-        "--days",
-        "2",
-    ]));
-    deploy(&strings(&[
-        "zenoh-config",
-        "--certs",
-        &p("certs"),
-        "--out",
-        &p("zenoh"),
-        "--prefix",
-        &prefix,
-        "--names",
-        names,
-    ]));
+    crossing_tests::run_ok(
+        "crossing-deploy",
+        &strings(&[
+            "certs",
+            "--out",
+            &p("certs"),
+            "--names",
+            names,
+            "--san",
+            "127.0.0.1",
+            "--days",
+            "2",
+        ]),
+    );
+    crossing_tests::run_ok(
+        "crossing-deploy",
+        &strings(&[
+            "zenoh-config",
+            "--certs",
+            &p("certs"),
+            "--out",
+            &p("zenoh"),
+            "--prefix",
+            &prefix,
+            "--names",
+            names,
+        ]),
+    );
     let file = |n: &str| dir.join("zenoh").join(format!("{n}.json5"));
     let net = crossing_tests::rig::RigNet {
         scheme: Some("tls".into()),

@@ -18,7 +18,7 @@ use crossing_ros2::msgs::{
 };
 use crossing_tests::rig::Rig;
 use crossing_tests::{
-    bin, dataset_path, free_port, run_bounded, serial, temp_dir, workspace, Proc,
+    bin, dataset_path, free_port, python_ready, run_bounded, serial, temp_dir, workspace, Proc,
 };
 use serde_json::{json, Value};
 
@@ -26,24 +26,8 @@ use serde_json::{json, Value};
 const BAG_BASE_NS: i64 = 1_700_000_000 * 1_000_000_000;
 const TICK_NS: i64 = 10_000_000;
 
-/// Whether the Python side is installed; panics in CI when it is not.
-fn python_ready() -> bool {
-    let ok = Command::new("python3")
-        .args(["-c", "import rosbags, mcap, zenoh, numpy"])
-        .status()
-        .map(|s| s.success())
-        .unwrap_or(false);
-    if !ok {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "python3 with rosbags, mcap, eclipse-zenoh and numpy is required in CI (scripts/setup.sh)"
-        );
-        eprintln!(
-            "\n*** SKIPPED: python3 lacks rosbags/mcap/eclipse-zenoh/numpy; run scripts/setup.sh ***\n"
-        );
-    }
-    ok
-}
+/// The Python modules this test's writers and peers need.
+const PYTHON: &[&str] = &["rosbags", "mcap", "zenoh", "numpy"];
 
 fn fixtures(args: &[&str]) -> String {
     let out = Command::new("python3")
@@ -160,7 +144,7 @@ const TYPES: [&str; 8] = [
 
 #[test]
 fn every_type_round_trips_between_rosbags_and_the_project() {
-    if !python_ready() {
+    if !python_ready(PYTHON) {
         return;
     }
     let dir = temp_dir("ros2-cdr");
@@ -200,7 +184,7 @@ fn every_type_round_trips_between_rosbags_and_the_project() {
 
 #[test]
 fn type_hashes_are_the_ones_rosbags_computes() {
-    if !python_ready() {
+    if !python_ready(PYTHON) {
         return;
     }
     let h: Value = serde_json::from_str(&fixtures(&["hashes"])).unwrap();
@@ -235,7 +219,7 @@ fn make_bag(csv: &Path, dir: &Path, storage: &str, distro: &str, frames: u32) ->
 
 #[test]
 fn bags_in_both_storages_read_and_decode() {
-    if !python_ready() {
+    if !python_ready(PYTHON) {
         return;
     }
     let Some(csv) = dataset_path() else { return };
@@ -287,7 +271,7 @@ fn column(run: &crossing_data::dataset::Run, src: Option<Source>) -> Vec<(i64, f
 
 #[test]
 fn preprocess_gives_back_the_recorded_distances_fast() {
-    if !python_ready() {
+    if !python_ready(PYTHON) {
         return;
     }
     let Some(csv) = dataset_path() else { return };
@@ -397,7 +381,7 @@ fn decisions_by_run_tick(
 
 #[test]
 fn a_bag_replayed_live_decides_as_the_csv_replay_and_records_to_mcap() {
-    if !python_ready() {
+    if !python_ready(PYTHON) {
         return;
     }
     let Some(csv) = dataset_path() else { return };
@@ -636,7 +620,7 @@ fn assert_rsu_is_the_robots_minima(l: &Live) {
 
 #[test]
 fn an_rmw_zenoh_robot_feeds_the_wheelchair_and_reads_its_decisions() {
-    if !python_ready() {
+    if !python_ready(PYTHON) {
         return;
     }
     let l = live_run("ros2-live", &["--camera"], None);
@@ -732,7 +716,7 @@ fn assert_humble_both_ways(l: &Live) {
 
 #[test]
 fn a_humble_robot_is_recognised_and_served_on_humble_keys() {
-    if !python_ready() {
+    if !python_ready(PYTHON) {
         return;
     }
     let cfg = "[ros2]\nranges = [\"range_1\", \"range_3\"]\n";
@@ -746,7 +730,7 @@ fn a_humble_robot_is_recognised_and_served_on_humble_keys() {
 
 #[test]
 fn a_configured_humble_robot_is_served_on_humble_keys() {
-    if !python_ready() {
+    if !python_ready(PYTHON) {
         return;
     }
     let cfg = "[ros2]\ndistro = \"humble\"\nranges = [\"range_1\", \"range_3\"]\n";
@@ -775,7 +759,7 @@ fn bridge_alive_until_stopped(p: &mut Proc) -> bool {
 /// (Python) reads them.
 #[test]
 fn the_ros2dds_layout_declares_the_bridges_route_tokens() {
-    if !python_ready() {
+    if !python_ready(PYTHON) {
         return;
     }
     let _g = serial();
