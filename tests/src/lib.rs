@@ -215,14 +215,14 @@ impl HostClock {
     }
 }
 
-/// Runs the workspace binary `name` with `args` to completion and returns
-/// its stdout; a failure to start or a failure status panics with the
-/// command line and the binary's stderr.
+/// Runs the workspace binary `name` with `args` to completion (killed
+/// after five minutes) and returns its stdout; a failure to start or a
+/// failure status panics with the command line and the binary's stderr.
 pub fn run_ok<S: AsRef<std::ffi::OsStr>>(name: &str, args: &[S]) -> Vec<u8> {
-    let out = std::process::Command::new(bin(name))
-        .args(args)
-        .output()
-        .unwrap_or_else(|e| panic!("{name} does not start: {e}"));
+    let out = run_bounded(
+        std::process::Command::new(bin(name)).args(args),
+        Duration::from_secs(300),
+    );
     let shown: Vec<String> = args
         .iter()
         .map(|a| a.as_ref().to_string_lossy().into_owned())
