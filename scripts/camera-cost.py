@@ -24,42 +24,15 @@ import argparse
 import json
 import math
 import os
-import random
 import signal
-import socket
 import subprocess
 import time
 from pathlib import Path
 
+from proc_stats import cpu_seconds, free_port, vm_hwm_mb
+
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIOS = ["passing", "braking", "accelerating", "stop_and_go", "far_start", "two_cars"]
-CLK_TCK = os.sysconf("SC_CLK_TCK")
-
-
-def free_port():
-    for _ in range(200):
-        p = random.randint(20000, 32000)
-        with socket.socket() as s:
-            try:
-                s.bind(("127.0.0.1", p))
-                return p
-            except OSError:
-                continue
-    raise SystemExit("no free port")
-
-
-def cpu_seconds(pid):
-    with open(f"/proc/{pid}/stat") as f:
-        fields = f.read().rsplit(")", 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / CLK_TCK
-
-
-def vm_hwm_mb(pid):
-    with open(f"/proc/{pid}/status") as f:
-        for line in f:
-            if line.startswith("VmHWM:"):
-                return int(line.split()[1]) / 1024
-    return math.nan
 
 
 def read_dump(rec):
@@ -160,7 +133,7 @@ def main():
             rows.append({"event": "camera_cost", "bin": exe, "detect_width": dw, "width": a.width, "height": a.height,
                          "wall_s": round(wall, 1),
                          "cpu_share": round((cpu_seconds(p.pid) - cpu0[p.pid]) / wall, 4),
-                         "vm_hwm_mb": round(vm_hwm_mb(p.pid), 1)})
+                         "vm_hwm_mb": vm_hwm_mb(p.pid)})
     finally:
         if render is not None and render.poll() is None:
             render.send_signal(signal.SIGTERM)

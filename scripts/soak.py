@@ -38,67 +38,17 @@ import itertools
 import json
 import math
 import os
-import random
 import signal
-import socket
 import subprocess
 import sys
 import time
 from pathlib import Path
 
+from proc_stats import free_port, proc_stats, vm_hwm_mb, write_syscalls
+
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIOS = ["passing", "braking", "accelerating", "stop_and_go", "far_start", "two_cars"]
 RETENTION_BYTES = 1 << 30  # the default [record] retention_bytes, per stream
-CLK_TCK = os.sysconf("SC_CLK_TCK")
-PAGE = os.sysconf("SC_PAGE_SIZE")
-
-
-def free_port():
-    for _ in range(200):
-        p = random.randint(20000, 32000)
-        with socket.socket() as s:
-            try:
-                s.bind(("127.0.0.1", p))
-                return p
-            except OSError:
-                continue
-    raise SystemExit("no free port")
-
-
-def proc_stats(pid):
-    """(rss bytes, cpu seconds) of a live process, or None."""
-    try:
-        with open(f"/proc/{pid}/statm") as f:
-            rss = int(f.read().split()[1]) * PAGE
-        with open(f"/proc/{pid}/stat") as f:
-            fields = f.read().rsplit(")", 1)[1].split()
-        cpu = (int(fields[11]) + int(fields[12])) / CLK_TCK
-        return rss, cpu
-    except (OSError, IndexError, ValueError):
-        return None
-
-
-def vm_hwm_mb(pid):
-    """Peak RSS (VmHWM) in MB, or None."""
-    try:
-        with open(f"/proc/{pid}/status") as f:
-            for line in f:
-                if line.startswith("VmHWM:"):
-                    return round(int(line.split()[1]) / 1024, 1)
-    except (OSError, IndexError, ValueError):
-        return None
-    return None
-
-
-def write_syscalls(pid):
-    """write(2)-family calls so far (/proc/PID/io syscw), or None."""
-    try:
-        with open(f"/proc/{pid}/io") as f:
-            for line in f:
-                if line.startswith("syscw:"):
-                    return int(line.split()[1])
-    except (OSError, IndexError, ValueError):
-        return None
 
 
 def recorded_gaps(d):
