@@ -34,17 +34,23 @@ fi
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 # The robots are peers and connect to each other directly; the router (on
-# the operator station) connects to the wheelchair as one more peer, and
-# observers connect to the router as clients (`--mode client`).
+# the operator station) connects to both robots as one more peer, the
+# camera nodes and the RSU driver connect to it too (Zenoh peers relay
+# nothing for each other: the router hears only the sessions linked to it),
+# and observers connect to the router as clients (`--mode client`).
 "$bin" zenoh-config --certs "$certs" --out "$tmp" --prefix "$prefix" --names "$names" \
     --listen "wheelchair=tls/0.0.0.0:7447" \
     --listen "drone=tls/0.0.0.0:7447" \
     --connect "drone=tls/$wheelchair_ip:7447" \
     --connect "rsu-driver=tls/127.0.0.1:7447" \
+    --connect "rsu-driver=tls/$operator_ip:7448" \
     --connect "wheelchair-camera=tls/127.0.0.1:7447" \
+    --connect "wheelchair-camera=tls/$operator_ip:7448" \
     --connect "drone-camera=tls/127.0.0.1:7447" \
+    --connect "drone-camera=tls/$operator_ip:7448" \
     --listen "router=tls/0.0.0.0:7448" \
     --connect "router=tls/$wheelchair_ip:7447" \
+    --connect "router=tls/$drone_ip:7447" \
     --connect "operator=tls/127.0.0.1:7448" >/dev/null
 real="$(cd "$certs" && pwd -P)"
 place() { # host name...

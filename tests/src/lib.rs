@@ -236,6 +236,63 @@ pub fn run_ok<S: AsRef<std::ffi::OsStr>>(name: &str, args: &[S]) -> Vec<u8> {
     out.stdout
 }
 
+/// A deployment's mutual-TLS files, made as an installer makes them:
+/// `crossing-deploy certs` (a CA and one certificate per identity, for
+/// `127.0.0.1`, valid two days) into `DIR/certs`, then `crossing-deploy
+/// zenoh-config` (one Zenoh file per identity) into `DIR/zenoh`.
+#[derive(Debug, Clone)]
+pub struct TlsFiles {
+    /// `ca.pem`, `<name>.pem`, `<name>.key`.
+    pub certs: PathBuf,
+    /// `<name>.json5`.
+    pub zenoh: PathBuf,
+}
+
+impl TlsFiles {
+    /// Makes the files of `identities` (`NAME` or `NAME=ROLE`, as
+    /// `zenoh-config --names` takes them) for key prefix `prefix`, with a
+    /// CA named `ca_name` (crossing-deploy's default when `None`).
+    pub fn make(dir: &Path, prefix: &str, identities: &[&str], ca_name: Option<&str>) -> TlsFiles {
+        let certs = dir.join("certs");
+        let zenoh = dir.join("zenoh");
+        let names: Vec<&str> = identities
+            .iter()
+            .map(|i| i.split_once('=').map_or(*i, |(n, _)| n))
+            .collect();
+        let mut a: Vec<String> = strings(&["certs", "--out"]);
+        a.push(certs.display().to_string());
+        a.extend(strings(&[
+            "--names",
+            &names.join(","),
+            "--san",
+            "127.0.0.1",
+            "--days",
+            "2",
+        ]));
+        if let Some(ca) = ca_name {
+            a.extend(strings(&["--ca-name", ca]));
+        }
+        run_ok("crossing-deploy", &a);
+        let mut z: Vec<String> = strings(&["zenoh-config", "--certs"]);
+        z.push(certs.display().to_string());
+        z.push("--out".into());
+        z.push(zenoh.display().to_string());
+        z.extend(strings(&[
+            "--prefix",
+            prefix,
+            "--names",
+            &identities.join(","),
+        ]));
+        run_ok("crossing-deploy", &z);
+        TlsFiles { certs, zenoh }
+    }
+
+    /// The Zenoh file of identity `name`.
+    pub fn file(&self, name: &str) -> PathBuf {
+        self.zenoh.join(format!("{name}.json5"))
+    }
+}
+
 /// `wheelchair evaluate --format json` of the dataset `csv`, parsed.
 pub fn evaluate_json(csv: &Path) -> serde_json::Value {
     let out = run_ok(

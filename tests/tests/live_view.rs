@@ -14,7 +14,7 @@ use std::time::{Duration, Instant};
 
 use crossing_core::Verdict;
 use crossing_tests::rig::Rig;
-use crossing_tests::{bin, run_bounded, serial, strings, workspace, Proc};
+use crossing_tests::{bin, free_port, run_bounded, serial, strings, workspace, Proc, TlsFiles};
 use serde_json::{json, Value};
 use tungstenite::client::IntoClientRequest;
 use tungstenite::stream::MaybeTlsStream;
@@ -411,37 +411,8 @@ fn a_stranger_without_a_certificate_gets_nothing_through_the_view() {
     let _g = serial();
     let dir = crossing_tests::temp_dir("view-tls");
     let prefix = format!("view-tls-{}", std::process::id());
-    let p = |x: &str| dir.join(x).display().to_string();
-    let names = "wheelchair,drone,operator";
-    crossing_tests::run_ok(
-        "crossing-deploy",
-        &strings(&[
-            "certs",
-            "--out",
-            &p("certs"),
-            "--names",
-            names,
-            "--san",
-            "127.0.0.1",
-            "--days",
-            "2",
-        ]),
-    );
-    crossing_tests::run_ok(
-        "crossing-deploy",
-        &strings(&[
-            "zenoh-config",
-            "--certs",
-            &p("certs"),
-            "--out",
-            &p("zenoh"),
-            "--prefix",
-            &prefix,
-            "--names",
-            names,
-        ]),
-    );
-    let file = |n: &str| dir.join("zenoh").join(format!("{n}.json5"));
+    let tls = TlsFiles::make(&dir, &prefix, &["wheelchair", "drone", "operator"], None);
+    let file = |n: &str| tls.file(n);
     let net = crossing_tests::rig::RigNet {
         scheme: Some("tls".into()),
         prefix: Some(prefix.clone()),
@@ -494,6 +465,189 @@ fn a_stranger_without_a_certificate_gets_nothing_through_the_view() {
     println!("through the view: operator {from_operator} decisions, stranger {from_stranger}");
     assert_eq!(from_stranger, 0, "a stranger's view got decisions");
     rig.finish().unwrap();
+}
+
+/// Reads the channels `ws` advertises (within 10 s) and subscribes to each
+/// of `topics`, subscription id = its index; panics if one is missing.
+fn subscribe_topics(ws: &mut Ws, topics: &[&str]) {
+    let mut channels: BTreeMap<String, Value> = BTreeMap::new();
+    let t0 = Instant::now();
+    while !topics.iter().all(|t| channels.contains_key(*t))
+        && t0.elapsed() < Duration::from_secs(10)
+    {
+        if let Some(Message::Text(t)) = next(ws) {
+            let v: Value = serde_json::from_str(t.as_str()).unwrap();
+            for c in v["channels"].as_array().into_iter().flatten() {
+                channels.insert(c["topic"].as_str().unwrap().to_owned(), c.clone());
+            }
+        }
+    }
+    let subs: Vec<Value> = topics
+        .iter()
+        .enumerate()
+        .map(|(i, t)| {
+            let c = channels
+                .get(*t)
+                .unwrap_or_else(|| panic!("{t} not advertised: {channels:?}"));
+            json!({"id": i, "channelId": c["id"]})
+        })
+        .collect();
+    let s = json!({"op": "subscribe", "subscriptions": subs});
+    ws.send(Message::Text(s.to_string().into())).unwrap();
+}
+
+/// The operator station as deployed (docs/deployment.md): the robots and
+/// their sensors over mutual TLS under the generated access control,
+/// `sim-bridge router` with the router's identity connected to both
+/// robots, the sensors connected to their robots and to the router, and
+/// the view a client of the router with the operator's certificate. Every
+/// channel comes through it, not only what the wheelchair writes: the
+/// decisions, the three sources' estimates, the truth, both cameras'
+/// frames and their annotations.
+#[test]
+fn the_view_through_the_router_under_mutual_tls_gets_every_channel() {
+    let _g = serial();
+    let dir = crossing_tests::temp_dir("view-router");
+    let prefix = format!("view-router-{}", std::process::id());
+    let ids = ["wheelchair", "drone", "sim-bridge", "router", "operator"];
+    let tls = TlsFiles::make(&dir, &prefix, &ids, None);
+    let cfg = |n: &str| tls.file(n).display().to_string();
+    let net = crossing_tests::rig::RigNet {
+        scheme: Some("tls".into()),
+        prefix: Some(prefix.clone()),
+        wheelchair: Some(tls.file("wheelchair")),
+        drone: Some(tls.file("drone")),
+        feed: Some(tls.file("sim-bridge")),
+    };
+    let mut rig = Rig::start_net("view-router", &[], net).unwrap();
+    let router_ep = format!("tls/127.0.0.1:{}", free_port());
+    let mut router = Proc::start(
+        "router",
+        &bin("sim-bridge"),
+        &strings(&[
+            "router",
+            "--zenoh-config",
+            &cfg("router"),
+            "--listen",
+            &router_ep,
+            "--connect",
+            &rig.ep.wheelchair,
+            "--connect",
+            &rig.ep.drone,
+        ]),
+        &rig.dir,
+    )
+    .unwrap();
+    router
+        .wait_json("router_up", Duration::from_secs(15))
+        .unwrap();
+    let mut view = Proc::start(
+        "view",
+        &bin("sim-bridge"),
+        &strings(&[
+            "view",
+            "--mode",
+            "client",
+            "--connect",
+            &router_ep,
+            "--zenoh-config",
+            &cfg("operator"),
+            "--prefix",
+            &prefix,
+            "--ws-host",
+            "127.0.0.1",
+            "--ws-port",
+            "0",
+            "--frame-rate",
+            "5",
+        ]),
+        &rig.dir,
+    )
+    .unwrap();
+    let port = view
+        .wait_json("view_listening", Duration::from_secs(20))
+        .unwrap()["port"]
+        .as_u64()
+        .unwrap() as u16;
+    let (mut ws, _) = connect(port);
+    let topics = [
+        "/decision",
+        "/estimate/range",
+        "/estimate/wheelchair_camera",
+        "/estimate/drone_camera",
+        "/truth",
+        "/camera/wheelchair/image",
+        "/camera/drone/image",
+        "/camera/wheelchair/annotations",
+        "/camera/drone/annotations",
+    ];
+    subscribe_topics(&mut ws, &topics);
+    // The sensors: estimates and truth (simulate), frames (render), each
+    // with the sim-bridge identity (Zenoh peers relay nothing for each
+    // other, so the router hears only the sessions linked to it).
+    let sensors = |cmd: &str, extra: &[&str]| {
+        let mut a = strings(&[cmd, "--scenario", "passing", "--seed", "3", "--publish"]);
+        a.extend(strings(extra));
+        a.extend(strings(&[
+            "--lead-ms",
+            "3000",
+            "--connect",
+            &rig.ep.wheelchair,
+            "--connect",
+            &rig.ep.drone,
+            "--connect",
+            &router_ep,
+            "--prefix",
+            &prefix,
+            "--zenoh-config",
+            &cfg("sim-bridge"),
+        ]));
+        Proc::start(cmd, &bin("sim-bridge"), &a, &rig.dir).unwrap()
+    };
+    let mut feeds = vec![
+        sensors("simulate", &[]),
+        sensors(
+            "render",
+            &["--width", "320", "--height", "240", "--fps", "10"],
+        ),
+    ];
+    let mut got = [0usize; 9];
+    let count = |ws: &mut Ws, got: &mut [usize; 9]| {
+        if let Some(Message::Binary(b)) = next(ws) {
+            if let Some((sub, _, _)) = message_data(&b) {
+                got[sub as usize] += 1;
+            }
+        }
+    };
+    let t0 = Instant::now();
+    while !feeds.is_empty() && t0.elapsed() < Duration::from_secs(90) {
+        count(&mut ws, &mut got);
+        feeds.retain_mut(|f| match f.try_wait() {
+            Ok(Some(st)) => {
+                assert!(st.success(), "a sensor feed failed: {st}");
+                false
+            }
+            _ => true,
+        });
+    }
+    assert!(feeds.is_empty(), "the sensor feeds did not end within 90 s");
+    let drain = Instant::now();
+    while drain.elapsed() < Duration::from_millis(500) {
+        count(&mut ws, &mut got);
+    }
+    drop(ws);
+    view.stop(Duration::from_secs(10)).unwrap();
+    router.kill();
+    rig.finish().unwrap();
+    let per_topic: BTreeMap<&str, usize> = topics.iter().copied().zip(got).collect();
+    println!("through the TLS router: {per_topic:?}");
+    for (topic, n) in &per_topic {
+        assert!(
+            *n > 0,
+            "nothing on {topic} through the router: {per_topic:?}"
+        );
+    }
+    assert!(per_topic["/decision"] > 300, "{per_topic:?}");
 }
 
 /// CPU time (s) a process has used so far, from /proc/<pid>/stat (utime + stime).

@@ -13,7 +13,6 @@
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use std::sync::OnceLock;
 use std::time::Duration;
 
@@ -21,36 +20,31 @@ use crossing_core::policy::Mode;
 use crossing_core::{Source, Verdict};
 use crossing_data::record::InputEvent;
 use crossing_tests::rig::{Recording, Rig, RigNet};
-use crossing_tests::{bin, dataset_path, serial, temp_dir};
+use crossing_tests::{dataset_path, serial, temp_dir, TlsFiles};
 
 const TICK_NS: i64 = 10_000_000;
 /// The intruders' epoch: nothing with it may reach the wheelchair.
 const INTRUDER_EPOCH: u64 = 4242;
-const NAMES: &str = "wheelchair,drone,sim-bridge,operator,rsu-driver";
-
-fn deploy(args: &[&str]) {
-    let out = Command::new(bin("crossing-deploy"))
-        .args(args)
-        .output()
-        .expect("crossing-deploy runs");
-    assert!(
-        out.status.success(),
-        "crossing-deploy {args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-}
+const NAMES: [&str; 6] = [
+    "wheelchair",
+    "drone",
+    "sim-bridge",
+    "operator",
+    "rsu-driver",
+    "router",
+];
 
 /// A deployment made by `crossing-deploy`: its CA and certificates, the
 /// Zenoh files, and a second CA's "drone" for the impostor.
 struct Deployment {
     prefix: String,
-    zenoh: PathBuf,
-    other_zenoh: PathBuf,
+    files: TlsFiles,
+    other: TlsFiles,
 }
 
 impl Deployment {
     fn file(&self, name: &str) -> PathBuf {
-        self.zenoh.join(format!("{name}.json5"))
+        self.files.file(name)
     }
     fn net(&self, scheme: &str) -> RigNet {
         RigNet {
@@ -68,55 +62,10 @@ fn deployment() -> &'static Deployment {
     D.get_or_init(|| {
         let dir = temp_dir("deploy");
         let prefix = format!("sec-{}", std::process::id());
-        let p = |x: &str| dir.join(x).display().to_string();
-        deploy(&[
-            "certs",
-            "--out",
-            &p("certs"),
-            "--names",
-            NAMES,
-            "--san",
-            "127.0.0.1",
-            "--days",
-            "2",
-        ]);
-        deploy(&[
-            "zenoh-config",
-            "--certs",
-            &p("certs"),
-            "--out",
-            &p("zenoh"),
-            "--prefix",
-            &prefix,
-            "--names",
-            NAMES,
-        ]);
-        deploy(&[
-            "certs",
-            "--out",
-            &p("other"),
-            "--names",
-            "drone",
-            "--san",
-            "127.0.0.1",
-            "--ca-name",
-            "not ours",
-        ]);
-        deploy(&[
-            "zenoh-config",
-            "--certs",
-            &p("other"),
-            "--out",
-            &p("other-zenoh"),
-            "--prefix",
-            &prefix,
-            "--names",
-            "drone",
-        ]);
         Deployment {
+            files: TlsFiles::make(&dir.join("ours"), &prefix, &NAMES, None),
+            other: TlsFiles::make(&dir.join("other"), &prefix, &["drone"], Some("not ours")),
             prefix,
-            zenoh: dir.join("zenoh"),
-            other_zenoh: dir.join("other-zenoh"),
         }
     })
 }
@@ -281,9 +230,10 @@ fn strangers_and_wrong_identities_never_reach_the_decider() {
     let d = deployment();
     let mut reports = Vec::new();
     let got = run("intruders", d.net("tls"), &csv, |rig, _| {
-        let other = d.other_zenoh.join("drone.json5");
+        let other = d.other.file("drone");
         let operator = d.file("operator");
         let drone = d.file("drone");
+        let router = d.file("router");
         let mut procs = vec![
             ("no certificate", intruder(rig, "no-cert", "drone", None)),
             (
@@ -305,6 +255,15 @@ fn strangers_and_wrong_identities_never_reach_the_decider() {
             (
                 "drone on the RSU ranges key",
                 intruder(rig, "drone-rsu2", "rsu_ranges", Some(&drone)),
+            ),
+            // A compromised router can mislead observers, never the decider.
+            (
+                "router on the drone key",
+                intruder(rig, "router-drone", "drone", Some(&router)),
+            ),
+            (
+                "router on the RSU key",
+                intruder(rig, "router-rsu", "range", Some(&router)),
             ),
         ];
         for (what, p) in &mut procs {

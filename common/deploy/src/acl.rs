@@ -1,16 +1,17 @@
 //! Who may do what on a deployment's keys: roles, and the Zenoh access
 //! control block that enforces them, deny by default.
 //!
-//! Every session of the deployment gets the same block, and Zenoh applies
-//! it to what each session *receives* from a remote (ingress), keyed on the
-//! remote's certificate common name. So the wheelchair itself refuses a put
-//! on the drone's key from anything but the drone's certificate, whether
-//! the message comes peer to peer or through a router. Reading
-//! (subscribing, querying) is allowed to every identity of the deployment;
-//! writing (put, liveliness tokens, queryables and their replies) only on
-//! the identity's own keys. Egress is open towards identities of the
-//! deployment (they passed mutual TLS); nothing is allowed for a remote
-//! without a known common name.
+//! Zenoh applies a session's block to what the session *receives* from a
+//! remote (ingress), keyed on the remote's certificate common name. So the
+//! wheelchair itself refuses a put on the drone's key from anything but
+//! the drone's certificate, whether the message comes peer to peer or
+//! through a router. Reading (subscribing, querying) is allowed to every
+//! identity of the deployment; writing (put, liveliness tokens, queryables
+//! and their replies) only on the identity's own keys, except in an
+//! observer's session, which accepts every key under the prefix from the
+//! router ([`Role::relays_all_to`]): the block differs per session. Egress
+//! is open towards identities of the deployment (they passed mutual TLS);
+//! nothing is allowed for a remote without a known common name.
 
 use anyhow::{bail, Result};
 use crossing_wire::keys::Keys;
@@ -37,11 +38,12 @@ pub enum Role {
     /// An operator station: may subscribe and query, never put.
     Operator,
     /// The operator station's Zenoh router (`sim-bridge router`): it relays
-    /// to observers what the wheelchair writes (decisions, its liveliness,
-    /// every agent's status replies), so observers' sessions must accept
-    /// those from it. It may write no sensor key and no drone key, so the
-    /// robots refuse anything else coming through it: a compromised router
-    /// can mislead observers, never the decider.
+    /// to observers every key under the prefix (decisions, estimates,
+    /// truth, frames, liveliness, status replies), so observers' sessions
+    /// accept all of those from it. In the robots' sessions it may write
+    /// only what the wheelchair writes (its decisions, its liveliness,
+    /// status replies), no sensor key and no drone key: a compromised
+    /// router can mislead observers, never the decider.
     Router,
 }
 
@@ -111,6 +113,15 @@ impl Role {
             _ => vec![],
         }
     }
+
+    /// Whether a session of role `local` accepts a remote of this role
+    /// writing every key under the prefix: only an observer, from the
+    /// router (it relays every channel to the operator's clients). An
+    /// observer decides nothing; every session that decides (a robot's)
+    /// holds the router to [`Role::puts`] and [`Role::tokens`].
+    pub fn relays_all_to(self, local: Role) -> bool {
+        self == Role::Router && local == Role::Operator
+    }
 }
 
 /// One identity of the deployment.
@@ -155,8 +166,9 @@ const ALL_MESSAGES: [&str; 9] = [
     "liveliness_query",
 ];
 
-/// The `access_control` block for a deployment with these identities.
-pub fn access_control(prefix: &str, ids: &[Identity]) -> Value {
+/// The `access_control` block of a session of role `local` in a
+/// deployment with these identities: what it accepts from each remote.
+pub fn access_control(prefix: &str, ids: &[Identity], local: Role) -> Value {
     let k = Keys::new(prefix);
     let all = format!("{}/**", prefix.trim_end_matches('/'));
     let mut rules = vec![
@@ -170,13 +182,22 @@ pub fn access_control(prefix: &str, ids: &[Identity]) -> Value {
     for id in ids {
         let n = &id.name;
         let mut own = vec!["read".to_string(), "send".to_string()];
-        let puts = id.role.puts(&k);
+        let relay = id.role.relays_all_to(local);
+        let puts = if relay {
+            vec![all.clone()]
+        } else {
+            id.role.puts(&k)
+        };
         if !puts.is_empty() {
             rules.push(json!({"id": format!("{n}-put"), "messages": ["put"],
                 "flows": ["ingress"], "permission": "allow", "key_exprs": puts}));
             own.push(format!("{n}-put"));
         }
-        let tokens = id.role.tokens(&k);
+        let tokens = if relay {
+            vec![all.clone()]
+        } else {
+            id.role.tokens(&k)
+        };
         if !tokens.is_empty() {
             // Replies too: a liveliness query (a subscriber's history) is
             // answered with the tokens.
@@ -247,5 +268,73 @@ mod tests {
         // The router relays the wheelchair's outputs, never a sensor's or the drone's.
         assert_eq!(Role::Router.puts(&k), vec![k.decision()]);
         assert_eq!(Identity::parse("router").unwrap().role, Role::Router);
+    }
+
+    /// The key expressions that `local`'s session lets the router write
+    /// with `message`.
+    fn router_may(local: Role, message: &str) -> Vec<String> {
+        let ids: Vec<Identity> = ["wheelchair", "drone", "router", "operator", "sim-bridge"]
+            .iter()
+            .map(|n| Identity::parse(n).unwrap())
+            .collect();
+        let acl = access_control("site", &ids, local);
+        let policy = acl["policies"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|p| p["id"] == "router")
+            .unwrap();
+        let mut keys = Vec::new();
+        for id in policy["rules"].as_array().unwrap() {
+            let rule = acl["rules"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|r| r["id"] == *id)
+                .unwrap();
+            let ingress = rule["flows"]
+                .as_array()
+                .unwrap()
+                .contains(&json!("ingress"));
+            let has = rule["messages"]
+                .as_array()
+                .unwrap()
+                .contains(&json!(message));
+            if ingress && has {
+                keys.extend(
+                    rule["key_exprs"]
+                        .as_array()
+                        .unwrap()
+                        .iter()
+                        .map(|k| k.as_str().unwrap().to_owned()),
+                );
+            }
+        }
+        keys
+    }
+
+    #[test]
+    fn a_compromised_router_can_mislead_observers_never_the_decider() {
+        let k = Keys::new("site");
+        // The robots' sessions: from the router only the wheelchair's own
+        // outputs, no sensor key, no drone key.
+        for robot in [Role::Wheelchair, Role::Drone] {
+            assert_eq!(router_may(robot, "put"), vec![k.decision()], "{robot:?}");
+            assert_eq!(
+                router_may(robot, "liveliness_token"),
+                vec![format!("{}/**", k.wheelchair_alive())],
+                "{robot:?}"
+            );
+        }
+        // An observer's session: every key under the prefix, so the view
+        // gets the estimates, truth and frames through the router.
+        assert_eq!(
+            router_may(Role::Operator, "put"),
+            vec!["site/**".to_string()]
+        );
+        assert!(router_may(Role::Operator, "liveliness_token").contains(&"site/**".to_string()));
+        // Reading stays allowed to every identity; nothing else widens.
+        assert!(!Role::Wheelchair.relays_all_to(Role::Router));
+        assert!(!Role::Operator.relays_all_to(Role::Router));
     }
 }

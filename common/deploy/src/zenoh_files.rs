@@ -96,7 +96,7 @@ pub fn config_for(f: &ZenohFiles, id: &Identity) -> Result<Value> {
         "size_limit": crossing_wire::wire::MAX_FRAME_BYTES + 1024,
     }]);
     if !f.no_acl {
-        c["access_control"] = access_control(&f.prefix, &f.ids);
+        c["access_control"] = access_control(&f.prefix, &f.ids, id.role);
     }
     Ok(c)
 }

@@ -1,7 +1,10 @@
 //! `sim-bridge router`: a Zenoh router in this process, for the operator
 //! station. Observers (an operator laptop, a logger, `sim-bridge record`,
-//! `wheelchair status`) join it in client mode; the router connects to the
-//! wheelchair as one more peer.
+//! `wheelchair status`, the live view) join it in client mode; the router
+//! connects to the robots as one more peer. Zenoh peers relay nothing for
+//! each other, so the router hears only the sessions linked to it: the
+//! robots (decisions, the drone's estimates, status) and the sensor nodes
+//! that connect to it too (estimates, frames, truth).
 //!
 //! The robots stay peers of each other and keep their direct link: the
 //! decision path (drone -> wheelchair) never goes through this router, so
@@ -15,9 +18,10 @@ use std::time::Duration;
 /// `sim-bridge router` options.
 #[derive(Debug, clap::Args)]
 pub struct RouterArgs {
-    /// `--listen` for the observers (e.g. `tcp/0.0.0.0:7448`), `--connect`
-    /// to the wheelchair's endpoint; `--zenoh-config` for TLS (the
-    /// operator station's file from `crossing-deploy zenoh-config`).
+    /// `--listen` for the observers and the sensor nodes (e.g.
+    /// `tcp/0.0.0.0:7448`), `--connect` to the robots' endpoints;
+    /// `--zenoh-config` for TLS (the router's file from `crossing-deploy
+    /// zenoh-config`).
     #[command(flatten)]
     net: NetArgs,
     /// Stop after this many seconds (default: until SIGINT/SIGTERM).
