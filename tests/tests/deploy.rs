@@ -16,7 +16,7 @@ use crossing_data::segments::read_recording;
 use crossing_proc::Spec;
 use crossing_tests::rig::{Endpoints, Rig};
 use crossing_tests::{
-    bin, free_port, run_bounded, serial, strings, temp_dir, wait_until, workspace, Proc,
+    bin, free_port, run_bounded, serial, strings, temp_dir, wait_until, workspace, Proc, TlsFiles,
 };
 
 /// `wheelchair status ARGS` (or `drone status`), bounded.
@@ -533,18 +533,6 @@ fn the_wheelchair_notifies_ready_and_feeds_the_watchdog_only_while_deciding() {
 
 // ---- the router under mutual TLS and access control -------------------------------
 
-fn crossing_deploy(args: &[String]) {
-    let out = run_bounded(
-        Command::new(bin("crossing-deploy")).args(args),
-        Duration::from_secs(60),
-    );
-    assert!(
-        out.status.success(),
-        "crossing-deploy {args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-}
-
 /// With the files `crossing-deploy zenoh-config` writes, an operator joins
 /// the router as a client and gets the agents' status and the decisions;
 /// a router holding an operator's identity (`lookout`) instead relays
@@ -554,38 +542,26 @@ fn through_a_tls_router_with_its_own_identity_the_operator_gets_status_and_decis
     let _g = serial();
     let dir = temp_dir("tls-router");
     let prefix = format!("tlsr-{}", std::process::id());
-    let p = |x: &str| dir.join(x).display().to_string();
-    crossing_deploy(&strings(&[
-        "certs",
-        "--out",
-        &p("certs"),
-        "--names",
-        "wheelchair,drone,router,operator,lookout",
-        "--san",
-        "127.0.0.1",
-        "--days",
-        "2",
-    ]));
-    crossing_deploy(&strings(&[
-        "zenoh-config",
-        "--certs",
-        &p("certs"),
-        "--out",
-        &p("zenoh"),
-        "--prefix",
+    let tls = TlsFiles::make(
+        &dir,
         &prefix,
-        "--names",
-        "wheelchair,drone,router,operator,lookout=operator",
-    ]));
-    let file = |n: &str| dir.join("zenoh").join(format!("{n}.json5"));
+        &[
+            "wheelchair",
+            "drone",
+            "router",
+            "operator",
+            "lookout=operator",
+        ],
+        None,
+    );
     let rig = Rig::start_net(
         "tls-router",
         &[],
         crossing_tests::rig::RigNet {
             scheme: Some("tls".into()),
             prefix: Some(prefix.clone()),
-            wheelchair: Some(file("wheelchair")),
-            drone: Some(file("drone")),
+            wheelchair: Some(tls.file("wheelchair")),
+            drone: Some(tls.file("drone")),
             feed: None,
         },
     )
@@ -598,7 +574,7 @@ fn through_a_tls_router_with_its_own_identity_the_operator_gets_status_and_decis
             &strings(&[
                 "router",
                 "--zenoh-config",
-                &file(name).display().to_string(),
+                &tls.file(name).display().to_string(),
                 "--listen",
                 &ep,
                 "--connect",
@@ -615,7 +591,7 @@ fn through_a_tls_router_with_its_own_identity_the_operator_gets_status_and_decis
             "--mode",
             "client",
             "--zenoh-config",
-            &file("operator").display().to_string(),
+            &tls.file("operator").display().to_string(),
             "--connect",
             ep,
             "--prefix",
