@@ -609,7 +609,7 @@ fn through_a_tls_router_with_its_own_identity_the_operator_gets_status_and_decis
     });
     assert!(ok, "status through the TLS router: {last}");
     let mut rec = strings(&["record", "--duration", "3", "--out"]);
-    rec.push(p("operator"));
+    rec.push(dir.join("operator").display().to_string());
     rec.extend(operator(&ep, "0").into_iter().take(8));
     let mut r = Proc::start("operator-record", &bin("sim-bridge"), &rec, &rig.dir).unwrap();
     let end = r.wait_json("record_end", Duration::from_secs(30)).unwrap();
