@@ -6,7 +6,7 @@
 //! queryable (`sim-bridge status`), liveliness loss, the WAIT hold, the
 //! `local` degraded policy, `fusion = "danger"` / `"voting"` live,
 //! `sim-bridge record --follow` / `score` / `replay --speed --stop-at` /
-//! `latency`, the drone's input recording, and that the deciding binaries
+//! `latency` (and its veto phase), the drone's input recording, and that the deciding binaries
 //! link no OpenCV.
 //!
 //! Each test has its own ports and key prefix and bounds every wait. Tests
@@ -818,6 +818,8 @@ fn latency_runs_and_prints_sane_figures() {
             "200",
             "--rate",
             "100",
+            "--veto-trials",
+            "0",
             "--base-port",
             &base.to_string(),
         ]),
@@ -844,6 +846,69 @@ fn latency_runs_and_prints_sane_figures() {
     }
     assert_eq!(rows, 2, "floor and system rows: {text}");
     assert!(text.contains("ratio"), "{text}");
+}
+
+/// `sim-bridge latency`'s veto phase, briefly: every dangerous sample put
+/// while the real wheelchair says CROSS ends in a WAIT that used it, no
+/// CROSS uses one, and each trial gives its three intervals (from the put,
+/// and from the arrival in the wheelchair's input recording).
+#[test]
+fn latency_veto_trials_all_end_in_wait() {
+    let _g = serial();
+    let base = free_port().min(31_000);
+    let trials = 20;
+    let out = run_bounded(
+        Command::new(bin("sim-bridge")).args([
+            "latency",
+            "--samples",
+            "20",
+            "--veto-trials",
+            &trials.to_string(),
+            "--base-port",
+            &base.to_string(),
+        ]),
+        Duration::from_secs(120),
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary = text
+        .lines()
+        .find(|l| l.starts_with("veto trials over TCP:"))
+        .unwrap_or_else(|| panic!("no veto summary: {text}"));
+    let after = |tag: &str| -> u64 {
+        let i = summary
+            .find(tag)
+            .unwrap_or_else(|| panic!("{tag} in {summary}"))
+            + tag.len();
+        summary[i..]
+            .trim_start()
+            .split(|c: char| !c.is_ascii_digit())
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap()
+    };
+    assert_eq!(after("over TCP:"), trials, "{summary}");
+    assert_eq!(after("ended in WAIT:"), trials, "every trial: {summary}");
+    assert_eq!(after("CROSS on a dangerous sample:"), 0, "{summary}");
+    let veto_rows: Vec<&str> = text
+        .lines()
+        .filter(|l| l.starts_with("veto, ") && l.contains(" n="))
+        .collect();
+    assert_eq!(veto_rows.len(), 3, "put and two arrival rows: {text}");
+    for l in veto_rows {
+        let num = |tag: &str| -> f64 {
+            let i = l.find(tag).unwrap_or_else(|| panic!("{tag} in {l}")) + tag.len();
+            l[i..].split_whitespace().next().unwrap().parse().unwrap()
+        };
+        assert_eq!(num("n="), trials as f64, "a sample per trial: {l}");
+        let (p50, p99, max) = (num("p50"), num("p99"), num("max"));
+        assert!(0.0 < p50 && p50 <= p99 && p99 <= max, "{l}");
+    }
 }
 
 // ---- the drone's input recording ---------------------------------------------

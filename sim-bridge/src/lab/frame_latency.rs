@@ -38,7 +38,7 @@ use crossing_vision::{encode_jpeg, CameraModel, CarPose, RenderConfig, Renderer}
 use crossing_wire::wire::{self, DecisionMsg, DistanceEstimate, FrameMsg};
 use zenoh::qos::{CongestionControl, Priority};
 
-use super::latency::{bare_zenoh, net_args, net_on, percentiles, spawn};
+use super::latency::{agent_args, bare_zenoh, net_on, percentiles, spawn};
 
 /// `sim-bridge frame-latency` options.
 #[derive(Debug, clap::Args)]
@@ -207,21 +207,21 @@ async fn measure(
     let session = me.open().await?;
     let rec = work.join(format!("wheelchair-{p}"));
     let cfg = camera_config(work, size.0)?;
-    let mut wc = vec![
-        "run".to_string(),
-        "--record".into(),
-        rec.display().to_string(),
-    ];
-    wc.extend(net_args(&net_on(scheme, wcf, p + 1, &[p], prefix)));
-    let mut dr = vec!["run".to_string()];
-    dr.extend(net_args(&net_on(scheme, drf, p + 2, &[p, p + 1], prefix)));
+    let (rec_s, cfg_s) = (rec.display().to_string(), cfg.display().to_string());
+    let wc = agent_args(
+        &["run", "--record", &rec_s],
+        scheme,
+        wcf,
+        p + 1,
+        &[p],
+        prefix,
+    );
+    let dr = agent_args(&["run"], scheme, drf, p + 2, &[p, p + 1], prefix);
     let cam = |robot: &str, f: Option<PathBuf>, listen: u16, connect: &[u16]| {
-        let mut v: Vec<String> = ["run", "--robot", robot, "--camera", "zenoh", "--config"]
-            .map(String::from)
-            .to_vec();
-        v.push(cfg.display().to_string());
-        v.extend(net_args(&net_on(scheme, f, listen, connect, prefix)));
-        v
+        let head = [
+            "run", "--robot", robot, "--camera", "zenoh", "--config", &cfg_s,
+        ];
+        agent_args(&head, scheme, f, listen, connect, prefix)
     };
     let _children = [
         spawn("wheelchair", &wc)?,

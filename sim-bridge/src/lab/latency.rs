@@ -14,6 +14,11 @@
 //! the prefix they were made for) the same path is measured a second time
 //! over mutual TLS with access control, in the same run, and the ratio of
 //! the two p99s is printed.
+//!
+//! Then the veto phase ([`super::veto_latency`], `--veto-trials`, over TCP
+//! and with `--tls-dir` over mutual TLS): from a dangerous sample's put,
+//! and from its arrival at the wheelchair, to the WAIT it causes, beside
+//! the same floor.
 
 use std::collections::HashMap;
 use std::path::PathBuf;
@@ -27,6 +32,8 @@ use crossing_proc::{Proc, Spec};
 use crossing_wire::wire::{self, DecisionMsg, DistanceEstimate};
 use zenoh::qos::{CongestionControl, Priority};
 
+use super::veto_latency;
+
 /// `sim-bridge latency` options.
 #[derive(Debug, clap::Args)]
 pub struct LatencyArgs {
@@ -36,7 +43,11 @@ pub struct LatencyArgs {
     /// Samples per second.
     #[arg(long, default_value_t = 100.0)]
     rate: f64,
-    /// First of ten consecutive loopback ports to use.
+    /// Veto trials in each transport (0: no veto phase): a car at 0.3 m
+    /// from the own camera or the RSU while the wheelchair says CROSS.
+    #[arg(long, default_value_t = 100)]
+    veto_trials: usize,
+    /// First of fourteen consecutive loopback ports to use.
     #[arg(long, default_value_t = 17600)]
     base_port: u16,
     /// Also measure over mutual TLS with the Zenoh files in this directory
@@ -134,7 +145,7 @@ pub(crate) fn net_on(
     }
 }
 
-pub(crate) fn net_args(n: &NetArgs) -> Vec<String> {
+fn net_args(n: &NetArgs) -> Vec<String> {
     let mut v = vec!["--prefix".into(), n.prefix.clone()];
     if let Some(c) = &n.zenoh_config {
         v.extend(["--zenoh-config".into(), c.display().to_string()]);
@@ -148,6 +159,22 @@ pub(crate) fn net_args(n: &NetArgs) -> Vec<String> {
     v
 }
 
+/// A child's arguments: `head` (its subcommand and own options), then the
+/// network options of a peer on `scheme` listening on `listen` and
+/// connecting to `connect`, with the Zenoh file `config`.
+pub(crate) fn agent_args(
+    head: &[&str],
+    scheme: &str,
+    config: Option<PathBuf>,
+    listen: u16,
+    connect: &[u16],
+    prefix: &str,
+) -> Vec<String> {
+    let mut v: Vec<String> = head.iter().map(|s| s.to_string()).collect();
+    v.extend(net_args(&net_on(scheme, config, listen, connect, prefix)));
+    v
+}
+
 /// p50, p99, max in microseconds.
 pub(crate) fn percentiles(mut v: Vec<f64>) -> Option<(f64, f64, f64)> {
     if v.is_empty() {
@@ -158,22 +185,26 @@ pub(crate) fn percentiles(mut v: Vec<f64>) -> Option<(f64, f64, f64)> {
     Some((at(0.5), at(0.99), *v.last().unwrap_or(&0.0)))
 }
 
-/// Prints the floor's, the system's and (with TLS) the mutual-TLS system's
-/// percentiles, and their p99 ratios against the targets.
-fn print_figures(size_line: &str, floor: &[f64], plain: &[f64], tls: Option<&[f64]>) {
-    let row = |name: &str, v: &[f64]| match percentiles(v.to_vec()) {
+/// Prints one row of percentiles (µs); returns its p99.
+fn row(name: &str, v: &[f64]) -> Option<f64> {
+    match percentiles(v.to_vec()) {
         Some((p50, p99, max)) => {
             println!(
-                "{name:<48} n={:>5}  p50 {p50:>8.1} us  p99 {p99:>8.1} us  max {max:>8.1} us",
+                "{name:<52} n={:>5}  p50 {p50:>8.1} us  p99 {p99:>8.1} us  max {max:>8.1} us",
                 v.len()
             );
             Some(p99)
         }
         None => {
-            println!("{name:<48} no samples received");
+            println!("{name:<52} no samples received");
             None
         }
-    };
+    }
+}
+
+/// Prints the floor's, the system's and (with TLS) the mutual-TLS system's
+/// percentiles, and their p99 ratios against the targets.
+fn print_figures(size_line: &str, floor: &[f64], plain: &[f64], tls: Option<&[f64]>) {
     println!("{size_line}, loopback");
     let f99 = row("bare zenoh pub -> sub, TCP (floor)", floor);
     let s99 = row("drone publish -> wheelchair decision, TCP", plain);
@@ -233,7 +264,45 @@ pub async fn run(a: LatencyArgs) -> Result<()> {
     };
 
     print_figures(&size_line, &floor, &plain, tls.as_deref());
+    if a.veto_trials > 0 {
+        let v = veto_latency::measure(a.veto_trials, "tcp", (None, None), p + 10, &prefix).await?;
+        print_veto("TCP", &v);
+        if let Some(d) = &a.tls_dir {
+            let f = |n: &str| Some(d.join(format!("{n}.json5")));
+            let files = (f("sim-bridge"), f("wheelchair"));
+            let v = veto_latency::measure(a.veto_trials, "tls", files, p + 12, &prefix).await?;
+            print_veto("mTLS+ACL", &v);
+        }
+    }
     Ok(())
+}
+
+/// Prints one transport's veto trials: how many ended in WAIT, and the
+/// intervals from the sample's put and from its arrival at the wheelchair
+/// (the floor above is one put -> receive hop).
+fn print_veto(transport: &str, v: &veto_latency::VetoRun) {
+    println!(
+        "veto trials over {transport}: {}, ended in WAIT: {}, CROSS on a dangerous sample: {} \
+         (a car at {} m from the own camera or the RSU, alternately, while the wheelchair says CROSS)",
+        v.trials,
+        v.waited,
+        v.cross_on_danger,
+        veto_latency::NEAR
+    );
+    row(
+        &format!("veto, sample put -> WAIT received, {transport}"),
+        &v.put_to_received,
+    );
+    row(
+        &format!("veto, sample arrival -> WAIT published, {transport}"),
+        &v.arrival_to_published,
+    );
+    if let Some(p99) = row(
+        &format!("veto, sample arrival -> WAIT received, {transport}"),
+        &v.arrival_to_received,
+    ) {
+        println!("veto p99 from the sample's arrival: {p99:.1} us (target < 2000 us)");
+    }
 }
 
 /// The bare-Zenoh floor: `samples` probes of `size` bytes at `rate` from a
@@ -264,8 +333,7 @@ pub(crate) async fn bare_zenoh(
         })
         .await
         .map_err(|e| anyhow!("{e}"))?;
-    let mut child_args = vec!["probe-pub".to_string()];
-    child_args.extend(net_args(&net(p + 3, &[p], prefix)));
+    let mut child_args = agent_args(&["probe-pub"], "tcp", None, p + 3, &[p], prefix);
     child_args.extend([
         "--count".into(),
         samples.to_string(),
@@ -307,14 +375,16 @@ async fn system(
     let me = net_on(scheme, mine, p, &[], prefix);
     let session = me.open().await?;
     let rec = std::env::temp_dir().join(format!("latency-wheelchair-{}-{p}", std::process::id()));
-    let mut wc = vec![
-        "run".to_string(),
-        "--record".into(),
-        rec.display().to_string(),
-    ];
-    wc.extend(net_args(&net_on(scheme, wcf, p + 1, &[p], prefix)));
-    let mut dr = vec!["run".to_string()];
-    dr.extend(net_args(&net_on(scheme, drf, p + 2, &[p, p + 1], prefix)));
+    let rec_s = rec.display().to_string();
+    let wc = agent_args(
+        &["run", "--record", &rec_s],
+        scheme,
+        wcf,
+        p + 1,
+        &[p],
+        prefix,
+    );
+    let dr = agent_args(&["run"], scheme, drf, p + 2, &[p, p + 1], prefix);
     let _children = [spawn("wheelchair", &wc)?, spawn("drone", &dr)?];
     let keys = me.keys();
     let published: Arc<Mutex<HashMap<u64, i64>>> = Arc::default();
