@@ -56,8 +56,9 @@
 //!   danger is `g` of the distance `k σ_d` closer and the speed `k σ_v`
 //!   higher, at the estimated acceleration ([`TrackEstimate::worst_case`]).
 //!
-//! Fixed-size `nalgebra` matrices and arrays only: no heap, `Clone` is a
-//! copy of about three kilobytes (the history of eight 5×5 states).
+//! Fixed-size `nalgebra` matrices and arrays only: no heap; a clone copies
+//! the filter and the valid history entries, at most about three kilobytes
+//! (eight 5×5 states).
 
 use nalgebra::{Matrix5, Vector5};
 use serde::{Deserialize, Serialize};
@@ -541,7 +542,11 @@ struct Entry {
 }
 
 /// The tracking filter; see the module documentation.
-#[derive(Debug, Clone, PartialEq)]
+///
+/// Cloned (and compared) by hand: only the `len` valid history entries
+/// are copied, and `clone_from` copies into place; the decider copies the
+/// committed filter into the tick it computes on every event.
+#[derive(Debug)]
 pub struct Tracker {
     cfg: TrackingConfig,
     filter: Option<Filter>,
@@ -560,6 +565,59 @@ pub struct Tracker {
     support: SourceSet,
     /// Per source, samples judged since the current track started.
     seen: PerSource<u32>,
+}
+
+impl Clone for Tracker {
+    fn clone(&self) -> Self {
+        let mut t = Tracker::new(self.cfg);
+        t.clone_from(self);
+        t
+    }
+
+    fn clone_from(&mut self, src: &Self) {
+        let Tracker {
+            cfg,
+            filter,
+            history,
+            len,
+            trust,
+            counters,
+            gated_in_a_row,
+            run_judged,
+            run_trusted,
+            support,
+            seen,
+        } = src;
+        self.cfg = *cfg;
+        self.filter = *filter;
+        // Entries past `len` are never read.
+        self.history[..*len].copy_from_slice(&history[..*len]);
+        self.len = *len;
+        self.trust = *trust;
+        self.counters = *counters;
+        self.gated_in_a_row = *gated_in_a_row;
+        self.run_judged = *run_judged;
+        self.run_trusted = *run_trusted;
+        self.support = *support;
+        self.seen = *seen;
+    }
+}
+
+impl PartialEq for Tracker {
+    /// Equal state: the valid history entries, not the unused rest.
+    fn eq(&self, o: &Self) -> bool {
+        self.cfg == o.cfg
+            && self.filter == o.filter
+            && self.len == o.len
+            && self.history[..self.len] == o.history[..o.len]
+            && self.trust == o.trust
+            && self.counters == o.counters
+            && self.gated_in_a_row == o.gated_in_a_row
+            && self.run_judged == o.run_judged
+            && self.run_trusted == o.run_trusted
+            && self.support == o.support
+            && self.seen == o.seen
+    }
 }
 
 impl Tracker {
@@ -914,6 +972,41 @@ mod tests {
             tr.measure(Source::Range, ms(t), Meters(z)).unwrap();
         }
         tr
+    }
+
+    #[test]
+    fn a_clone_copied_into_any_tracker_refilters_exactly_as_the_original() {
+        let a = converged();
+        assert_eq!(a.len, HISTORY);
+        // Into a fresh tracker (no history), and into one with another,
+        // shorter track (its stale entries past `len` must not matter).
+        let mut fresh = Tracker::new(a.cfg);
+        fresh.clone_from(&a);
+        let mut other = Tracker::new(a.cfg);
+        for i in 0..3 {
+            other
+                .measure(Source::WheelchairCamera, ms(i * 33), Meters(7.0))
+                .unwrap();
+        }
+        other.clone_from(&a);
+        let cloned = a.clone();
+        for mut b in [fresh, other, cloned] {
+            assert_eq!(b, a);
+            let mut a = a.clone();
+            // A late sample re-applies the whole kept history.
+            let (t, z) = (ms(1850), Meters(a.estimate(ms(1850)).unwrap().distance.0));
+            assert_eq!(
+                a.measure(Source::Range, t, z),
+                b.measure(Source::Range, t, z)
+            );
+            assert_eq!(b, a);
+            assert_eq!(a.estimate(ms(2000)), b.estimate(ms(2000)));
+        }
+        // A shorter history compares by its valid entries only.
+        let mut short = Tracker::new(a.cfg);
+        short.clone_from(&Tracker::new(a.cfg));
+        assert_eq!(short, Tracker::new(a.cfg));
+        assert_ne!(short, a);
     }
 
     #[test]
