@@ -359,6 +359,7 @@ impl Decider {
             speed_supports: n >= 2 && t.saturating_since(first) >= merge && interval_ok,
             clear: false,
         });
+        slot.car = slot.latest;
         slot.delivered_at = Some(tick);
         slot.tick_samples.push(tick, t, m.distance.0);
     }

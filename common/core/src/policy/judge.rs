@@ -170,6 +170,9 @@ impl Decider {
                 j.origin[s] = Some(at);
                 nearest = nearest.min(self.evidence.raw_at(s, at).unwrap_or(d));
                 saw_car |= !clear;
+                if l.clear && !clear {
+                    judged = self.remembered_car(s, judged, time);
+                }
             }
         }
         j.seen[s] = Some((time, judged.distance.0));
@@ -187,6 +190,28 @@ impl Decider {
             // closing at the worst-case speed, would be safe; it never vetoes
             // (it saw no car).
             j.supports = j.supports.with(s);
+        }
+    }
+
+    /// A car the source saw within its support age, after which it reported
+    /// a clear view (a missed frame is not a car gone): judged with the
+    /// speed and acceleration the source measured for it, as if the clear
+    /// frame had not come. The clear view's own speed is the worst case of
+    /// a car *beyond its range*, which says nothing of the car seen nearer.
+    /// Only when that car's speed is known and no second publisher shares
+    /// the key; otherwise it keeps the worst-case speed.
+    fn remembered_car(&self, s: Source, judged: Kinematics, time: TimeNs) -> Kinematics {
+        match self.slots[s].car {
+            Some(c)
+                if c.speed_known && !self.evidence.interleaving(s, time, INTERLEAVE_HOLD_NS) =>
+            {
+                Kinematics {
+                    distance: judged.distance,
+                    speed: c.k.speed,
+                    acceleration: c.k.acceleration,
+                }
+            }
+            _ => judged,
         }
     }
 

@@ -80,7 +80,7 @@ impl Decider {
         let (full, local) = self.step_engines(t, &input);
         let (mode, danger, fused) = self.choose_mode(drone_ok, &j, &full, local.as_ref());
         let raw = vetoed_or_supported(mode, &j, fused);
-        self.start_hold(t, mode, raw, &j);
+        self.start_hold(t, mode, raw, danger, &j);
         self.settle_on_mode_change(t, mode, revision);
         let cause = if raw == Verdict::Wait {
             Some(data_cause(mode, &j))
@@ -223,15 +223,19 @@ impl Decider {
     }
 
     /// Rule 8, the start of the hold. A *dangerous* tick — a veto, or the
-    /// fusion saying WAIT on supported data — holds WAIT for
-    /// `hold_wait_ticks` and until every deciding sample's deadline has run
-    /// out. A WAIT for want of data (nothing fresh, no supporting source
-    /// yet) observed no danger: it lasts exactly as long as the want, and a
-    /// mode change settles anyway.
-    fn start_hold(&mut self, t: Tick, mode: Mode, raw: Verdict, j: &Judged) {
+    /// fusion saying WAIT on supported data with a danger it computed —
+    /// holds WAIT for `hold_wait_ticks` and until every deciding sample's
+    /// deadline has run out. A WAIT for want of data (nothing fresh, no
+    /// supporting source yet, a fusion whose window is not yet filled: its
+    /// danger unknown) observed no danger: it lasts exactly as long as the
+    /// want, and a mode change settles anyway.
+    fn start_hold(&mut self, t: Tick, mode: Mode, raw: Verdict, danger: Danger, j: &Judged) {
         let vetoed = j.vetoed();
-        let dangerous =
-            vetoed || (raw == Verdict::Wait && j.supported() && mode != Mode::NoFreshSource);
+        let fused_danger = raw == Verdict::Wait
+            && j.supported()
+            && mode != Mode::NoFreshSource
+            && danger.level().is_some();
+        let dangerous = vetoed || fused_danger;
         if !dangerous {
             return;
         }

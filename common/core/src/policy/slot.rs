@@ -33,6 +33,10 @@ pub(super) struct Latest {
 #[derive(Debug, Clone, PartialEq)]
 pub(super) struct Slot {
     pub(super) latest: Option<Latest>,
+    /// The newest sample that saw a car (`latest` itself unless a clear
+    /// observation followed it): what a car remembered past a clear view
+    /// is judged with.
+    pub(super) car: Option<Latest>,
     pub(super) order: StreamOrder,
     pub(super) delivered_at: Option<Tick>,
     pub(super) estimator: KinematicsEstimator,
@@ -89,6 +93,7 @@ impl Slot {
     pub(super) fn new(s: Source) -> Self {
         Slot {
             latest: None,
+            car: None,
             order: StreamOrder::default(),
             delivered_at: None,
             estimator: KinematicsEstimator::new(EstimatorConfig::published(s)),

@@ -1271,3 +1271,56 @@ fn every_wait_names_the_rule_that_made_it_and_a_cross_none() {
     });
     assert_eq!(cause_at(&ticks, 1400), Some(WaitCause::LostCar));
 }
+
+// ---- availability: what a missed frame and an aged veto cost -------------
+
+#[test]
+fn a_missed_frame_judges_the_car_seen_before_it_at_that_cars_own_speed() {
+    // The RSU and the wheelchair camera see a car standing at 1.2 m; every
+    // tenth camera frame finds no car (a clear view to 1.5 m). The car seen
+    // 33 ms before each clear frame still counts, at the speed the camera
+    // measured for it (0), not at the worst-case speed of a car beyond
+    // 1.5 m: it vetoes nothing, and the road is crossed.
+    let feed = |closing: f64| {
+        let mut d = Decider::new(PolicyConfig::default());
+        let ticks = feed_script(&mut d, 2000, |t| {
+            let mut v = Vec::new();
+            if t % 100 == 0 {
+                v.push(Measurement {
+                    kinematics: Some(kin(1.2, closing)),
+                    ..m(Source::Range, t as u64, t, 1.2)
+                });
+            }
+            if t % 33 == 0 {
+                v.push(if (t / 33) % 10 == 9 {
+                    clear(Source::WheelchairCamera, t as u64, t, 1.5)
+                } else {
+                    Measurement {
+                        kinematics: Some(kin(1.2, closing)),
+                        ..m(Source::WheelchairCamera, t as u64, t, 1.2)
+                    }
+                });
+            }
+            v
+        });
+        (d, ticks)
+    };
+    let (d, ticks) = feed(0.0);
+    assert_eq!(d.counters().vetoes[Source::WheelchairCamera], 0);
+    let late: Vec<&Decision> = ticks.iter().filter(|x| x.time >= ms(500)).collect();
+    assert!(late.iter().all(|x| x.verdict == Verdict::Cross), "{late:?}");
+    // A car closing at 0.8 m/s (danger 1.4 at 1.2 m) keeps vetoing through
+    // the missed frames: its own speed is dangerous.
+    let (d, ticks) = feed(0.8);
+    assert!(d.counters().vetoes[Source::WheelchairCamera] > 0);
+    assert!(ticks.iter().all(|x| x.verdict == Verdict::Wait));
+    // A clear frame right after the first car sample (its speed unknown)
+    // keeps the worst-case speed: the car 33 ms old vetoes.
+    let mut d = Decider::new(PolicyConfig::default());
+    feed_script(&mut d, 200, |t| match t {
+        100 => vec![m(Source::WheelchairCamera, 1, t, 1.2)],
+        133 => vec![clear(Source::WheelchairCamera, 2, t, 1.5)],
+        _ => vec![],
+    });
+    assert!(d.counters().vetoes[Source::WheelchairCamera] > 0);
+}
