@@ -350,16 +350,17 @@ impl Decider {
         let n = n.saturating_add(1);
         slot.run = Some((first, t, n));
         let merge = EstimatorConfig::published(m.source).merge_within_ns;
+        let known = n >= 2 && t.saturating_since(first) >= merge;
         slot.latest = Some(Latest {
             time: t,
             seq: m.seq,
             k,
             raw: m.distance.0,
-            speed_known: n >= 2 && t.saturating_since(first) >= merge,
-            speed_supports: n >= 2 && t.saturating_since(first) >= merge && interval_ok,
+            speed_known: known,
+            speed_supports: known && interval_ok,
             clear: false,
         });
-        slot.car = slot.latest;
+        slot.car_rates = known.then_some((k.speed, k.acceleration));
         slot.delivered_at = Some(tick);
         slot.tick_samples.push(tick, t, m.distance.0);
     }

@@ -201,14 +201,14 @@ impl Decider {
     /// Only when that car's speed is known and no second publisher shares
     /// the key; otherwise it keeps the worst-case speed.
     fn remembered_car(&self, s: Source, judged: Kinematics, time: TimeNs) -> Kinematics {
-        match self.slots[s].car {
-            Some(c)
-                if c.speed_known && !self.evidence.interleaving(s, time, INTERLEAVE_HOLD_NS) =>
+        match self.slots[s].car_rates {
+            Some((speed, acceleration))
+                if !self.evidence.interleaving(s, time, INTERLEAVE_HOLD_NS) =>
             {
                 Kinematics {
                     distance: judged.distance,
-                    speed: c.k.speed,
-                    acceleration: c.k.acceleration,
+                    speed,
+                    acceleration,
                 }
             }
             _ => judged,

@@ -7,7 +7,7 @@ use crate::admission::StreamOrder;
 use crate::danger::Kinematics;
 use crate::kinematics::{EstimatorConfig, KinematicsEstimator};
 use crate::source::Source;
-use crate::units::{Tick, TimeNs};
+use crate::units::{MetersPerSecond, MetersPerSecond2, Tick, TimeNs};
 
 /// The newest admitted sample of a source.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -33,10 +33,10 @@ pub(super) struct Latest {
 #[derive(Debug, Clone, PartialEq)]
 pub(super) struct Slot {
     pub(super) latest: Option<Latest>,
-    /// The newest sample that saw a car (`latest` itself unless a clear
-    /// observation followed it): what a car remembered past a clear view
-    /// is judged with.
-    pub(super) car: Option<Latest>,
+    /// The speed and acceleration measured with the newest sample that saw
+    /// a car, when its speed was known: what a car remembered past a clear
+    /// view is judged with.
+    pub(super) car_rates: Option<(MetersPerSecond, MetersPerSecond2)>,
     pub(super) order: StreamOrder,
     pub(super) delivered_at: Option<Tick>,
     pub(super) estimator: KinematicsEstimator,
@@ -93,7 +93,7 @@ impl Slot {
     pub(super) fn new(s: Source) -> Self {
         Slot {
             latest: None,
-            car: None,
+            car_rates: None,
             order: StreamOrder::default(),
             delivered_at: None,
             estimator: KinematicsEstimator::new(EstimatorConfig::published(s)),
