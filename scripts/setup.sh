@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# Installs the system packages the build and the tests need (Debian 12).
+# Installs the system packages the build and the tests need (Debian 12;
+# cmake builds Cyclone DDS inside zenoh-plugin-ros2dds's cyclors).
 # Idempotent; skips apt when everything is already there.
 set -euo pipefail
-pkgs=(libopencv-dev clang libclang-dev pkg-config nftables iproute2 iptables fonts-dejavu-core python3-pip systemd zstd)
+pkgs=(libopencv-dev clang libclang-dev cmake pkg-config nftables iproute2 iptables fonts-dejavu-core python3-pip systemd zstd)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -40,5 +41,12 @@ if ! python3 -c "import mcap, google.protobuf, jsonschema" 2>/dev/null; then
   python3 -m pip install -q mcap protobuf jsonschema 2>/dev/null \
     || python3 -m pip install -q --break-system-packages mcap protobuf jsonschema \
     || echo "setup: pip install mcap protobuf jsonschema failed; the live view's MCAP test will say so"
+fi
+# The DDS bridge test (tests/tests/dds_bridge.rs): the robot's DDS
+# participants, Cyclone DDS 11.0.1 as inside zenoh-plugin-ros2dds (cyclors 0.4.0).
+if ! python3 -c "import cyclonedds" 2>/dev/null; then
+  python3 -m pip install -q cyclonedds==11.0.1 2>/dev/null \
+    || python3 -m pip install -q --break-system-packages cyclonedds==11.0.1 \
+    || echo "setup: pip install cyclonedds failed; the DDS bridge test will say so"
 fi
 command -v cargo >/dev/null || { echo "setup: cargo not found: install Rust (rustup) first" >&2; exit 1; }
