@@ -8,12 +8,15 @@ Publishes robomaster_ros's ToF ranges (`rt/<ns>/range_0..3`,
 a car that waits far, approaches, stands close, leaves, and then jumps
 between far and close `--cycles` times; subscribes to the decision topics
 (`rt/<ns>/crossing/safe_to_cross` std_msgs Bool, `rt/<ns>/crossing/status`
-std_msgs String) and lists the DDS endpoints of the other participants
-(the builtin DCPSPublication / DCPSSubscription topics).
+std_msgs String) as the ROS 2 node `/<ns>/robomaster`, announced on
+`ros_discovery_info` as rmw_cyclonedds announces a node (the plugin routes
+only the endpoints of such nodes); lists the DDS endpoints of the other
+participants (the builtin DCPSPublication / DCPSSubscription topics) and
+their nodes (`ros_discovery_info`).
 
 Prints one JSON line: the phases (name, first and last publish time, the
 distance), every decision received (receive time in wall-clock ns, value),
-every status text, the endpoints seen, and the round trips: for each cycle
+every status text, the endpoints and nodes seen, and the round trips: for each cycle
 whose last decision before its first close sample was true, the time from
 publishing that sample to receiving the first false.
 

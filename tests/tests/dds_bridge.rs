@@ -340,11 +340,12 @@ fn decisions_reach_dds_participants_through_the_upstream_bridge() {
         rtt.len()
     );
     println!(
-        "DDS round trip (range published -> WAIT received over DDS), {} cycles: p50 {:.1} ms, p99 {:.1} ms, max {:.1} ms",
+        "DDS round trip (range published -> WAIT received over DDS), {} cycles: p50 {:.1} ms, p99 {:.1} ms, max {:.1} ms; {} decisions received over DDS",
         rtt.len(),
         percentile(&rtt, 0.5),
         percentile(&rtt, 0.99),
-        rtt[rtt.len() - 1]
+        rtt[rtt.len() - 1],
+        all.len()
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
