@@ -1,6 +1,7 @@
 //! The real DDS bridge between the robot and the project: DDS participants
 //! of the `cyclonedds` Python package (PyPI 11.0.1, tests/dds-bridge/dds_robot.py)
-//! publish robomaster_ros's ToF ranges and read the decision topics; the
+//! publish robomaster_ros's ToF ranges, its on-demand camera stream and the
+//! motion tracker's poses, and read the decision topics; the
 //! upstream `zenoh-plugin-ros2dds` 1.10.2 (hosted by `crossing-dds-bridge`)
 //! routes them to Zenoh, where `sim-bridge ros2` (`layout = "ros2dds"`)
 //! feeds the wheelchair and publishes its decisions back.
@@ -119,6 +120,34 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
     sorted[i.min(sorted.len() - 1)]
 }
 
+/// Every phase the robot published (approach steps included): its first and
+/// last publish time and the car's distance.
+fn phases(run: &Value) -> Vec<(Phase, f64)> {
+    run["phases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| {
+            let ph = Phase {
+                first_ns: p["first_ns"].as_i64().unwrap(),
+                last_ns: p["last_ns"].as_i64().unwrap(),
+            };
+            (ph, p["distance_m"].as_f64().unwrap())
+        })
+        .collect()
+}
+
+/// The truth samples the wheelchair recorded (`inputs` under `--record`).
+fn recorded_truth(record: &std::path::Path) -> Vec<Value> {
+    crossing_data::segments::read_recording::<Value>(&record.join("inputs"))
+        .unwrap_or_else(|e| panic!("{}: {e}", record.display()))
+        .events
+        .into_iter()
+        .filter(|e| e["event"] == "truth")
+        .map(|e| e["truth"].clone())
+        .collect()
+}
+
 /// Runs the chain and returns the robot's JSON line, the sim-bridge status
 /// and the directory of the logs (removed by the caller once it passed).
 fn run_chain() -> (Value, Value, std::path::PathBuf) {
@@ -209,12 +238,68 @@ fn run_chain() -> (Value, Value, std::path::PathBuf) {
     (run, st, dir)
 }
 
+/// The camera's frames (sent only while the robot's camera writer counted
+/// the bridge's reader) and the tracker's poses went through the bridge
+/// into the project, none refused; every truth sample the wheelchair
+/// recorded is the car's distance the ranges carried at its stamp.
+fn frames_and_poses_reach_the_project(run: &Value, st: &Value, record: &std::path::Path) {
+    let frames = run["frames"].as_array().unwrap();
+    assert!(frames.len() >= 100, "{} frames sent", frames.len());
+    let matched = run["camera_matched_ns"]
+        .as_i64()
+        .expect("the camera counted a reader");
+    assert!(
+        frames
+            .iter()
+            .all(|f| f[1].as_u64().unwrap() >= 1 && f[0].as_i64().unwrap() >= matched),
+        "a frame sent without a reader: {frames:?}"
+    );
+    let sent = frames.len() as u64;
+    let fwd = st["forwarded"]["wheelchair_frames"].as_u64().unwrap();
+    assert!(
+        fwd <= sent && fwd * 10 >= sent * 9,
+        "{fwd} of {sent} frames forwarded: {st}"
+    );
+    let poses = run["poses_sent"].as_u64().unwrap();
+    let truth = st["forwarded"]["truth"].as_u64().unwrap();
+    assert!(
+        truth <= poses && truth * 10 >= poses * 9,
+        "{truth} truth samples of {poses} pose pairs: {st}"
+    );
+    assert_eq!(st["refused_total"], 0, "refused: {st}");
+    assert_eq!(st["unknown_topics"], 0, "{st}");
+
+    let recorded = recorded_truth(record);
+    assert!(
+        recorded.len() as u64 * 10 >= truth * 9,
+        "the wheelchair recorded {} of {truth} truth samples",
+        recorded.len()
+    );
+    let phases = phases(run);
+    for t in &recorded {
+        let at = t["time_ns"].as_i64().unwrap();
+        let (_, want) = phases
+            .iter()
+            .find(|(p, _)| (p.first_ns..=p.last_ns).contains(&at))
+            .unwrap_or_else(|| panic!("truth at {at} ns outside every phase: {t}"));
+        let d = t["distance"].as_f64().unwrap();
+        assert!((d - want).abs() < 1e-9, "truth {d} m, ranges {want} m: {t}");
+    }
+    println!(
+        "camera: {sent} frames sent (320x180 bgr8), {fwd} forwarded; poses: {poses} pairs sent, {truth} truth samples forwarded, {} recorded by the wheelchair",
+        recorded.len()
+    );
+}
+
 /// A car drives towards the wheelchair, stands close, leaves, then comes
 /// and goes `CYCLES` times, all over real DDS through the upstream bridge;
 /// the decisions come back over DDS: CROSS while it is far, WAIT while it
 /// is close, the bridge's DDS endpoints of the decision topics in the
-/// robot's discovery. Prints the DDS round trip (a close sample published
-/// to the first WAIT received).
+/// robot's discovery. The robot's on-demand camera streams because the
+/// bridge's DDS reader of it is there, and its frames and the tracker's
+/// poses reach the project: counted by `sim-bridge ros2`, none refused, the
+/// truth recorded by the wheelchair at the ranges' distance. Prints the DDS
+/// round trip (a close sample published to the first WAIT received).
 #[test]
 fn decisions_reach_dds_participants_through_the_upstream_bridge() {
     if !python_ready(&["cyclonedds"]) {
@@ -244,16 +329,33 @@ fn decisions_reach_dds_participants_through_the_upstream_bridge() {
         panic!("no DDS writer of the decisions: {}", run["publications"]);
     };
     assert_eq!(safe.0, status.0, "one participant writes both");
-    for i in 0..4 {
-        let r = endpoint_of(
-            &run["subscriptions"],
-            &format!("rt/{NS}/range_{i}"),
-            "sensor_msgs::msg::dds_::Range_",
-        );
+    let inputs = (0..4)
+        .map(|i| {
+            (
+                format!("rt/{NS}/range_{i}"),
+                "sensor_msgs::msg::dds_::Range_",
+            )
+        })
+        .chain([
+            (
+                format!("rt/{NS}/camera/image_color"),
+                "sensor_msgs::msg::dds_::Image_",
+            ),
+            (
+                format!("rt/optitrack/{NS}"),
+                "geometry_msgs::msg::dds_::PoseStamped_",
+            ),
+            (
+                "rt/optitrack/rm_c".to_string(),
+                "geometry_msgs::msg::dds_::PoseStamped_",
+            ),
+        ]);
+    for (topic, type_name) in inputs {
+        let r = endpoint_of(&run["subscriptions"], &topic, type_name);
         assert_eq!(
             r.map(|r| r.0),
             Some(safe.0),
-            "range_{i} reader: {}",
+            "{topic} reader: {}",
             run["subscriptions"]
         );
     }
@@ -282,6 +384,7 @@ fn decisions_reach_dds_participants_through_the_upstream_bridge() {
         "Bool agrees with the status"
     );
     assert!(st["forwarded"]["rsu"].as_u64().unwrap_or(0) > 50, "{st}");
+    frames_and_poses_reach_the_project(&run, &st, &dir.join("wheelchair"));
 
     // CROSS while the car waits far, before it approaches.
     let far = phase(&run, "far");
