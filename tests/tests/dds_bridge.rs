@@ -76,6 +76,45 @@ fn safe_between(run: &Value, from: i64, to: i64) -> Vec<bool> {
         .collect()
 }
 
+/// Over the span in which both decision topics were heard, each Bool has
+/// its status text and they agree on CROSS. The two DDS readers match and
+/// stop at slightly different instants, so the span leaves out 200 ms at
+/// each end, and a pair the span's edge splits (one at each edge) is allowed.
+fn one_status_per_bool_agreeing(run: &Value) {
+    let stamps = |k: &str| -> Vec<i64> {
+        run[k]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|s| s[0].as_i64().unwrap())
+            .collect()
+    };
+    let (b, t) = (stamps("safe"), stamps("status"));
+    let from = b[0].max(t[0]) + 200_000_000;
+    let to = b[b.len() - 1].min(t[t.len() - 1]) - 200_000_000;
+    let bools = safe_between(run, from, to);
+    let texts: Vec<Value> = run["status"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|s| (from..to).contains(&s[0].as_i64().unwrap()))
+        .map(|s| serde_json::from_str(s[1].as_str().unwrap()).expect("status is JSON"))
+        .collect();
+    assert!(bools.len() > 500, "only {} Bools in the span", bools.len());
+    assert!(
+        bools.len().abs_diff(texts.len()) <= 2,
+        "one status per Bool: {} Bools, {} status texts",
+        bools.len(),
+        texts.len()
+    );
+    let crosses = texts.iter().filter(|t| t["verdict"] == "CROSS").count();
+    let bool_crosses = bools.iter().filter(|b| **b).count();
+    assert!(
+        bool_crosses.abs_diff(crosses) <= 2,
+        "Bool agrees with the status: {bool_crosses} true, {crosses} CROSS texts"
+    );
+}
+
 /// The status texts received over DDS, parsed.
 fn statuses(run: &Value) -> Vec<Value> {
     run["status"]
@@ -376,13 +415,7 @@ fn decisions_reach_dds_participants_through_the_upstream_bridge() {
         "only {} decisions came back over DDS",
         all.len()
     );
-    assert_eq!(all.len(), texts.len(), "one status per Bool");
-    let crosses = texts.iter().filter(|t| t["verdict"] == "CROSS").count();
-    assert_eq!(
-        all.iter().filter(|b| **b).count(),
-        crosses,
-        "Bool agrees with the status"
-    );
+    one_status_per_bool_agreeing(&run);
     assert!(st["forwarded"]["rsu"].as_u64().unwrap_or(0) > 50, "{st}");
     frames_and_poses_reach_the_project(&run, &st, &dir.join("wheelchair"));
 
