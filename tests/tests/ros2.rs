@@ -746,6 +746,60 @@ fn a_configured_humble_robot_is_served_on_humble_keys() {
     );
 }
 
+/// A Jazzy wheelchair robot and a Humble drone robot, both recognised
+/// (`distro` and `drone_distro` `auto`), each from its own tokens: the
+/// drone camera's subscription token carries Humble's hash field, so the
+/// drone's on-demand camera streams to the drone camera key, while the
+/// decisions stay on the wheelchair's Jazzy keys.
+#[test]
+fn a_jazzy_wheelchair_and_a_humble_drone_are_each_served_on_their_keys() {
+    if !python_ready(PYTHON) {
+        return;
+    }
+    let cfg = "[ros2]\ndistro = \"auto\"\ndrone_distro = \"auto\"\n";
+    let l = live_run(
+        "ros2-mixed-distros",
+        &["--distro", "jazzy", "--drone-distro", "humble"],
+        Some(cfg),
+    );
+    let (summary, st) = (&l.summary, &l.status);
+    assert_eq!(st["distro"], "jazzy", "{st}");
+    assert_eq!(st["drone_distro"], "humble", "{st}");
+    assert_eq!(summary["bad_count"], 0, "robot found: {}", summary["bad"]);
+    assert_eq!(
+        summary["safe_key"],
+        "0/rm_w/crossing/safe_to_cross/std_msgs::msg::dds_::Bool_/RIHS01_feb91e995ff9ebd09c0cb3d2aed18b11077585839fb5db80193b62d74528f6c9"
+    );
+    let n = summary["safe"].as_u64().unwrap();
+    assert!(n > 200, "only {n} decisions reached the Jazzy subscriber");
+    let tokens = tokens_of(summary);
+    assert!(
+        tokens.iter().any(|t| t.contains(
+            "/MS/%/%rm_w/crossing_bridge/%rm_d%camera%image_color/sensor_msgs::msg::dds_::Image_/TypeHashNotSupported/"
+        )),
+        "the drone camera's subscription token with Humble's hash field: {tokens:?}"
+    );
+    assert!(tokens.iter().any(|t| t.contains(
+        "/MS/%/%rm_w/crossing_bridge/%rm_w%range_0/sensor_msgs::msg::dds_::Range_/RIHS01_"
+    )));
+    assert_eq!(
+        summary["drone_camera_subscribers"].as_array().map(Vec::len),
+        Some(1),
+        "{}",
+        summary["drone_camera_subscribers"]
+    );
+    let frames = summary["drone_camera_frames_sent"].as_u64().unwrap();
+    assert!(
+        frames >= 10,
+        "the drone's on-demand camera sent {frames} frames"
+    );
+    assert!(
+        st["forwarded"]["drone_frames"].as_u64().unwrap() + 2 >= frames,
+        "{st}"
+    );
+    assert_rsu_is_the_robots_minima(&l);
+}
+
 fn bridge_alive_until_stopped(p: &mut Proc) -> bool {
     // `stop` above succeeded: the bridge exited on SIGTERM, not by a panic.
     !p.alive()

@@ -14,7 +14,11 @@ where Jazzy writes the RIHS01 hash, in keys and tokens, and its Range has no
 those). `--camera` adds robomaster_ros's on-demand camera: bgr8 640x360
 frames on `camera/image_color`, published only while some other session
 declares a subscription token for that topic (the driver's
-`camera.video.raw` = 2, ON_DEMAND, counts subscribers the same way). It
+`camera.video.raw` = 2, ON_DEMAND, counts subscribers the same way).
+`--drone-distro` adds a second robot in the same process, the drone
+(`--drone-namespace`, on its own distribution): its node, and its on-demand
+`camera/image_color`, which streams only while a subscription token carries
+the drone's own type-hash field (rmw_zenoh's graph matches the hash). It
 also sends one sample with malformed CDR, one with a wrong type hash and
 one without attachment. Meanwhile it subscribes, as a plain Zenoh
 subscriber, to the bridge's decision topics and checks every sample's key,
@@ -71,6 +75,8 @@ def main():
     p.add_argument("--distro", choices=["humble", "jazzy"], default="jazzy")
     p.add_argument("--tof", default="0,1,2,3", help="the enabled ToF sensors")
     p.add_argument("--camera", action="store_true", help="an on-demand camera/image_color")
+    p.add_argument("--drone-distro", choices=["humble", "jazzy"], help="add the drone robot on this distribution")
+    p.add_argument("--drone-namespace", default="rm_d")
     a = p.parse_args()
     ns = a.namespace
     humble = a.distro == "humble"
@@ -103,6 +109,19 @@ def main():
         tokens.append(s.liveliness().declare_token(tok))
         gids[topic] = bytes((eid * 7 + i) % 256 for i in range(16))
         pubs[topic] = s.declare_publisher(rkey(topic, t))
+        eid += 1
+    dns = a.drone_namespace
+    drone_cam = f"/{dns}/camera/image_color"
+    drone_hash = None
+    if a.drone_distro:
+        drone_hash = HUMBLE_HASH if a.drone_distro == "humble" else H["sensor_msgs/msg/Image"]
+        tokens.append(s.liveliness().declare_token(f"@ros2_lv/{a.domain}/{zid}/1/0/NN/%/%{dns}/robomaster"))
+        tokens.append(s.liveliness().declare_token(
+            f"@ros2_lv/{a.domain}/{zid}/1/{eid}/MP/%/%{dns}/robomaster/{drone_cam.replace('/', '%')}/"
+            f"{dds('sensor_msgs/msg/Image')}/{drone_hash}/::,10:,:,:,,"))
+        gids[drone_cam] = bytes((eid * 7 + i) % 256 for i in range(16))
+        pubs[drone_cam] = s.declare_publisher(key(a.domain, drone_cam, "sensor_msgs/msg/Image", drone_hash))
+        topics.append((drone_cam, "sensor_msgs/msg/Image"))
         eid += 1
     seqs = {t: 0 for t, _ in topics}
 
@@ -160,9 +179,19 @@ def main():
     cam_field = f"/{cam_topic.replace('/', '%')}/{dds('sensor_msgs/msg/Image')}/"
     demand = {"now": False, "first_s": None, "sent": 0}
     subs_seen = set()
+    drone_field = f"/MS/%/"
+    drone_tail = f"/{drone_cam.replace('/', '%')}/{dds('sensor_msgs/msg/Image')}/{drone_hash}/"
+    drone_demand = {"sent": 0}
+    drone_subs = set()
 
     def on_token(sample):
         k = str(sample.key_expr)
+        if drone_hash and f"/{zid}/" not in k and drone_field in k and drone_tail in k:
+            with lock:
+                if sample.kind == zenoh.SampleKind.PUT:
+                    drone_subs.add(k)
+                else:
+                    drone_subs.discard(k)
         if f"/{zid}/" in k or cam_mark not in k or cam_field not in k:
             return
         with lock:
@@ -232,13 +261,20 @@ def main():
                 pubs[topic].put(bytes(ts.serialize_cdr(m, "geometry_msgs/msg/PoseStamped")), attachment=att(topic))
                 sent["poses"] += 1
             next_pose += 1 / 30
-        if a.camera and now >= next_frame:
+        if (a.camera or drone_hash) and now >= next_frame:
             with lock:
-                on = demand["now"]
+                on = demand["now"] and a.camera
             if on:
                 m = camera_frame(time.time_ns(), demand["sent"])
                 pubs[cam_topic].put(bytes(ts.serialize_cdr(m, "sensor_msgs/msg/Image")), attachment=att(cam_topic))
                 demand["sent"] += 1
+            if drone_hash:
+                with lock:
+                    on = bool(drone_subs)
+                if on:
+                    m = camera_frame(time.time_ns(), drone_demand["sent"])
+                    pubs[drone_cam].put(bytes(ts.serialize_cdr(m, "sensor_msgs/msg/Image")), attachment=att(drone_cam))
+                    drone_demand["sent"] += 1
             next_frame += 0.2
         time.sleep(0.002)
     time.sleep(0.5)
@@ -262,6 +298,8 @@ def main():
             "distro": a.distro,
             "camera_frames_sent": demand["sent"],
             "camera_subscribers": sorted(subs_seen),
+            "drone_camera_frames_sent": drone_demand["sent"],
+            "drone_camera_subscribers": sorted(drone_subs),
         }
     print(json.dumps(summary), flush=True)
     sub.undeclare()

@@ -11,10 +11,12 @@
 //! rmw_zenoh attachment and the liveliness tokens `ros2 topic list` reads
 //! (in the ros2dds layout, the route tokens a zenoh-bridge-ros2dds reads).
 //!
-//! rmw_zenoh keys and tokens carry the robots' distribution's type-hash
-//! field (`[ros2] distro`); with `auto` it is recognised from the
-//! wheelchair robot's own tokens, and the subscription tokens and the
-//! decision outputs are declared once it is.
+//! rmw_zenoh keys and tokens carry each robot's distribution's type-hash
+//! field, per robot: `[ros2] distro` for the wheelchair robot (its inputs,
+//! the tracker's and the decision outputs), `drone_distro` for the drone
+//! robot (its camera). With `auto` each is recognised from that robot's own
+//! tokens, and that robot's subscription tokens (and, for the wheelchair,
+//! the decision outputs) are declared once it is.
 //!
 //! A separate process and not part of the wheelchair: the decider stays
 //! free of ROS and of OpenCV (raw images are JPEG-encoded here).
@@ -81,7 +83,7 @@ pub fn admit_rmw_sample(
     if k.dds_type != crossing_ros2::msgs::dds_type_name(role.ros_type()) {
         return Err(Refusal::WrongTypeName);
     }
-    if !cfg.hash_ok(role.ros_type(), k.type_hash) {
+    if !cfg.hash_ok(role, k.type_hash) {
         return Err(Refusal::WrongTypeHash);
     }
     let a = attachment.ok_or(Refusal::MissingAttachment)?;
@@ -140,6 +142,8 @@ struct Graph {
     node: NodeId,
     entity: u32,
     tokens: Vec<Token>,
+    /// The distribution the drone's subscriptions are declared for (`None`: not yet recognised).
+    drone_distro: Option<Distro>,
 }
 
 impl Graph {
@@ -188,15 +192,20 @@ impl Graph {
     }
 }
 
-/// The subscription tokens of every configured input (what makes
+/// The subscription tokens of the configured inputs of one robot, the
+/// drone's (`drone`) or the wheelchair's with the tracker's (what makes
 /// robomaster_ros's on-demand camera stream).
 async fn announce_inputs(
     ros: &zenoh::Session,
     cfg: &Ros2Config,
     distro: Distro,
+    drone: bool,
     graph: &mut Graph,
 ) -> Result<()> {
     for (topic, role) in cfg.topics() {
+        if role.is_drone() != drone {
+            continue;
+        }
         graph
             .announce(
                 ros,
@@ -343,10 +352,17 @@ fn convert_input(
 }
 
 /// The bridge's counters as JSON (`--status-file`, the end event).
-fn status_json(conv: &Converter, fwd: &[u64; 4], out: &Outputs, dropped: u64) -> serde_json::Value {
+fn status_json(
+    conv: &Converter,
+    fwd: &[u64; 4],
+    out: &Outputs,
+    drone_distro: Option<Distro>,
+    dropped: u64,
+) -> serde_json::Value {
     let decisions_out = out.sent;
     serde_json::json!({
         "distro": out.distro,
+        "drone_distro": drone_distro,
         "decisions_before_distro": out.before_distro,
         "refusals": conv.refusals.to_json(),
         "refused_total": conv.refusals.total(),
@@ -400,14 +416,17 @@ struct Outputs {
     before_distro: u64,
 }
 
-/// The robots' liveliness tokens, when the distribution is to be recognised
-/// (`auto` with the rmw_zenoh layout): a subscriber with history into `tx`.
+/// The robots' liveliness tokens, when a robot's distribution is to be
+/// recognised (`auto` with the rmw_zenoh layout): a subscriber with history
+/// into `tx`.
 async fn watch_tokens(
     ros: &zenoh::Session,
     cfg: &Ros2Config,
     tx: tokio::sync::mpsc::Sender<String>,
 ) -> Result<Option<zenoh::pubsub::Subscriber<()>>> {
-    if cfg.layout != Layout::RmwZenoh || cfg.distro != Distro::Auto {
+    if cfg.layout != Layout::RmwZenoh
+        || (cfg.distro != Distro::Auto && cfg.drone_distro != Distro::Auto)
+    {
         return Ok(None);
     }
     let key = format!("{}/{}/**", rmw_zenoh::LIVELINESS_PREFIX, cfg.domain);
@@ -425,7 +444,8 @@ async fn watch_tokens(
     Ok(Some(sub))
 }
 
-/// Announces the inputs and declares the decision outputs for `distro`.
+/// Announces the wheelchair's and the tracker's inputs and declares the
+/// decision outputs for `distro`.
 async fn go_live(
     ros: &zenoh::Session,
     cfg: &Ros2Config,
@@ -434,7 +454,7 @@ async fn go_live(
     out: &mut Outputs,
     decisions: bool,
 ) -> Result<()> {
-    announce_inputs(ros, cfg, distro, graph).await?;
+    announce_inputs(ros, cfg, distro, false, graph).await?;
     if decisions {
         out.pubs = decision_publishers(ros, cfg, distro, graph).await?;
     }
@@ -445,6 +465,35 @@ async fn go_live(
         "outputs": out.pubs.iter().map(|p| p.key.clone()).collect::<Vec<_>>(),
     }));
     Ok(())
+}
+
+/// Announces the drone's inputs for `distro`.
+async fn drone_live(
+    ros: &zenoh::Session,
+    cfg: &Ros2Config,
+    distro: Distro,
+    graph: &mut Graph,
+) -> Result<()> {
+    announce_inputs(ros, cfg, distro, true, graph).await?;
+    graph.drone_distro = Some(distro);
+    crate::event(serde_json::json!({
+        "event": "ros2_drone_distro",
+        "distro": distro,
+    }));
+    Ok(())
+}
+
+/// The fully qualified input topics of one robot (the drone's with
+/// `drone`, else the wheelchair's own, without the tracker's), by which its
+/// tokens are recognised besides its namespace.
+fn robot_topics(cfg: &Ros2Config, drone: bool) -> Vec<String> {
+    cfg.topics()
+        .into_iter()
+        .filter(|(_, r)| {
+            r.is_drone() == drone && !matches!(r, Role::WheelchairPose | Role::CarPose)
+        })
+        .map(|(t, _)| t)
+        .collect()
 }
 
 /// Runs the bridge.
@@ -466,6 +515,7 @@ pub async fn run(a: Ros2Args) -> Result<()> {
         },
         entity: 0,
         tokens: Vec::new(),
+        drone_distro: None,
     };
     if cfg.layout == Layout::RmwZenoh {
         let t = graph.node.node_token();
@@ -516,32 +566,36 @@ pub async fn run(a: Ros2Args) -> Result<()> {
         )
         .await?;
     }
+    let drone_topics = robot_topics(&cfg, true);
+    // The ros2dds layout has no type-hash field: the drone goes with `distro`.
+    let drone_fixed = match cfg.layout {
+        Layout::Ros2dds => Some(cfg.distro),
+        Layout::RmwZenoh => Some(cfg.drone_distro).filter(|d| *d != Distro::Auto),
+    };
+    if let Some(d) = drone_fixed.filter(|_| !drone_topics.is_empty()) {
+        drone_live(&ros, &cfg, d, &mut graph).await?;
+    }
     let own_zid = graph.node.zid.clone();
-    let wheelchair_topics: Vec<String> = cfg
-        .topics()
-        .into_iter()
-        .filter(|(_, r)| {
-            !matches!(
-                r,
-                Role::Image(Source::DroneCamera)
-                    | Role::Compressed(Source::DroneCamera)
-                    | Role::WheelchairPose
-                    | Role::CarPose
-            )
-        })
-        .map(|(t, _)| t)
-        .collect();
+    let wheelchair_topics = robot_topics(&cfg, false);
+    let drone_ns = format!("/{}", cfg.drone_namespace.trim_matches('/'));
 
     let mut conv = Converter::new(&cfg, process_epoch());
     let mut forwarded = [0u64; 4];
-    let status = |conv: &Converter, fwd: &[u64; 4], out: &Outputs| {
-        status_json(conv, fwd, out, dropped.load(Ordering::Relaxed))
+    let status = |conv: &Converter, fwd: &[u64; 4], out: &Outputs, graph: &Graph| {
+        status_json(
+            conv,
+            fwd,
+            out,
+            graph.drone_distro,
+            dropped.load(Ordering::Relaxed),
+        )
     };
     crate::event(serde_json::json!({
         "event": "ros2_bridge_ready",
         "zid": ros.zid().to_string(),
         "layout": cfg.layout,
         "distro": out.distro,
+        "drone_distro": graph.drone_distro,
         "topics": cfg.topics().into_iter().map(|(t, _)| t).collect::<Vec<_>>(),
         "outputs": out.pubs.iter().map(|p| p.key.clone()).collect::<Vec<_>>(),
     }));
@@ -555,13 +609,18 @@ pub async fn run(a: Ros2Args) -> Result<()> {
                 forwarded[i] += 1;
             }
             Some(token) = lrx.recv() => {
-                if out.distro.is_some() {
-                    continue;
+                if out.distro.is_none() {
+                    let ns = graph.node.namespace.clone();
+                    if let Some(d) = rmw_zenoh::recognise_distro(&token, cfg.domain, &own_zid, &ns, &wheelchair_topics) {
+                        tracing::info!(?d, token, "ROS 2 distribution recognised");
+                        go_live(&ros, &cfg, d, &mut graph, &mut out, !a.no_decisions).await?;
+                    }
                 }
-                let ns = graph.node.namespace.clone();
-                if let Some(d) = rmw_zenoh::recognise_distro(&token, cfg.domain, &own_zid, &ns, &wheelchair_topics) {
-                    tracing::info!(?d, token, "ROS 2 distribution recognised");
-                    go_live(&ros, &cfg, d, &mut graph, &mut out, !a.no_decisions).await?;
+                if graph.drone_distro.is_none() && !drone_topics.is_empty() {
+                    if let Some(d) = rmw_zenoh::recognise_distro(&token, cfg.domain, &own_zid, &drone_ns, &drone_topics) {
+                        tracing::info!(?d, token, "the drone's ROS 2 distribution recognised");
+                        drone_live(&ros, &cfg, d, &mut graph).await?;
+                    }
                 }
             }
             Some(d) = drx.recv() => {
@@ -577,13 +636,13 @@ pub async fn run(a: Ros2Args) -> Result<()> {
             }
             _ = tick.tick() => {
                 if let Some(p) = &a.status_file {
-                    write_json_atomic(p, &status(&conv, &forwarded, &out));
+                    write_json_atomic(p, &status(&conv, &forwarded, &out, &graph));
                 }
             }
             _ = &mut stop_rx => break,
         }
     }
-    let st = status(&conv, &forwarded, &out);
+    let st = status(&conv, &forwarded, &out, &graph);
     if let Some(p) = &a.status_file {
         write_json_atomic(p, &st);
     }

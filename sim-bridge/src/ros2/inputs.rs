@@ -64,9 +64,14 @@ pub struct Ros2Config {
     pub safe_topic: String,
     /// Decision output: std_msgs/String with verdict, mode and danger.
     pub status_topic: String,
-    /// The robots' ROS 2 distribution (rmw_zenoh layout): its inputs are
-    /// accepted, the decisions published and advertised on its keys.
+    /// The wheelchair robot's (and the tracker's) ROS 2 distribution
+    /// (rmw_zenoh layout): its inputs are accepted, the decisions
+    /// published and advertised on its keys.
     pub distro: Distro,
+    /// The drone robot's ROS 2 distribution (rmw_zenoh layout), recognised
+    /// with `auto` from the drone's own tokens: its camera is accepted and
+    /// subscribed on its keys.
+    pub drone_distro: Distro,
     /// More accepted type hashes per ROS type (`"sensor_msgs/msg/Range" = ["RIHS01_..."]`).
     pub extra_type_hashes: BTreeMap<String, Vec<String>>,
     /// The ROS node name this bridge appears as.
@@ -94,6 +99,7 @@ impl Default for Ros2Config {
             safe_topic: "crossing/safe_to_cross".into(),
             status_topic: "crossing/status".into(),
             distro: Distro::Auto,
+            drone_distro: Distro::Auto,
             extra_type_hashes: BTreeMap::new(),
             node_name: "crossing_bridge".into(),
         }
@@ -124,6 +130,14 @@ impl Role {
             Role::Compressed(_) => CompressedImage::ROS_TYPE,
             Role::WheelchairPose | Role::CarPose => PoseStamped::ROS_TYPE,
         }
+    }
+
+    /// Whether the drone robot publishes the topic (its camera).
+    pub fn is_drone(self) -> bool {
+        matches!(
+            self,
+            Role::Image(Source::DroneCamera) | Role::Compressed(Source::DroneCamera)
+        )
     }
 }
 
@@ -206,12 +220,26 @@ impl Ros2Config {
         v
     }
 
-    /// Whether `hash` is accepted for `ros_type`: `TypeHashNotSupported`
-    /// from Humble, one of the type's RIHS01 hashes from Jazzy; both with
-    /// [`Distro::Auto`], where each sample's key says its distribution.
-    pub fn hash_ok(&self, ros_type: &str, hash: &str) -> bool {
-        let humble = self.distro != Distro::Jazzy && hash == rmw_zenoh::HASH_NOT_SUPPORTED;
-        let rihs = self.distro != Distro::Humble
+    /// The configured distribution of the robot publishing a role's topic:
+    /// `drone_distro` for the drone's camera, `distro` for the rest.
+    pub fn distro_of(&self, role: Role) -> Distro {
+        if role.is_drone() {
+            self.drone_distro
+        } else {
+            self.distro
+        }
+    }
+
+    /// Whether `hash` is accepted for a role's topic: `TypeHashNotSupported`
+    /// from Humble, one of the type's RIHS01 hashes from Jazzy, as the
+    /// publishing robot's distribution ([`Ros2Config::distro_of`]) says;
+    /// both with [`Distro::Auto`], where each sample's key says its
+    /// distribution.
+    pub fn hash_ok(&self, role: Role, hash: &str) -> bool {
+        let ros_type = role.ros_type();
+        let distro = self.distro_of(role);
+        let humble = distro != Distro::Jazzy && hash == rmw_zenoh::HASH_NOT_SUPPORTED;
+        let rihs = distro != Distro::Humble
             && crossing_ros2::msgs::accepted_hashes(ros_type).is_some_and(|h| h.contains(&hash));
         humble
             || rihs
@@ -793,16 +821,24 @@ mod tests {
     fn hashes_are_checked() {
         let mut cfg = Ros2Config::default();
         let humble = rmw_zenoh::HASH_NOT_SUPPORTED;
+        let r = Role::Range(0);
+        let drone = Role::Image(Source::DroneCamera);
         // Auto: each sample's key says its distribution.
-        assert!(cfg.hash_ok(Range::ROS_TYPE, Range::TYPE_HASHES[1]));
-        assert!(cfg.hash_ok(Range::ROS_TYPE, humble));
-        assert!(!cfg.hash_ok(Range::ROS_TYPE, "RIHS01_00"));
+        assert!(cfg.hash_ok(r, Range::TYPE_HASHES[1]));
+        assert!(cfg.hash_ok(r, humble));
+        assert!(!cfg.hash_ok(r, "RIHS01_00"));
         cfg.distro = Distro::Humble;
-        assert!(cfg.hash_ok(Range::ROS_TYPE, humble));
-        assert!(!cfg.hash_ok(Range::ROS_TYPE, Range::TYPE_HASHES[0]));
+        assert!(cfg.hash_ok(r, humble));
+        assert!(!cfg.hash_ok(r, Range::TYPE_HASHES[0]));
         cfg.distro = Distro::Jazzy;
-        assert!(!cfg.hash_ok(Range::ROS_TYPE, humble));
-        assert!(cfg.hash_ok(Range::ROS_TYPE, Range::TYPE_HASHES[0]));
+        assert!(!cfg.hash_ok(r, humble));
+        assert!(cfg.hash_ok(r, Range::TYPE_HASHES[0]));
+        // The drone's camera goes by the drone's distribution, not the wheelchair's.
+        assert!(cfg.hash_ok(drone, humble), "drone_distro auto");
+        cfg.drone_distro = Distro::Humble;
+        assert!(cfg.hash_ok(drone, humble));
+        assert!(!cfg.hash_ok(drone, Image::TYPE_HASHES[0]));
+        assert!(!cfg.hash_ok(Role::Image(Source::WheelchairCamera), humble));
         assert_eq!(
             cfg.subscribe_key("/rm_w/range_0", Role::Range(0)),
             "0/rm_w/range_0/sensor_msgs::msg::dds_::Range_/*"
