@@ -746,17 +746,18 @@ fn a_configured_humble_robot_is_served_on_humble_keys() {
     );
 }
 
-/// A Jazzy wheelchair robot and a Humble drone robot, both recognised
-/// (`distro` and `drone_distro` `auto`), each from its own tokens: the
-/// drone camera's subscription token carries Humble's hash field, so the
-/// drone's on-demand camera streams to the drone camera key, while the
-/// decisions stay on the wheelchair's Jazzy keys.
+/// A wheelchair robot configured as Jazzy (`distro = "jazzy"`) and a Humble
+/// drone robot recognised from its own tokens (`drone_distro = "auto"`):
+/// the drone's frames, keyed `TypeHashNotSupported`, are accepted and
+/// forwarded to the drone camera key (one distro for both robots refuses
+/// them as a wrong type hash), the drone camera's subscription token carries
+/// Humble's hash field, and the decisions stay on the wheelchair's Jazzy keys.
 #[test]
 fn a_jazzy_wheelchair_and_a_humble_drone_are_each_served_on_their_keys() {
     if !python_ready(PYTHON) {
         return;
     }
-    let cfg = "[ros2]\ndistro = \"auto\"\ndrone_distro = \"auto\"\n";
+    let cfg = "[ros2]\ndistro = \"jazzy\"\ndrone_distro = \"auto\"\n";
     let l = live_run(
         "ros2-mixed-distros",
         &["--distro", "jazzy", "--drone-distro", "humble"],

@@ -17,8 +17,12 @@ declares a subscription token for that topic (the driver's
 `camera.video.raw` = 2, ON_DEMAND, counts subscribers the same way).
 `--drone-distro` adds a second robot in the same process, the drone
 (`--drone-namespace`, on its own distribution): its node, and its on-demand
-`camera/image_color`, which streams only while a subscription token carries
-the drone's own type-hash field (rmw_zenoh's graph matches the hash). It
+`camera/image_color`, keyed with the drone's own type-hash field, which
+streams while some other session declares a subscription token for that
+topic and type, whatever the token's hash field (rmw_zenoh's
+`GraphCache::count_subscriptions` and its matched events go by topic name
+and type: `rmw_zenoh_cpp/src/detail/graph_cache.cpp`,
+`update_topic_map_for_put`, rolling). It
 also sends one sample with malformed CDR, one with a wrong type hash and
 one without attachment. Meanwhile it subscribes, as a plain Zenoh
 subscriber, to the bridge's decision topics and checks every sample's key,
@@ -180,7 +184,7 @@ def main():
     demand = {"now": False, "first_s": None, "sent": 0}
     subs_seen = set()
     drone_field = f"/MS/%/"
-    drone_tail = f"/{drone_cam.replace('/', '%')}/{dds('sensor_msgs/msg/Image')}/{drone_hash}/"
+    drone_tail = f"/{drone_cam.replace('/', '%')}/{dds('sensor_msgs/msg/Image')}/"
     drone_demand = {"sent": 0}
     drone_subs = set()
 
