@@ -1324,3 +1324,27 @@ fn a_missed_frame_judges_the_car_seen_before_it_at_that_cars_own_speed() {
     });
     assert!(d.counters().vetoes[Source::WheelchairCamera] > 0);
 }
+
+#[test]
+fn a_fusion_of_unknown_danger_starts_no_hold() {
+    // A far car seen fresh by every source from the start: while the
+    // fusion's window fills its danger is unknown and it says WAIT, which
+    // observed no danger, so no tick waits on a hold and the road is
+    // crossed as soon as the fused danger is known and low.
+    let mut d = Decider::new(PolicyConfig::default());
+    let ticks = last_per_tick(&run(&mut d, 1000, 1000));
+    let held: Vec<&Decision> = ticks
+        .iter()
+        .filter(|x| x.cause == Some(WaitCause::Hold))
+        .collect();
+    assert!(held.is_empty(), "held without danger: {held:?}");
+    let known = ticks
+        .iter()
+        .position(|x| x.danger.level().is_some_and(|g| g < 1.0))
+        .expect("the fused danger becomes known");
+    assert!(
+        ticks[known..].iter().all(|x| x.verdict == Verdict::Cross),
+        "{:?}",
+        &ticks[known..]
+    );
+}
