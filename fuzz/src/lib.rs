@@ -15,7 +15,8 @@ use std::path::Path;
 use crossing_core::policy::Decision;
 use crossing_data::record::{parse_jsonl, InputEvent};
 use crossing_wire::wire::{
-    decode, encode, DecisionMsg, DistanceEstimate, FrameMsg, Message, RsuReading, TruthSample,
+    decode, encode, BeliefMsg, DecisionMsg, DistanceEstimate, FrameMsg, Message, PreviewMsg,
+    RsuReading, TruthSample,
 };
 
 /// A fuzz target: bytes in, a panic on any violated property.
@@ -50,6 +51,8 @@ pub fn wire(bytes: &[u8]) {
     roundtrip::<DecisionMsg>(bytes);
     roundtrip::<TruthSample>(bytes);
     roundtrip::<FrameMsg>(bytes);
+    roundtrip::<PreviewMsg>(bytes);
+    roundtrip::<BeliefMsg>(bytes);
 }
 
 /// `crossing_data::dataset::parse` (the published CSV table).

@@ -118,7 +118,7 @@ fn every_corpus_file_goes_through_its_target() {
 #[test]
 fn wire_valid_header_random_body() {
     let v = crossing_wire::wire::WIRE_VERSION;
-    let made = (0u8..8, proptest::collection::vec(any::<u8>(), 0..80))
+    let made = (0u8..11, proptest::collection::vec(any::<u8>(), 0..80))
         .prop_map(move |(kind, body)| {
             let mut b = vec![v, kind];
             b.extend(body);

@@ -144,6 +144,7 @@ fn a_foxglove_client_sees_the_decisions_the_wheelchair_recorded() {
     assert!(server_info.is_some(), "no serverInfo");
     for topic in [
         "/decision",
+        "/belief",
         "/estimate/range",
         "/estimate/wheelchair_camera",
         "/estimate/drone_camera",
@@ -175,7 +176,12 @@ fn a_foxglove_client_sees_the_decisions_the_wheelchair_recorded() {
         json!(["CROSS", "WAIT"])
     );
 
-    let subs: Vec<(u32, &str)> = vec![(1, "/decision"), (2, "/truth"), (3, "/estimate/range")];
+    let subs: Vec<(u32, &str)> = vec![
+        (1, "/decision"),
+        (2, "/truth"),
+        (3, "/estimate/range"),
+        (4, "/belief"),
+    ];
     let subscribe = json!({"op": "subscribe", "subscriptions": subs.iter()
         .map(|(id, t)| json!({"id": id, "channelId": channels[*t]["id"]}))
         .collect::<Vec<_>>()});
@@ -259,9 +265,12 @@ fn a_foxglove_client_sees_the_decisions_the_wheelchair_recorded() {
         got.get(&3).is_some_and(|t| !t.is_empty()),
         "no RSU estimate through the view"
     );
+    let beliefs = got.get(&4).cloned().unwrap_or_default();
+    assert_beliefs_agree_with_decisions(&beliefs, &live);
     println!(
-        "view: {} decisions ({matched} matched the recording), {} truth, {} RSU estimates",
+        "view: {} decisions ({matched} matched the recording), {} beliefs, {} truth, {} RSU estimates",
         live.len(),
+        beliefs.len(),
         got[&2].len(),
         got[&3].len()
     );
@@ -282,6 +291,46 @@ fn a_foxglove_client_sees_the_decisions_the_wheelchair_recorded() {
     assert!(
         topics["/status/wheelchair"]["count"].as_u64().unwrap() > 0,
         "{topics}"
+    );
+}
+
+/// The wheelchair publishes its belief with its decisions while the view
+/// subscribes: most ticks have one, and each agrees with the decision of
+/// its tick and revision: a source that vetoes means WAIT, a CROSS rests
+/// on a source that supports it, and the nearest distance is the sources'
+/// minimum.
+fn assert_beliefs_agree_with_decisions(beliefs: &[Value], decisions: &[Value]) {
+    let key = |v: &Value| (v["tick"].as_i64().unwrap(), v["revision"].as_u64().unwrap());
+    let by_key: BTreeMap<(i64, u64), &Value> = decisions.iter().map(|d| (key(d), d)).collect();
+    let ticks = decisions.iter().filter(|d| d["revision"] == 0).count();
+    assert!(
+        beliefs.len() * 10 >= ticks * 8,
+        "{} beliefs for {ticks} ticks",
+        beliefs.len()
+    );
+    let (mut vetoed, mut supported) = (0, 0);
+    for b in beliefs {
+        let Some(d) = by_key.get(&key(b)) else {
+            continue;
+        };
+        let sources: Vec<&Value> = b["sources"].as_object().unwrap().values().collect();
+        if sources.iter().any(|s| s["vetoes"] == true) {
+            vetoed += 1;
+            assert_eq!(d["verdict"], "WAIT", "a veto in {b} but {d}");
+        }
+        if d["verdict"] == "CROSS" {
+            supported += 1;
+            assert!(sources.iter().any(|s| s["supports"] == true), "{b} for {d}");
+        }
+        let min = sources
+            .iter()
+            .filter_map(|s| s["nearest_m"].as_f64())
+            .min_by(f64::total_cmp);
+        assert_eq!(b["nearest_m"].as_f64(), min, "{b}");
+    }
+    assert!(
+        vetoed > 0 && supported > 0,
+        "vetoed {vetoed}, supported {supported}"
     );
 }
 
@@ -502,14 +551,23 @@ fn subscribe_topics(ws: &mut Ws, topics: &[&str]) {
 /// robots, the sensors connected to their robots and to the router, and
 /// the view a client of the router with the operator's certificate. Every
 /// channel comes through it, not only what the wheelchair writes: the
-/// decisions, the three sources' estimates, the truth, both cameras'
-/// frames and their annotations.
+/// decisions, the wheelchair's belief, the three sources' estimates, the
+/// truth, and both camera nodes' previews: images with the detection's box drawn where the node
+/// found it.
 #[test]
 fn the_view_through_the_router_under_mutual_tls_gets_every_channel() {
     let _g = serial();
     let dir = crossing_tests::temp_dir("view-router");
     let prefix = format!("view-router-{}", std::process::id());
-    let ids = ["wheelchair", "drone", "sim-bridge", "router", "operator"];
+    let ids = [
+        "wheelchair",
+        "drone",
+        "sim-bridge",
+        "router",
+        "operator",
+        "wheelchair-camera",
+        "drone-camera",
+    ];
     let tls = TlsFiles::make(&dir, &prefix, &ids, None);
     let cfg = |n: &str| tls.file(n).display().to_string();
     let net = crossing_tests::rig::RigNet {
@@ -569,9 +627,58 @@ fn the_view_through_the_router_under_mutual_tls_gets_every_channel() {
         .unwrap()["port"]
         .as_u64()
         .unwrap() as u16;
+    // Both camera nodes on the rendered frames (render connects to them),
+    // each also linked to the router, which carries their previews.
+    let cam_cfg = rig.dir.join("camera.toml");
+    let focal = 320.0 / 2.0 / 60f64.to_radians().tan();
+    std::fs::write(
+        &cam_cfg,
+        format!("[vision.distance]\nfocal_px = {focal}\nobject_width_m = 0.24\n[preview]\nrate_hz = 4.0\n"),
+    )
+    .unwrap();
+    let mut cameras = vec![];
+    let mut camera_eps = vec![];
+    for robot in ["wheelchair", "drone"] {
+        let ep = format!("tls/127.0.0.1:{}", free_port());
+        let id = format!("{robot}-camera");
+        let cam = Proc::start(
+            &id,
+            &bin("crossing-camera"),
+            &strings(&[
+                "run",
+                "--robot",
+                robot,
+                "--camera",
+                "zenoh",
+                "--config",
+                &cam_cfg.display().to_string(),
+                "--zenoh-config",
+                &cfg(&id),
+                "--listen",
+                &ep,
+                "--connect",
+                &router_ep,
+                "--prefix",
+                &prefix,
+                "--record",
+                &rig.dir.join(&id).display().to_string(),
+            ]),
+            &rig.dir,
+        )
+        .unwrap();
+        let status = rig.dir.join(&id).join("status.json");
+        std::fs::create_dir_all(rig.dir.join(&id)).unwrap();
+        assert!(
+            crossing_tests::wait_until(Duration::from_secs(20), || status.exists()),
+            "the {robot} camera node wrote no status within 20 s"
+        );
+        cameras.push(cam);
+        camera_eps.push(ep);
+    }
     let (mut ws, _) = connect(port);
     let topics = [
         "/decision",
+        "/belief",
         "/estimate/range",
         "/estimate/wheelchair_camera",
         "/estimate/drone_camera",
@@ -608,11 +715,22 @@ fn the_view_through_the_router_under_mutual_tls_gets_every_channel() {
         sensors("simulate", &[]),
         sensors(
             "render",
-            &["--width", "320", "--height", "240", "--fps", "10"],
+            &[
+                "--width",
+                "320",
+                "--height",
+                "240",
+                "--fps",
+                "10",
+                "--connect",
+                &camera_eps[0],
+                "--connect",
+                &camera_eps[1],
+            ],
         ),
     ];
-    let mut got = [0usize; 9];
-    let count = |ws: &mut Ws, got: &mut [usize; 9]| {
+    let mut got = [0usize; 10];
+    let count = |ws: &mut Ws, got: &mut [usize; 10]| {
         if let Some(Message::Binary(b)) = next(ws) {
             if let Some((sub, _, _)) = message_data(&b) {
                 got[sub as usize] += 1;
@@ -637,10 +755,14 @@ fn the_view_through_the_router_under_mutual_tls_gets_every_channel() {
     }
     drop(ws);
     view.stop(Duration::from_secs(10)).unwrap();
+    let end = view.wait_json("view_end", Duration::from_secs(2)).unwrap();
+    for cam in &mut cameras {
+        cam.stop(Duration::from_secs(10)).unwrap();
+    }
     router.kill();
     rig.finish().unwrap();
     let per_topic: BTreeMap<&str, usize> = topics.iter().copied().zip(got).collect();
-    println!("through the TLS router: {per_topic:?}");
+    println!("through the TLS router: {per_topic:?}; the view: {end}");
     for (topic, n) in &per_topic {
         assert!(
             *n > 0,
@@ -648,6 +770,14 @@ fn the_view_through_the_router_under_mutual_tls_gets_every_channel() {
         );
     }
     assert!(per_topic["/decision"] > 300, "{per_topic:?}");
+    // The previews come at the nodes' rate (4 a second per camera over a
+    // run of about 20 s), not the frames' 10; some show a car's box.
+    let previews = end["forwarded"]["preview"].as_u64().unwrap_or(0);
+    assert!((20..=2 * 4 * 30).contains(&previews), "{end}");
+    assert!(
+        end["forwarded"]["preview_with_box"].as_u64().unwrap_or(0) > 0,
+        "{end}"
+    );
 }
 
 /// CPU time (s) a process has used so far, from /proc/<pid>/stat (utime + stime).
@@ -672,16 +802,16 @@ fn p99(mut v: Vec<f64>) -> f64 {
 /// A reported measurement, not a timed test (run with `--ignored`): the
 /// wheelchair's CPU share and decision lateness p99 (published_ns - tick
 /// time, from a plain Zenoh subscriber) without and then with the view
-/// attached, and the view's own CPU share, with both cameras' frames
-/// (a 1280x720 JPEG header with 200 kB of data at 30 Hz each, the view
-/// forwarding 5 Hz), the three sources' estimates (30, 30, 10 Hz) and
+/// attached, and the view's own CPU share, with both cameras' previews
+/// at the frames' full rate (a 1280x720 JPEG header with 200 kB of data
+/// and a box, 30 Hz each, the view forwarding 5 Hz), the three sources' estimates (30, 30, 10 Hz) and
 /// 100 Hz decisions, the view recording MCAP and a
 /// WebSocket client subscribed to every channel.
 #[test]
 #[ignore]
 fn measure_the_view_at_full_rates() {
     use crossing_net::session::{NetArgs, ZenohMode};
-    use crossing_wire::wire::{self, DecisionMsg, FrameMsg};
+    use crossing_wire::wire::{self, DecisionMsg, PreviewBox, PreviewMsg};
     let _g = serial();
     let mut rig = Rig::start("view-measure", &[]).unwrap();
     let jpeg = std::fs::read(workspace().join("fuzz/corpus/jpeg/baseline_1280x720.jpg")).unwrap();
@@ -721,7 +851,10 @@ fn measure_the_view_at_full_rates() {
         use crossing_core::Source;
         use crossing_wire::wire::DistanceEstimate;
         let (stop, session) = (stop.clone(), session.clone());
-        let frame_keys = [keys.wheelchair_camera_frame(), keys.drone_camera_frame()];
+        let preview_keys = [
+            keys.wheelchair_camera_preview(),
+            keys.drone_camera_preview(),
+        ];
         let est_keys = [
             keys.rsu_estimate(),
             keys.wheelchair_camera_estimate(),
@@ -731,14 +864,23 @@ fn measure_the_view_at_full_rates() {
             let mut seq = 0u64;
             while !stop.load(std::sync::atomic::Ordering::Relaxed) {
                 let now = crossing_net::session::wall_now().0;
-                for (k, source) in frame_keys
+                for (k, source) in preview_keys
                     .iter()
                     .zip([Source::WheelchairCamera, Source::DroneCamera])
                 {
-                    let f = FrameMsg {
+                    let f = PreviewMsg {
                         source,
                         seq,
                         time_ns: now,
+                        observed: Default::default(),
+                        distance: 2.0,
+                        detection: Some(PreviewBox {
+                            x: 500.0,
+                            y: 300.0,
+                            w: 120.0,
+                            h: 90.0,
+                            confidence: 0.9,
+                        }),
                         jpeg: jpeg.clone(),
                     };
                     let _ = rt.block_on(async { session.put(k, wire::encode(&f)).await });

@@ -1,7 +1,8 @@
 //! `wheelchair run`: the agent's wiring. Zenoh callbacks and the tick timer
 //! hand every input to the [`AgentCore`] under one lock; the core's
 //! decisions are published and, with every input event, queued for the
-//! recorder thread.
+//! recorder thread. While someone subscribes to the belief key, the
+//! decider's belief after each tick is published too.
 //!
 //! The recordings (`inputs/` and `decisions/` under `--record`) are bounded
 //! ([`crossing_record::segments`]: rotated, compressed, retention limit from the
@@ -17,7 +18,7 @@ use std::time::Duration;
 
 use anyhow::{anyhow, Context, Result};
 use crossing_core::clock_offset::{Exchange, WINDOW};
-use crossing_core::policy::Decision;
+use crossing_core::policy::{Belief, Decision};
 use crossing_core::units::TICK_NS;
 use crossing_core::Source;
 use crossing_net::process::{
@@ -27,7 +28,7 @@ use crossing_net::session::{wall_now, NetArgs};
 use crossing_record::record::InputEvent;
 use crossing_record::segments::{RecordStats, StreamRecorder};
 use crossing_wire::keys::Keys;
-use crossing_wire::wire::{self, ClockQuery, ClockReply, DecisionMsg};
+use crossing_wire::wire::{self, BeliefMsg, ClockQuery, ClockReply, DecisionMsg};
 use serde::Serialize;
 use wheelchair::agent_core::{AgentCore, CoreStatus, InputKey, Outputs};
 use wheelchair::config::AgentConfig;
@@ -135,6 +136,9 @@ impl Status {
 /// The live outputs: Zenoh for decisions, the recorder queue for both.
 struct Live {
     publisher: zenoh::pubsub::Publisher<'static>,
+    /// The belief's publisher, and whether a subscriber matches it now.
+    belief: zenoh::pubsub::Publisher<'static>,
+    belief_watched: Arc<AtomicBool>,
     inputs: Option<StreamRecorder<InputEvent>>,
     decisions: Option<StreamRecorder<Decision>>,
     /// The tick's decision so far: only the last of each tick is recorded.
@@ -203,6 +207,16 @@ impl Outputs for Live {
     fn input(&mut self, e: &InputEvent) {
         if let Some(r) = &self.inputs {
             r.record(e.clone());
+        }
+    }
+    fn wants_belief(&self) -> bool {
+        self.belief_watched.load(Ordering::Relaxed)
+    }
+    fn belief(&mut self, b: &Belief) {
+        let msg = BeliefMsg::new(b, wall_now().0);
+        if let Err(e) = self.belief.put(wire::encode(&msg)).wait() {
+            self.publish_errors += 1;
+            tracing::warn!("publishing the belief failed: {e}");
         }
     }
 }
@@ -299,10 +313,13 @@ async fn start_agent(
         .express(true)
         .await
         .map_err(|e| anyhow!("declaring the decision publisher: {e}"))?;
+    let (belief, belief_watched) = declare_belief(session, keys).await?;
     let agent = Arc::new(Mutex::new(Agent {
         core: AgentCore::new(cfg.policy),
         live: Live {
             publisher,
+            belief,
+            belief_watched,
             inputs: Some(inputs_rec),
             decisions: Some(decisions_rec),
             pending: None,
@@ -318,6 +335,29 @@ async fn start_agent(
         "wheelchair agent up"
     );
     Ok(agent)
+}
+
+/// The belief's publisher and a flag that follows whether any subscriber
+/// matches it: the belief is computed and sent only while watched.
+async fn declare_belief(
+    session: &zenoh::Session,
+    keys: &Keys,
+) -> Result<(zenoh::pubsub::Publisher<'static>, Arc<AtomicBool>)> {
+    let publisher = session
+        .declare_publisher(keys.belief())
+        .congestion_control(CongestionControl::Drop)
+        .priority(Priority::DataLow)
+        .await
+        .map_err(|e| anyhow!("declaring the belief publisher: {e}"))?;
+    let watched = Arc::new(AtomicBool::new(false));
+    let flag = watched.clone();
+    publisher
+        .matching_listener()
+        .callback(move |m| flag.store(m.matching(), Ordering::Relaxed))
+        .background()
+        .await
+        .map_err(|e| anyhow!("watching the belief's subscribers: {e}"))?;
+    Ok((publisher, watched))
 }
 
 /// One subscriber per input key, each handing its payloads to the core.

@@ -23,7 +23,9 @@ use std::collections::BTreeMap;
 use crossing_core::clock_offset::{
     ClockCounters, ClockEstimate, ClockRefusal, ClockUpdate, Exchange, OffsetEstimator, SyncState,
 };
-use crossing_core::policy::{Decider, DeciderCounters, Decision, Measurement, Mode, PolicyConfig};
+use crossing_core::policy::{
+    Belief, Decider, DeciderCounters, Decision, Measurement, Mode, PolicyConfig,
+};
 use crossing_core::units::TimeNs;
 use crossing_core::{PerSource, Source, SourceSet};
 use crossing_record::record::{last_per_tick, InputEvent};
@@ -50,6 +52,12 @@ pub trait Outputs {
     fn decision(&mut self, d: &Decision);
     /// An event to append to the input recording.
     fn input(&mut self, e: &InputEvent);
+    /// Whether [`Outputs::belief`] is wanted now (someone watches it).
+    fn wants_belief(&self) -> bool {
+        false
+    }
+    /// The decider's belief behind the newest decision of an event.
+    fn belief(&mut self, _b: &Belief) {}
 }
 
 /// Counters of the core, for the status key and `status.json`.
@@ -467,10 +475,16 @@ impl AgentCore {
         } else {
             self.unrecorded_clock = Some(now);
         }
+        let decided_any = !decided.is_empty();
         for d in decided.drain(..) {
             out.decision(&d);
         }
         self.decided = decided;
+        if decided_any && out.wants_belief() {
+            if let Some(b) = self.decider.belief() {
+                out.belief(&b);
+            }
+        }
     }
 
     /// Applies one event to the decider: the only mapping of events onto

@@ -44,14 +44,16 @@ pub struct CameraFeed {
 /// Opens the camera and runs its loop on a thread of its own. A Zenoh
 /// camera subscribes to `feed.frame_key`; frames that do not decode, or come
 /// from another camera, are counted as refused, and frames the pipeline has
-/// no room for are counted as dropped (`stats`). Each processed frame's
-/// observation (a car, or clear) goes to `on_observation`.
+/// no room for are counted as dropped (`stats`). Every accepted Zenoh
+/// frame goes to `on_frame` before the pipeline sees it; each processed
+/// frame's observation (a car, or clear) goes to `on_observation`.
 pub async fn start_camera(
     session: &zenoh::Session,
     feed: CameraFeed,
     spec: &CameraSpec,
     settings: &CameraSettings,
     stats: impl Fn(&mut dyn FnMut(&mut CameraStats)) + Clone + Send + Sync + 'static,
+    on_frame: impl Fn(&FrameMsg) + Send + Sync + 'static,
     on_observation: impl FnMut(CameraObservation) + Send + 'static,
 ) -> Result<CameraHandle> {
     let CameraFeed {
@@ -73,6 +75,7 @@ pub async fn start_camera(
                             Ok(f) if f.source == source => f,
                             _ => return count(&mut |s| s.refused += 1),
                         };
+                        on_frame(&frame);
                         let ef = EncodedFrame {
                             capture_time: TimeNs(frame.time_ns),
                             jpeg: frame.jpeg,

@@ -14,6 +14,10 @@
 //!   `<p>/drone/camera/estimate` (to the drone agent, which adds speed and
 //!   acceleration).
 //!
+//! A few frames a second also go out as previews for observers, each with
+//! its detection's box, on `<p>/<robot>/camera/preview` (`[preview]
+//! rate_hz`, [`preview`]).
+//!
 //! Keeping OpenCV here means a hang or crash in image decoding cannot stop
 //! a decision, and the deciding processes start in milliseconds.
 //! `crossing-camera calibrate` fits the focal length.
@@ -21,6 +25,7 @@
 mod calibrate;
 mod live;
 mod message;
+mod preview;
 
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
@@ -102,6 +107,8 @@ struct Status {
     published: u64,
     /// Of those, clear observations.
     clear_published: u64,
+    /// Previews published.
+    previews_published: u64,
     publish_errors: u64,
     /// The distance a clear observation reports (m).
     clear_range_m: f64,
@@ -115,12 +122,14 @@ struct DumpLine<'a> {
     estimate: &'a DistanceEstimate,
 }
 
-/// Where estimates go, and what happened to them.
+/// Where estimates and previews go, and what happened to them.
 struct Out {
     publisher: zenoh::pubsub::Publisher<'static>,
+    preview_publisher: zenoh::pubsub::Publisher<'static>,
     dump: Option<std::io::BufWriter<std::fs::File>>,
     published: u64,
     clear_published: u64,
+    previews_published: u64,
     publish_errors: u64,
 }
 
@@ -133,12 +142,16 @@ struct Out {
 /// kind = "marker"
 /// [vision.distance]
 /// focal_px = 1400.0   # real RoboMaster cameras; default: sim-bridge's renderer
+/// [preview]
+/// rate_hz = 2.0       # frames a second sent to observers with their boxes
 /// ```
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct CameraConfig {
     /// Camera pipeline settings.
     pub vision: CameraSettings,
+    /// Previews for observers.
+    pub preview: preview::PreviewSettings,
 }
 
 impl CameraConfig {
@@ -153,6 +166,7 @@ impl CameraConfig {
             toml::from_str(&text).with_context(|| format!("in settings file {}", p.display()))?;
         c.vision
             .validate()
+            .and_then(|()| c.preview.validate())
             .with_context(|| format!("in settings file {}", p.display()))?;
         Ok(c)
     }
@@ -177,12 +191,28 @@ struct Publishing {
     clear_range: Meters,
 }
 
-/// Publishes one frame's estimate (counted in `out`) and appends it to the
-/// dump; a dump that cannot be written is stopped, the publishing goes on.
-fn publish_estimate(out: &Mutex<Out>, p: Publishing, obs: &CameraObservation) {
+/// Publishes one frame's estimate (counted in `out`), its preview when the
+/// frame was picked for one, and appends the estimate to the dump; a dump
+/// that cannot be written is stopped, the publishing goes on.
+fn publish_estimate(
+    out: &Mutex<Out>,
+    previews: &Mutex<preview::Previews>,
+    p: Publishing,
+    obs: &CameraObservation,
+) {
     let msg = message::estimate_message(obs, p.source, p.epoch, wall_now().0, p.clear_range);
     let clear = matches!(obs, CameraObservation::Clear(_));
+    let preview = lock(previews).take(obs, p.source, msg.distance);
     let o = &mut *lock(out);
+    if let Some(pv) = preview {
+        match o.preview_publisher.put(wire::encode(&pv)).wait() {
+            Ok(()) => o.previews_published += 1,
+            Err(err) => {
+                o.publish_errors += 1;
+                tracing::warn!("publishing a camera preview failed: {err}");
+            }
+        }
+    }
     match o.publisher.put(wire::encode(&msg)).wait() {
         Ok(()) => {
             o.published += 1;
@@ -216,17 +246,19 @@ async fn run(args: RunArgs) -> Result<()> {
         .spec(args.camera.as_ref())?
         .ok_or_else(|| anyhow!("no camera: give --camera SPEC or vision.camera in --config"))?;
     let keys = args.net.keys();
-    let (source, frame_key, estimate_key, name) = match args.robot {
+    let (source, frame_key, estimate_key, preview_key, name) = match args.robot {
         Robot::Wheelchair => (
             Source::WheelchairCamera,
             keys.wheelchair_camera_frame(),
             keys.wheelchair_camera_estimate(),
+            keys.wheelchair_camera_preview(),
             "wheelchair-camera",
         ),
         Robot::Drone => (
             Source::DroneCamera,
             keys.drone_camera_frame(),
             keys.drone_camera_input(),
+            keys.drone_camera_preview(),
             "drone-camera",
         ),
     };
@@ -239,6 +271,12 @@ async fn run(args: RunArgs) -> Result<()> {
         .express(true)
         .await
         .map_err(|e| anyhow!("declaring the estimate publisher on {estimate_key}: {e}"))?;
+    let preview_publisher = session
+        .declare_publisher(preview_key.clone())
+        .congestion_control(CongestionControl::Drop)
+        .priority(Priority::DataLow)
+        .await
+        .map_err(|e| anyhow!("declaring the preview publisher on {preview_key}: {e}"))?;
     let dump = match &args.dump {
         Some(p) => Some(std::io::BufWriter::new(
             std::fs::File::create(p).with_context(|| format!("creating {}", p.display()))?,
@@ -247,11 +285,14 @@ async fn run(args: RunArgs) -> Result<()> {
     };
     let out = Arc::new(Mutex::new(Out {
         publisher,
+        preview_publisher,
         dump,
         published: 0,
         clear_published: 0,
+        previews_published: 0,
         publish_errors: 0,
     }));
+    let previews = Arc::new(Mutex::new(preview::Previews::new(cfg.preview)));
     let stats = Arc::new(Mutex::new(CameraStats::default()));
     let publishing = Publishing {
         source,
@@ -260,6 +301,7 @@ async fn run(args: RunArgs) -> Result<()> {
     };
     let st = stats.clone();
     let o = out.clone();
+    let (picked, judged) = (previews.clone(), previews);
     let _camera = live::start_camera(
         &session,
         live::CameraFeed {
@@ -270,7 +312,8 @@ async fn run(args: RunArgs) -> Result<()> {
         &spec,
         &cfg.vision,
         move |f| f(&mut lock(&st)),
-        move |obs| publish_estimate(&o, publishing, &obs),
+        move |frame| lock(&picked).offer(frame.time_ns, &frame.jpeg),
+        move |obs| publish_estimate(&o, &judged, publishing, &obs),
     )
     .await?;
     let status = {
@@ -282,6 +325,7 @@ async fn run(args: RunArgs) -> Result<()> {
                 camera: lock(&stats).status(),
                 published: o.published,
                 clear_published: o.clear_published,
+                previews_published: o.previews_published,
                 publish_errors: o.publish_errors,
                 clear_range_m: publishing.clear_range.0,
             }

@@ -20,15 +20,15 @@ use serde_json::{json, Value};
 /// What an identity is for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Role {
-    /// The wheelchair agent: decisions, its liveliness, its status.
+    /// The wheelchair agent: decisions, its belief, its liveliness, its status.
     Wheelchair,
     /// The drone agent: its estimates, its liveliness, its status.
     Drone,
     /// The roadside unit's driver: RSU ranges and range estimates.
     RsuDriver,
-    /// The wheelchair's camera node (frames and camera estimates).
+    /// The wheelchair's camera node (frames, camera estimates, previews).
     WheelchairCamera,
-    /// The drone's camera node (frames and camera-derived distances).
+    /// The drone's camera node (frames, camera-derived distances, previews).
     DroneCamera,
     /// The ground-truth tracker (recorded for scoring, never decided on).
     Tracker,
@@ -86,10 +86,18 @@ impl Role {
     /// Keys this role may put on.
     pub fn puts(self, k: &Keys) -> Vec<String> {
         let rsu = [k.rsu_ranges(), k.rsu_estimate()];
-        let wcam = [k.wheelchair_camera_estimate(), k.wheelchair_camera_frame()];
-        let dcam = [k.drone_camera_input(), k.drone_camera_frame()];
+        let wcam = [
+            k.wheelchair_camera_estimate(),
+            k.wheelchair_camera_frame(),
+            k.wheelchair_camera_preview(),
+        ];
+        let dcam = [
+            k.drone_camera_input(),
+            k.drone_camera_frame(),
+            k.drone_camera_preview(),
+        ];
         match self {
-            Role::Wheelchair | Role::Router => vec![k.decision()],
+            Role::Wheelchair | Role::Router => vec![k.decision(), k.belief()],
             Role::Drone => vec![k.drone_estimate()],
             Role::RsuDriver => rsu.to_vec(),
             Role::WheelchairCamera => wcam.to_vec(),
@@ -266,7 +274,7 @@ mod tests {
         assert!(!Role::SimBridge.puts(&k).contains(&k.drone_estimate()));
         assert!(!Role::SimBridge.puts(&k).contains(&k.decision()));
         // The router relays the wheelchair's outputs, never a sensor's or the drone's.
-        assert_eq!(Role::Router.puts(&k), vec![k.decision()]);
+        assert_eq!(Role::Router.puts(&k), vec![k.decision(), k.belief()]);
         assert_eq!(Identity::parse("router").unwrap().role, Role::Router);
     }
 
@@ -319,7 +327,11 @@ mod tests {
         // The robots' sessions: from the router only the wheelchair's own
         // outputs, no sensor key, no drone key.
         for robot in [Role::Wheelchair, Role::Drone] {
-            assert_eq!(router_may(robot, "put"), vec![k.decision()], "{robot:?}");
+            assert_eq!(
+                router_may(robot, "put"),
+                vec![k.decision(), k.belief()],
+                "{robot:?}"
+            );
             assert_eq!(
                 router_may(robot, "liveliness_token"),
                 vec![format!("{}/**", k.wheelchair_alive())],

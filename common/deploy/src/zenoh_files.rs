@@ -80,6 +80,7 @@ pub fn config_for(f: &ZenohFiles, id: &Identity) -> Result<Value> {
         k.drone_camera_input(),
         k.drone_estimate(),
         k.decision(),
+        k.belief(),
         k.truth(),
     ];
     c["low_pass_filter"] = json!([{
@@ -92,7 +93,12 @@ pub fn config_for(f: &ZenohFiles, id: &Identity) -> Result<Value> {
         "id": "frames",
         "flows": ["ingress"],
         "messages": ["put"],
-        "key_exprs": [k.wheelchair_camera_frame(), k.drone_camera_frame()],
+        "key_exprs": [
+            k.wheelchair_camera_frame(),
+            k.drone_camera_frame(),
+            k.wheelchair_camera_preview(),
+            k.drone_camera_preview(),
+        ],
         "size_limit": crossing_wire::wire::MAX_FRAME_BYTES + 1024,
     }]);
     if !f.no_acl {

@@ -37,6 +37,15 @@ impl Keys {
     pub fn wheelchair_camera_frame(&self) -> String {
         self.k("wheelchair/camera/frame")
     }
+    /// Wheelchair camera node -> observers: [`crate::wire::PreviewMsg`]
+    /// at the node's preview rate.
+    pub fn wheelchair_camera_preview(&self) -> String {
+        self.k("wheelchair/camera/preview")
+    }
+    /// Drone camera node -> observers: `PreviewMsg`.
+    pub fn drone_camera_preview(&self) -> String {
+        self.k("drone/camera/preview")
+    }
     /// Camera driver or replay -> drone: `DistanceEstimate` (camera-derived distances).
     pub fn drone_camera_input(&self) -> String {
         self.k("drone/camera/estimate")
@@ -65,6 +74,11 @@ impl Keys {
     /// Wheelchair -> anyone: [`crate::wire::DecisionMsg`], every tick.
     pub fn decision(&self) -> String {
         self.k("wheelchair/decision")
+    }
+    /// Wheelchair -> observers: [`crate::wire::BeliefMsg`], after each
+    /// tick's first decision while someone subscribes.
+    pub fn belief(&self) -> String {
+        self.k("wheelchair/belief")
     }
     /// Tracker or simulator -> recorders: [`crate::wire::TruthSample`].
     pub fn truth(&self) -> String {

@@ -10,7 +10,9 @@
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
 
 use crossing_core::danger::{Danger, Kinematics, Verdict};
-use crossing_core::policy::{Decision, Measurement, Mode, Observed, SourceUse};
+use crossing_core::policy::{
+    Belief, BeliefTerm, Decision, Measurement, Mode, Observed, SourceBelief, SourceUse,
+};
 use crossing_core::source::{PerSource, Source};
 use crossing_core::units::{Meters, MetersPerSecond, MetersPerSecond2, Tick, TimeNs};
 
@@ -44,6 +46,10 @@ pub enum Kind {
     ClockQuery = 6,
     /// [`ClockReply`] (remote robot -> wheelchair, the query's reply).
     ClockReply = 7,
+    /// [`PreviewMsg`] (camera node -> observers).
+    Preview = 8,
+    /// [`BeliefMsg`] (wheelchair -> observers).
+    Belief = 9,
 }
 
 /// A message type with its kind tag and validation.
@@ -327,6 +333,79 @@ impl DecisionMsg {
     }
 }
 
+/// One source's part of a [`BeliefMsg`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SourceBeliefMsg {
+    /// What it rests on.
+    pub evidence: BeliefTerm,
+    /// The nearest a car it vouches for can be at the tick (m).
+    pub nearest: Option<f64>,
+    /// It made the tick WAIT on its own.
+    pub vetoes: bool,
+    /// It supported CROSS on its own.
+    pub supports: bool,
+}
+
+/// What the wheelchair's decider held about the road when it made one
+/// decision ([`crossing_core::policy::Belief`]), for observers: published
+/// after the decisions of each event while someone subscribes.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct BeliefMsg {
+    /// The decision's tick index (10 ms grid), as in its `DecisionMsg`.
+    pub tick: i64,
+    /// The decision's revision, as in its `DecisionMsg`.
+    pub revision: u32,
+    /// The tick's instant (ns).
+    pub time_ns: i64,
+    /// Per source, in source order.
+    pub sources: [SourceBeliefMsg; 3],
+    /// The tracking filter's distance (m), speed (m/s) and acceleration
+    /// (m/s²) at the tick, with the tracking fusion.
+    pub track: Option<(f64, f64, f64)>,
+    /// When the wheelchair published it (ns, its clock).
+    pub published_ns: i64,
+}
+
+impl Message for BeliefMsg {
+    const KIND: Kind = Kind::Belief;
+    /// Distances finite and not negative, the track finite; a source with
+    /// no evidence has no distance and neither vetoes nor supports.
+    fn validate(&self) -> Result<(), DecodeError> {
+        for s in &self.sources {
+            check(s.nearest.is_none_or(distance_ok))?;
+            check(
+                s.evidence != BeliefTerm::None || (s.nearest.is_none() && !s.vetoes && !s.supports),
+            )?;
+        }
+        check(
+            self.track
+                .is_none_or(|(d, v, a)| distance_ok(d) && finite(v) && finite(a)),
+        )
+    }
+}
+
+impl BeliefMsg {
+    /// From a belief, stamped with the publication time.
+    pub fn new(b: &Belief, published_ns: i64) -> Self {
+        let source = |s: &SourceBelief| SourceBeliefMsg {
+            evidence: s.evidence,
+            nearest: s.nearest.map(|m| m.0),
+            vetoes: s.vetoes,
+            supports: s.supports,
+        };
+        BeliefMsg {
+            tick: b.tick.0,
+            revision: b.revision,
+            time_ns: b.time.0,
+            sources: b.sources.0.each_ref().map(source),
+            track: b
+                .track
+                .map(|k| (k.distance.0.max(0.0), k.speed.0, k.acceleration.0)),
+            published_ns,
+        }
+    }
+}
+
 /// Ground truth from the motion tracker (or a simulator), for scoring only.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct TruthSample {
@@ -379,6 +458,70 @@ impl Message for FrameMsg {
     /// JPEG only, with dimensions within the limits, read from its header
     /// before any decoder sees it ([`crate::jpeg::check_jpeg`]).
     fn validate(&self) -> Result<(), DecodeError> {
+        check(crate::jpeg::check_jpeg(&self.jpeg).is_ok())
+    }
+}
+
+/// A detection's box in the captured frame's pixels (origin top left),
+/// with the detector's confidence.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PreviewBox {
+    /// Left edge (px).
+    pub x: f32,
+    /// Top edge (px).
+    pub y: f32,
+    /// Width (px).
+    pub w: f32,
+    /// Height (px).
+    pub h: f32,
+    /// Detector confidence, 0 to 1.
+    pub confidence: f32,
+}
+
+impl PreviewBox {
+    fn valid(&self) -> bool {
+        let all = [self.x, self.y, self.w, self.h, self.confidence];
+        all.iter().all(|v| v.is_finite())
+            && self.w > 0.0
+            && self.h > 0.0
+            && (0.0..=1.0).contains(&self.confidence)
+    }
+}
+
+/// A camera node's preview of one processed frame, for observers: the
+/// frame's JPEG as it arrived, what the node published for it (a car at
+/// `distance`, or clear up to it) and the detection's box. Sent at the
+/// node's preview rate (a few a second), so an observer across the radio
+/// never pulls the full frame stream.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PreviewMsg {
+    /// Which camera.
+    pub source: Source,
+    /// The frame's index in the camera node (the estimate's `seq`).
+    pub seq: u64,
+    /// Capture time (ns), as in the frame and the estimate.
+    pub time_ns: i64,
+    /// A car at `distance`, or the road clear up to it.
+    pub observed: Observed,
+    /// The estimate's distance (m).
+    pub distance: f64,
+    /// The detection's box; none for a clear frame.
+    pub detection: Option<PreviewBox>,
+    /// The frame's JPEG bytes.
+    pub jpeg: Vec<u8>,
+}
+
+impl Message for PreviewMsg {
+    const KIND: Kind = Kind::Preview;
+    const MAX_BYTES: usize = MAX_FRAME_BYTES + 64;
+    /// A JPEG as for [`FrameMsg`]; a car has a valid box, a clear frame none.
+    fn validate(&self) -> Result<(), DecodeError> {
+        check(distance_ok(self.distance))?;
+        check(match (self.observed, &self.detection) {
+            (Observed::Car, Some(b)) => b.valid(),
+            (Observed::Clear, None) => true,
+            _ => false,
+        })?;
         check(crate::jpeg::check_jpeg(&self.jpeg).is_ok())
     }
 }
@@ -597,6 +740,122 @@ mod tests {
         }
     }
 
+    fn preview_msg() -> PreviewMsg {
+        PreviewMsg {
+            source: Source::WheelchairCamera,
+            seq: 4,
+            time_ns: 1_000,
+            observed: Observed::Car,
+            distance: 2.5,
+            detection: Some(PreviewBox {
+                x: 100.0,
+                y: 80.0,
+                w: 40.0,
+                h: 30.0,
+                confidence: 0.9,
+            }),
+            jpeg: crate::jpeg::tests::header(0xC0, 640, 360),
+        }
+    }
+
+    #[test]
+    fn a_preview_carries_a_box_for_a_car_and_none_for_a_clear_frame() {
+        let car = preview_msg();
+        let bytes = encode(&car);
+        assert_eq!(&bytes[..2], &[WIRE_VERSION, 8]);
+        assert_eq!(decode::<PreviewMsg>(&bytes), Ok(car.clone()));
+        let clear = PreviewMsg {
+            observed: Observed::Clear,
+            detection: None,
+            ..car.clone()
+        };
+        assert_eq!(decode::<PreviewMsg>(&encode(&clear)), Ok(clear.clone()));
+        let refused = |m: PreviewMsg| decode::<PreviewMsg>(&encode(&m));
+        let boxed_clear = PreviewMsg {
+            detection: car.detection,
+            ..clear.clone()
+        };
+        assert_eq!(refused(boxed_clear), Err(DecodeError::BadValue));
+        let boxless_car = PreviewMsg {
+            detection: None,
+            ..car.clone()
+        };
+        assert_eq!(refused(boxless_car), Err(DecodeError::BadValue));
+        let bad_box = |b: PreviewBox| PreviewMsg {
+            detection: Some(b),
+            ..car.clone()
+        };
+        let b = car.detection.unwrap();
+        for broken in [
+            PreviewBox { w: 0.0, ..b },
+            PreviewBox { h: -1.0, ..b },
+            PreviewBox { x: f32::NAN, ..b },
+            PreviewBox {
+                confidence: 1.5,
+                ..b
+            },
+        ] {
+            assert_eq!(refused(bad_box(broken)), Err(DecodeError::BadValue));
+        }
+        let not_jpeg = PreviewMsg {
+            jpeg: vec![1, 2, 3],
+            ..car
+        };
+        assert_eq!(refused(not_jpeg), Err(DecodeError::BadValue));
+    }
+
+    #[test]
+    fn a_belief_has_the_documented_layout_and_refuses_a_source_without_evidence_that_vetoes() {
+        let none = SourceBeliefMsg {
+            evidence: BeliefTerm::None,
+            nearest: None,
+            vetoes: false,
+            supports: false,
+        };
+        let m = BeliefMsg {
+            tick: 2,
+            revision: 1,
+            time_ns: 20_000_000,
+            sources: [
+                SourceBeliefMsg {
+                    evidence: BeliefTerm::Car,
+                    nearest: Some(1.0),
+                    vetoes: false,
+                    supports: true,
+                },
+                none,
+                SourceBeliefMsg {
+                    evidence: BeliefTerm::Lost,
+                    nearest: Some(0.0),
+                    vetoes: true,
+                    supports: false,
+                },
+            ],
+            track: None,
+            published_ns: 1,
+        };
+        let mut expect = vec![WIRE_VERSION, 9, 4, 1, 0x80, 0xb4, 0x89, 0x13];
+        expect.extend([1, 1]);
+        expect.extend(1.0f64.to_le_bytes());
+        expect.extend([0, 1, 0, 0, 0, 0, 4, 1]);
+        expect.extend(0.0f64.to_le_bytes());
+        expect.extend([1, 0, 0, 2]);
+        assert_eq!(encode(&m), expect);
+        assert_eq!(decode::<BeliefMsg>(&expect), Ok(m));
+        let refused = |m: BeliefMsg| decode::<BeliefMsg>(&encode(&m));
+        let mut vetoing_none = m;
+        vetoing_none.sources[1].vetoes = true;
+        assert_eq!(refused(vetoing_none), Err(DecodeError::BadValue));
+        let mut negative = m;
+        negative.sources[0].nearest = Some(-0.1);
+        assert_eq!(refused(negative), Err(DecodeError::BadValue));
+        let nan_track = BeliefMsg {
+            track: Some((1.0, f64::NAN, 0.0)),
+            ..m
+        };
+        assert_eq!(refused(nan_track), Err(DecodeError::BadValue));
+    }
+
     fn decision_msg() -> DecisionMsg {
         DecisionMsg {
             tick: 100,
@@ -797,6 +1056,38 @@ mod tests {
             })
     }
 
+    fn preview() -> impl Strategy<Value = PreviewMsg> {
+        let bbox = (
+            0f32..2000.0,
+            0f32..2000.0,
+            0.5f32..600.0,
+            0.5f32..600.0,
+            0f32..=1.0,
+        )
+            .prop_map(|(x, y, w, h, confidence)| PreviewBox {
+                x,
+                y,
+                w,
+                h,
+                confidence,
+            });
+        (frame(), proptest::option::of(bbox), 0.0..50.0f64).prop_map(|(f, detection, distance)| {
+            PreviewMsg {
+                source: f.source,
+                seq: f.seq,
+                time_ns: f.time_ns,
+                observed: if detection.is_some() {
+                    Observed::Car
+                } else {
+                    Observed::Clear
+                },
+                distance,
+                detection,
+                jpeg: f.jpeg,
+            }
+        })
+    }
+
     /// A byte-level change of an encoded message.
     #[derive(Debug, Clone)]
     enum Mutation {
@@ -929,6 +1220,8 @@ mod tests {
             let _ = decode::<DecisionMsg>(&bytes);
             let _ = decode::<TruthSample>(&bytes);
             let _ = decode::<FrameMsg>(&bytes);
+            let _ = decode::<PreviewMsg>(&bytes);
+            let _ = decode::<BeliefMsg>(&bytes);
         }
 
         #[test]
@@ -954,12 +1247,19 @@ mod tests {
             check_body_outcome(&b, decode::<ClockQuery>(&b))?;
             let b = with(Kind::ClockReply);
             check_body_outcome(&b, decode::<ClockReply>(&b))?;
+            let b = with(Kind::Preview);
+            check_body_outcome(&b, decode::<PreviewMsg>(&b))?;
+            let b = with(Kind::Belief);
+            check_body_outcome(&b, decode::<BeliefMsg>(&b))?;
         }
 
         #[test]
         fn random_valid_messages_round_trip(
-            e in estimate(), r in rsu(), d in decision(), t in truth(), f in frame()
+            e in estimate(), r in rsu(), d in decision(), t in truth(), f in frame(),
+            p in preview()
         ) {
+            prop_assert_eq!(decode::<PreviewMsg>(&encode(&p)), Ok(p.clone()));
+            prop_assert_eq!(decode::<FrameMsg>(&encode(&p)), Err(DecodeError::WrongKind));
             prop_assert_eq!(decode::<DistanceEstimate>(&encode(&e)), Ok(e));
             prop_assert_eq!(decode::<RsuReading>(&encode(&r)), Ok(r));
             prop_assert_eq!(decode::<DecisionMsg>(&encode(&d)), Ok(d));
@@ -975,8 +1275,9 @@ mod tests {
         #[test]
         fn every_mutation_is_a_valid_message_or_its_named_error(
             e in estimate(), r in rsu(), d in decision(), t in truth(), f in frame(),
-            mu in mutation()
+            p in preview(), mu in mutation()
         ) {
+            check_mutation(&p, &mu)?;
             check_mutation(&e, &mu)?;
             check_mutation(&r, &mu)?;
             check_mutation(&d, &mu)?;

@@ -1,12 +1,15 @@
 //! `sim-bridge view`: the live view of a crossing for Foxglove. A Zenoh
 //! session (a client of the operator station's router, with the operator's
 //! certificate: read-only under the access control) subscribes to the
-//! decisions, estimates, RSU ranges, truth and camera frames, polls the
-//! agents' status, and logs all of it through [`ViewChannels`] to a
-//! Foxglove WebSocket server and, with `--record`, to an MCAP file.
+//! decisions, the wheelchair's belief, estimates, RSU ranges, truth and the
+//! camera nodes' previews,
+//! polls the agents' status, and logs all of it through [`ViewChannels`]
+//! to a Foxglove WebSocket server and, with `--record`, to an MCAP file.
 //!
-//! Camera frames are throttled to `--frame-rate` per camera (the radio
-//! link is not saturated); every other stream goes through at its rate.
+//! Images come from the camera nodes' previews (a few a second, each with
+//! its detection's box), never from the full frame stream, so the radio
+//! link carries only what is shown; `--frame-rate` throttles them further
+//! per camera. Every other stream goes through at its rate.
 //! Payloads that do not decode are counted, never shown as data.
 
 use std::path::PathBuf;
@@ -14,10 +17,12 @@ use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use anyhow::{anyhow, Result};
-use crossing_core::{DangerParams, Source};
+use crossing_core::DangerParams;
 use crossing_net::session::{wall_now, NetArgs};
 use crossing_net::status::query;
-use crossing_wire::wire::{self, DecisionMsg, DistanceEstimate, FrameMsg, RsuReading, TruthSample};
+use crossing_wire::wire::{
+    self, BeliefMsg, DecisionMsg, DistanceEstimate, PreviewMsg, RsuReading, TruthSample,
+};
 use foxglove::messages::log::Level;
 use serde_json::{json, Value};
 
@@ -34,7 +39,7 @@ pub struct ViewArgs {
     /// Port of the Foxglove WebSocket server (0: any free port, printed).
     #[arg(long, default_value_t = 8765)]
     ws_port: u16,
-    /// Camera frames forwarded per camera and second at most (Hz).
+    /// Camera previews shown per camera and second at most (Hz).
     #[arg(long, default_value_t = 5.0)]
     frame_rate: f64,
     /// How often the agents' status is asked for (ms).
@@ -54,10 +59,8 @@ pub struct ViewArgs {
 /// What the subscribers share: the channels and the view's own counters.
 struct State {
     ch: ViewChannels,
-    /// Capture time of the last frame forwarded, per camera.
+    /// Capture time of the last preview shown, per camera.
     last_frame_ns: [Option<i64>; 3],
-    /// Frame size (px) per camera, from the JPEG header of its frames.
-    frame_px: [(f64, f64); 3],
     min_frame_gap_ns: i64,
     /// Verdict and mode of the newest decision, to log their changes.
     shown: Option<(crossing_core::Verdict, crossing_core::policy::Mode)>,
@@ -90,24 +93,20 @@ impl State {
 
     fn on_estimate(&mut self, e: &DistanceEstimate) {
         self.ch.estimate(e);
-        if e.source != Source::Range {
-            let (w, h) = self.frame_px[e.source.index()];
-            self.ch.detection(e, w, h);
-        }
         self.count("estimate");
     }
 
-    fn on_frame(&mut self, f: &FrameMsg) {
-        let i = f.source.index();
-        if let Ok(size) = crossing_wire::jpeg::check_jpeg(&f.jpeg) {
-            self.frame_px[i] = (f64::from(size.width), f64::from(size.height));
-        }
+    fn on_preview(&mut self, p: &PreviewMsg) {
+        let i = p.source.index();
         let due = self.last_frame_ns[i]
-            .is_none_or(|t| f.time_ns < t || f.time_ns - t >= self.min_frame_gap_ns);
+            .is_none_or(|t| p.time_ns < t || p.time_ns - t >= self.min_frame_gap_ns);
         if due {
-            self.last_frame_ns[i] = Some(f.time_ns);
-            self.ch.frame(f);
-            self.count("frame");
+            self.last_frame_ns[i] = Some(p.time_ns);
+            self.ch.preview(p);
+            self.count("preview");
+            if p.detection.is_some() {
+                self.count("preview_with_box");
+            }
         } else {
             self.frames_dropped += 1;
         }
@@ -216,7 +215,6 @@ pub async fn run(a: ViewArgs) -> Result<()> {
     let state: Shared = Arc::new(Mutex::new(State {
         ch: ViewChannels::new(&ctx, a.danger_threshold)?,
         last_frame_ns: [None; 3],
-        frame_px: [(640.0, 480.0); 3],
         min_frame_gap_ns: gap,
         shown: None,
         refused: 0,
@@ -240,6 +238,11 @@ pub async fn run(a: ViewArgs) -> Result<()> {
             s.on_decision(m)
         })
         .await?,
+        subscribe(&session, keys.belief(), &state, |s, b: &BeliefMsg| {
+            s.ch.belief(b);
+            s.count("belief");
+        })
+        .await?,
         subscribe(&session, keys.rsu_estimate(), &state, State::on_estimate).await?,
         subscribe(
             &session,
@@ -261,12 +264,18 @@ pub async fn run(a: ViewArgs) -> Result<()> {
         .await?,
         subscribe(
             &session,
-            keys.wheelchair_camera_frame(),
+            keys.wheelchair_camera_preview(),
             &state,
-            State::on_frame,
+            State::on_preview,
         )
         .await?,
-        subscribe(&session, keys.drone_camera_frame(), &state, State::on_frame).await?,
+        subscribe(
+            &session,
+            keys.drone_camera_preview(),
+            &state,
+            State::on_preview,
+        )
+        .await?,
     ];
     let stop = async {
         match a.duration {

@@ -11,13 +11,14 @@
 //! | topic | schema | from |
 //! |---|---|---|
 //! | `/decision` | `crossing.Decision` (JSON) | `DecisionMsg` / recorded decisions |
+//! | `/belief` | `crossing.Belief` (JSON) | `BeliefMsg` (live only) |
 //! | `/estimate/<source>` | `crossing.Estimate` (JSON) | `DistanceEstimate`, recorded measurements |
 //! | `/rsu/ranges` | `crossing.RsuRanges` (JSON) | `RsuReading` |
 //! | `/truth` | `crossing.Truth` (JSON) | `TruthSample` |
 //! | `/clock/<source>` | `crossing.ClockOffset` (JSON) | the wheelchair's status, recorded offsets |
 //! | `/status/<id>` | `crossing.Status` (JSON) | the agents' status answers |
-//! | `/camera/<robot>/image` | `foxglove.CompressedImage` | `FrameMsg` (throttled) |
-//! | `/camera/<robot>/annotations` | `foxglove.ImageAnnotations` | the camera's estimate |
+//! | `/camera/<robot>/image` | `foxglove.CompressedImage` | the camera node's `PreviewMsg` |
+//! | `/camera/<robot>/annotations` | `foxglove.ImageAnnotations` | the preview's box, distance, confidence |
 //! | `/log` | `foxglove.Log` | the view's events (links, modes, refusals) |
 
 use std::collections::BTreeMap;
@@ -25,7 +26,7 @@ use std::sync::Arc;
 
 use crossing_core::policy::{Decision, Mode};
 use crossing_core::{Source, Verdict};
-use crossing_wire::wire::{DistanceEstimate, FrameMsg, RsuReading, TruthSample};
+use crossing_wire::wire::{BeliefMsg, DistanceEstimate, PreviewMsg, RsuReading, TruthSample};
 use foxglove::messages::{
     log::Level, points_annotation, Color, CompressedImage, ImageAnnotations, Log, Point2,
     PointsAnnotation, TextAnnotation, Timestamp,
@@ -37,6 +38,7 @@ use serde_json::{json, Value};
 pub struct ViewChannels {
     ctx: Arc<Context>,
     decision: Arc<RawChannel>,
+    belief: Arc<RawChannel>,
     estimate: [Arc<RawChannel>; 3],
     rsu: Arc<RawChannel>,
     truth: Arc<RawChannel>,
@@ -138,6 +140,26 @@ fn schema_truth() -> Value {
         "acceleration": {"type": "number"}}, "required": ["time_ns", "distance"]})
 }
 
+fn schema_belief() -> Value {
+    let source = json!({"type": "object", "properties": {
+        "evidence": {"type": "string", "enum": ["none", "car", "clear", "remembered", "lost"]},
+        "nearest_m": num_or_null(),
+        "vetoes": {"type": "boolean"}, "supports": {"type": "boolean"}},
+        "required": ["evidence", "nearest_m", "vetoes", "supports"]});
+    json!({"type": "object", "title": "crossing.Belief", "properties": {
+        "tick": {"type": "integer"},
+        "revision": {"type": "integer"},
+        "time_ns": {"type": "integer"},
+        "nearest_m": {"type": ["number", "null"], "description": "the nearest a car can be, over every source (m)"},
+        "sources": {"type": "object", "properties": {
+            "range": source, "wheelchair_camera": source, "drone_camera": source}},
+        "track": {"type": ["object", "null"], "properties": {
+            "distance": {"type": "number"}, "speed": {"type": "number"},
+            "acceleration": {"type": "number"}}},
+        "published_ns": {"type": "integer"}},
+        "required": ["tick", "revision", "time_ns", "nearest_m", "sources", "track"]})
+}
+
 fn schema_clock() -> Value {
     json!({"type": "object", "title": "crossing.ClockOffset", "properties": {
         "source": {"type": "string"}, "time_ns": {"type": "integer"},
@@ -171,6 +193,7 @@ impl ViewChannels {
         Ok(ViewChannels {
             ctx: ctx.clone(),
             decision: json_ch("/decision", schema_decision())?,
+            belief: json_ch("/belief", schema_belief())?,
             estimate: [
                 est(Source::Range)?,
                 est(Source::WheelchairCamera)?,
@@ -223,6 +246,31 @@ impl ViewChannels {
             "cause": d.cause.map(|c| c.name()),
         });
         Self::put(&self.decision, d.time.0, &v);
+    }
+
+    /// The wheelchair's belief after one tick: per source its evidence and
+    /// the nearest a car can be, their minimum, and the track.
+    pub fn belief(&self, b: &BeliefMsg) {
+        let sources: serde_json::Map<String, Value> = Source::ALL
+            .iter()
+            .map(|s| {
+                let x = &b.sources[s.index()];
+                let v = json!({"evidence": name_of(x.evidence), "nearest_m": x.nearest,
+                    "vetoes": x.vetoes, "supports": x.supports});
+                (s.name().to_owned(), v)
+            })
+            .collect();
+        let nearest = b
+            .sources
+            .iter()
+            .filter_map(|s| s.nearest)
+            .min_by(f64::total_cmp);
+        let track = b
+            .track
+            .map(|(d, v, a)| json!({"distance": d, "speed": v, "acceleration": a}));
+        let v = json!({"tick": b.tick, "revision": b.revision, "time_ns": b.time_ns, "nearest_m": nearest,
+            "sources": sources, "track": track, "published_ns": b.published_ns});
+        Self::put(&self.belief, b.time_ns, &v);
     }
 
     /// One estimate of a source: its measurement fields, plus the rates
@@ -305,73 +353,21 @@ impl ViewChannels {
         }
     }
 
-    /// One camera frame (JPEG) as a compressed image.
-    pub fn frame(&self, f: &FrameMsg) {
-        let Some(i) = camera_slot(f.source) else {
+    /// One camera's preview: its frame as a compressed image and, at the
+    /// same time stamp, the detection's box with its distance and
+    /// confidence (or the clear range of a frame without a car).
+    pub fn preview(&self, p: &PreviewMsg) {
+        let Some(i) = camera_slot(p.source) else {
             return;
         };
         let img = CompressedImage {
-            timestamp: stamp(f.time_ns),
+            timestamp: stamp(p.time_ns),
             frame_id: format!("{}_camera", ROBOTS[i]),
-            data: f.jpeg.clone().into(),
+            data: p.jpeg.clone().into(),
             format: "jpeg".into(),
         };
-        self.image[i].log_with_meta(&img, log_time(f.time_ns));
-    }
-
-    /// A camera's detection drawn on its image (`width_px` wide frames):
-    /// the estimate carries the box's width, not its position, so the box
-    /// is drawn that wide, centred, with the distance and confidence.
-    pub fn detection(&self, e: &DistanceEstimate, frame_width_px: f64, frame_height_px: f64) {
-        let Some(i) = camera_slot(e.source) else {
-            return;
-        };
-        let ts = stamp(e.time_ns);
-        let (w, h) = (frame_width_px, frame_height_px);
-        let mut a = ImageAnnotations::default();
-        let label = match e.detection {
-            Some((bw, conf)) => {
-                let (x0, x1) = (w / 2.0 - f64::from(bw) / 2.0, w / 2.0 + f64::from(bw) / 2.0);
-                let (y0, y1) = (h / 2.0 - f64::from(bw) / 2.0, h / 2.0 + f64::from(bw) / 2.0);
-                a.points.push(PointsAnnotation {
-                    timestamp: ts,
-                    r#type: points_annotation::Type::LineLoop as i32,
-                    points: [(x0, y0), (x1, y0), (x1, y1), (x0, y1)]
-                        .map(|(x, y)| Point2 { x, y })
-                        .to_vec(),
-                    outline_color: Some(Color {
-                        r: 1.0,
-                        g: 0.2,
-                        b: 0.2,
-                        a: 1.0,
-                    }),
-                    thickness: 3.0,
-                    ..Default::default()
-                });
-                format!("car {:.2} m  box {bw:.0} px  conf {conf:.2}", e.distance)
-            }
-            None => format!("{} {:.2} m", name_of(e.observed), e.distance),
-        };
-        a.texts.push(TextAnnotation {
-            timestamp: ts,
-            position: Some(Point2 { x: 10.0, y: 30.0 }),
-            text: label,
-            font_size: 24.0,
-            text_color: Some(Color {
-                r: 1.0,
-                g: 1.0,
-                b: 1.0,
-                a: 1.0,
-            }),
-            background_color: Some(Color {
-                r: 0.0,
-                g: 0.0,
-                b: 0.0,
-                a: 0.6,
-            }),
-            ..Default::default()
-        });
-        self.annotations[i].log_with_meta(&a, log_time(e.time_ns));
+        self.image[i].log_with_meta(&img, log_time(p.time_ns));
+        self.annotations[i].log_with_meta(&annotations(p), log_time(p.time_ns));
     }
 
     /// A line on `/log` at `t_ns`.
@@ -385,6 +381,58 @@ impl ViewChannels {
         };
         self.log.log_with_meta(&l, log_time(t_ns));
     }
+}
+
+/// A preview's box (in the frame's pixels) and its label.
+fn annotations(p: &PreviewMsg) -> ImageAnnotations {
+    let ts = stamp(p.time_ns);
+    let mut a = ImageAnnotations::default();
+    let label = match p.detection {
+        Some(b) => {
+            let (x0, y0) = (f64::from(b.x), f64::from(b.y));
+            let (x1, y1) = (x0 + f64::from(b.w), y0 + f64::from(b.h));
+            a.points.push(PointsAnnotation {
+                timestamp: ts,
+                r#type: points_annotation::Type::LineLoop as i32,
+                points: [(x0, y0), (x1, y0), (x1, y1), (x0, y1)]
+                    .map(|(x, y)| Point2 { x, y })
+                    .to_vec(),
+                outline_color: Some(Color {
+                    r: 1.0,
+                    g: 0.2,
+                    b: 0.2,
+                    a: 1.0,
+                }),
+                thickness: 3.0,
+                ..Default::default()
+            });
+            format!(
+                "car {:.2} m  box {:.0}x{:.0} px  conf {:.2}",
+                p.distance, b.w, b.h, b.confidence
+            )
+        }
+        None => format!("{} {:.2} m", name_of(p.observed), p.distance),
+    };
+    a.texts.push(TextAnnotation {
+        timestamp: ts,
+        position: Some(Point2 { x: 10.0, y: 30.0 }),
+        text: label,
+        font_size: 24.0,
+        text_color: Some(Color {
+            r: 1.0,
+            g: 1.0,
+            b: 1.0,
+            a: 1.0,
+        }),
+        background_color: Some(Color {
+            r: 0.0,
+            g: 0.0,
+            b: 0.0,
+            a: 0.6,
+        }),
+        ..Default::default()
+    });
+    a
 }
 
 /// A clock offset as the view shows it.
@@ -443,6 +491,7 @@ mod tests {
         let fields = |topic: &str| -> Option<Value> {
             let s = match topic {
                 "/decision" => schema_decision(),
+                "/belief" => schema_belief(),
                 "/truth" => schema_truth(),
                 "/rsu/ranges" => schema_rsu(),
                 t if t.starts_with("/estimate/") => schema_estimate(),

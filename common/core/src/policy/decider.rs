@@ -16,6 +16,7 @@ use crate::units::{MetersPerSecond, MetersPerSecond2, Tick, TimeNs, TICK_NS};
 
 use super::config::{ConfigError, PolicyConfig};
 use super::decision::{DeciderCounters, Decision, Mode, WaitCause};
+use super::judge::Judged;
 use super::slot::{Latest, Slot};
 
 /// Per-tick state that a revision recomputes. `clone_from` (the per-tick
@@ -68,6 +69,8 @@ pub struct Decider {
     pub(super) counters: DeciderCounters,
     /// What each source has shown beyond its newest sample.
     pub(super) evidence: Evidence,
+    /// How each source was judged on the newest tick (the belief's terms).
+    pub(super) judged: Judged,
 }
 
 /// A sender's rates are claims: the speed and acceleration judged are never
@@ -105,6 +108,7 @@ impl Decider {
             last: None,
             counters: DeciderCounters::default(),
             evidence: Evidence::default(),
+            judged: Judged::default(),
         }
     }
 

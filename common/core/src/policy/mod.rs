@@ -55,8 +55,11 @@
 //!   in time, veto and support (rules 3 to 7);
 //! * `rules.rs` — one tick, `Decider::compute`, as the sequence of rules:
 //!   the mode and its fusion, the hold and settling (rule 8), the sources
-//!   used, the counters.
+//!   used, the counters;
+//! * `belief.rs` — the newest tick's judgement as a [`Belief`] for
+//!   observers.
 
+mod belief;
 mod config;
 mod decider;
 mod decision;
@@ -67,6 +70,7 @@ mod slot;
 mod tests;
 
 pub use crate::measurement::{Measurement, Observed, Rejection};
+pub use belief::{Belief, BeliefTerm, SourceBelief};
 pub use config::{ConfigError, Deadlines, Degraded, PolicyConfig, SpeedIntervals, SupportAges};
 pub use decider::Decider;
 pub use decision::{last_per_tick, DeciderCounters, Decision, Mode, SourceUse, WaitCause};

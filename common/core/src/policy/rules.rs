@@ -104,6 +104,7 @@ impl Decider {
             cause,
         };
         self.count(revision, mode, &j);
+        self.judged = j;
         self.last = Some(d);
         d
     }

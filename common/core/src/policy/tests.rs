@@ -1348,3 +1348,48 @@ fn a_fusion_of_unknown_danger_starts_no_hold() {
         &ticks[known..]
     );
 }
+
+#[test]
+fn the_belief_names_each_sources_evidence_and_keeps_a_silent_sources_car() {
+    // The camera sees a car at 0.3 m for 1 s, the RSU reads the wall at
+    // 6 m, both drone camera samples clear; then the camera falls silent.
+    let mut d = Decider::new(PolicyConfig::default());
+    assert_eq!(d.belief(), None);
+    let script = |camera_until: i64| {
+        move |t: i64| {
+            let mut v = Vec::new();
+            if t % 100 == 0 {
+                v.push(raw(Source::Range, t as u64, t, 6.0));
+            }
+            if t % 33 == 0 && t <= camera_until {
+                v.push(raw(Source::WheelchairCamera, t as u64, t, 0.3));
+                v.push(clear(Source::DroneCamera, t as u64, t, 5.5));
+            }
+            v
+        }
+    };
+    feed_script(&mut d, 1000, script(1000));
+    let b = d.belief().expect("a belief after a tick");
+    assert_eq!(b.time, d.last_decision().unwrap().time);
+    let cam = b.sources[Source::WheelchairCamera];
+    assert_eq!(cam.evidence, BeliefTerm::Car);
+    assert!(cam.vetoes && !cam.supports);
+    assert!(cam.nearest.is_some_and(|x| x.0 <= 0.3), "{cam:?}");
+    let rsu = b.sources[Source::Range];
+    assert_eq!(rsu.evidence, BeliefTerm::Car);
+    assert!(
+        rsu.nearest.is_some_and(|x| x.0 > 5.0 && x.0 <= 6.0),
+        "{rsu:?}"
+    );
+    assert_eq!(b.sources[Source::DroneCamera].evidence, BeliefTerm::Clear);
+    assert_eq!(b.track, None, "no tracking fusion configured");
+    // 400 ms after the camera's last sample its car is still counted,
+    // nearer by the worst case in time.
+    let mut d2 = Decider::new(PolicyConfig::default());
+    feed_script(&mut d2, 1400, script(1000));
+    let cam = d2.belief().unwrap().sources[Source::WheelchairCamera];
+    assert_eq!(cam.evidence, BeliefTerm::Remembered, "{cam:?}");
+    assert!(cam.vetoes);
+    assert!(cam.nearest.is_some_and(|x| x.0 < 0.3), "{cam:?}");
+    assert_eq!(d2.last_decision().unwrap().verdict, Verdict::Wait);
+}
