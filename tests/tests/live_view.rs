@@ -294,18 +294,22 @@ fn a_foxglove_client_sees_the_decisions_the_wheelchair_recorded() {
     );
 }
 
-/// The wheelchair publishes its belief with its decisions while the view
-/// subscribes: most ticks have one, and each agrees with the decision of
-/// its tick and revision: a source that vetoes means WAIT, a CROSS rests
+/// The wheelchair publishes its belief while the view subscribes, ten a
+/// second and at every change of verdict, and each agrees with the
+/// decision of its tick and revision: a source that vetoes means WAIT, a CROSS rests
 /// on a source that supports it, and the nearest distance is the sources'
 /// minimum.
 fn assert_beliefs_agree_with_decisions(beliefs: &[Value], decisions: &[Value]) {
     let key = |v: &Value| (v["tick"].as_i64().unwrap(), v["revision"].as_u64().unwrap());
     let by_key: BTreeMap<(i64, u64), &Value> = decisions.iter().map(|d| (key(d), d)).collect();
     let ticks = decisions.iter().filter(|d| d["revision"] == 0).count();
+    let changes = decisions
+        .windows(2)
+        .filter(|w| w[0]["verdict"] != w[1]["verdict"])
+        .count();
     assert!(
-        beliefs.len() * 10 >= ticks * 8,
-        "{} beliefs for {ticks} ticks",
+        beliefs.len() * 100 >= ticks * 8 && beliefs.len() <= ticks / 10 + changes + 5,
+        "{} beliefs for {ticks} ticks and {changes} changes of verdict",
         beliefs.len()
     );
     let (mut vetoed, mut supported) = (0, 0);

@@ -2,7 +2,8 @@
 //! hand every input to the [`AgentCore`] under one lock; the core's
 //! decisions are published and, with every input event, queued for the
 //! recorder thread. While someone subscribes to the belief key, the
-//! decider's belief after each tick is published too.
+//! decider's belief is published too, ten times a second and whenever the
+//! verdict changes.
 //!
 //! The recordings (`inputs/` and `decisions/` under `--record`) are bounded
 //! ([`crossing_record::segments`]: rotated, compressed, retention limit from the
@@ -20,7 +21,7 @@ use anyhow::{anyhow, Context, Result};
 use crossing_core::clock_offset::{Exchange, WINDOW};
 use crossing_core::policy::{Belief, Decision};
 use crossing_core::units::TICK_NS;
-use crossing_core::Source;
+use crossing_core::{Source, Verdict};
 use crossing_net::process::{
     declare_status, declare_token, write_json_atomic, Lifetime, Notifier, Wake,
 };
@@ -139,6 +140,12 @@ struct Live {
     /// The belief's publisher, and whether a subscriber matches it now.
     belief: zenoh::pubsub::Publisher<'static>,
     belief_watched: Arc<AtomicBool>,
+    /// A belief is due: a tick of the belief's grid began, or the verdict
+    /// changed since the last belief sent.
+    belief_due: bool,
+    /// The verdict of the newest decision, and of the last belief sent.
+    verdict: Option<Verdict>,
+    belief_verdict: Option<Verdict>,
     inputs: Option<StreamRecorder<InputEvent>>,
     decisions: Option<StreamRecorder<Decision>>,
     /// The tick's decision so far: only the last of each tick is recorded.
@@ -187,8 +194,15 @@ impl Live {
     }
 }
 
+/// Beliefs are sent every this many ticks (10 a second), and whenever the
+/// verdict changes: an observer's plot, not a control loop.
+const BELIEF_EVERY_TICKS: i64 = 10;
+
 impl Outputs for Live {
     fn decision(&mut self, d: &Decision) {
+        self.verdict = Some(d.verdict);
+        self.belief_due |= (d.revision == 0 && d.tick.0 % BELIEF_EVERY_TICKS == 0)
+            || self.belief_verdict != self.verdict;
         let msg = DecisionMsg::new(d, wall_now().0);
         match self.publisher.put(wire::encode(&msg)).wait() {
             Ok(()) => self.published += 1,
@@ -210,9 +224,11 @@ impl Outputs for Live {
         }
     }
     fn wants_belief(&self) -> bool {
-        self.belief_watched.load(Ordering::Relaxed)
+        self.belief_due && self.belief_watched.load(Ordering::Relaxed)
     }
     fn belief(&mut self, b: &Belief) {
+        self.belief_due = false;
+        self.belief_verdict = self.verdict;
         let msg = BeliefMsg::new(b, wall_now().0);
         if let Err(e) = self.belief.put(wire::encode(&msg)).wait() {
             self.publish_errors += 1;
@@ -320,6 +336,9 @@ async fn start_agent(
             publisher,
             belief,
             belief_watched,
+            belief_due: false,
+            verdict: None,
+            belief_verdict: None,
             inputs: Some(inputs_rec),
             decisions: Some(decisions_rec),
             pending: None,

@@ -75,8 +75,8 @@ impl Keys {
     pub fn decision(&self) -> String {
         self.k("wheelchair/decision")
     }
-    /// Wheelchair -> observers: [`crate::wire::BeliefMsg`], after each
-    /// tick's first decision while someone subscribes.
+    /// Wheelchair -> observers: [`crate::wire::BeliefMsg`], 10 Hz and at
+    /// every change of verdict while someone subscribes.
     pub fn belief(&self) -> String {
         self.k("wheelchair/belief")
     }

@@ -348,7 +348,8 @@ pub struct SourceBeliefMsg {
 
 /// What the wheelchair's decider held about the road when it made one
 /// decision ([`crossing_core::policy::Belief`]), for observers: published
-/// after the decisions of each event while someone subscribes.
+/// ten times a second and at every change of verdict while someone
+/// subscribes.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct BeliefMsg {
     /// The decision's tick index (10 ms grid), as in its `DecisionMsg`.
