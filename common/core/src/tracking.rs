@@ -545,13 +545,16 @@ struct Entry {
 ///
 /// Cloned (and compared) by hand: only the `len` valid history entries
 /// are copied, and `clone_from` copies into place; the decider copies the
-/// committed filter into the tick it computes on every event.
+/// committed filter into the tick it computes on every event. The history
+/// is a ring, so a sample in order is appended without moving the others.
 #[derive(Debug)]
 pub struct Tracker {
     cfg: TrackingConfig,
     filter: Option<Filter>,
-    /// Accepted measurements in time order, oldest first; `len` valid.
+    /// Accepted measurements in time order, oldest first, as a ring: the
+    /// `i`-th is `history[(head + i) % HISTORY]`; `len` valid.
     history: [Entry; HISTORY],
+    head: usize,
     len: usize,
     trust: PerSource<SourceTrust>,
     counters: TrackCounters,
@@ -579,6 +582,7 @@ impl Clone for Tracker {
             cfg,
             filter,
             history,
+            head,
             len,
             trust,
             counters,
@@ -590,8 +594,14 @@ impl Clone for Tracker {
         } = src;
         self.cfg = *cfg;
         self.filter = *filter;
-        // Entries past `len` are never read.
-        self.history[..*len].copy_from_slice(&history[..*len]);
+        // Entries outside the valid run are never read.
+        let (first, wrapped) = (
+            (*head + *len).min(HISTORY),
+            (*head + *len).saturating_sub(HISTORY),
+        );
+        self.history[*head..first].copy_from_slice(&history[*head..first]);
+        self.history[..wrapped].copy_from_slice(&history[..wrapped]);
+        self.head = *head;
         self.len = *len;
         self.trust = *trust;
         self.counters = *counters;
@@ -609,7 +619,7 @@ impl PartialEq for Tracker {
         self.cfg == o.cfg
             && self.filter == o.filter
             && self.len == o.len
-            && self.history[..self.len] == o.history[..o.len]
+            && (0..self.len).all(|i| self.entry(i) == o.entry(i))
             && self.trust == o.trust
             && self.counters == o.counters
             && self.gated_in_a_row == o.gated_in_a_row
@@ -633,6 +643,7 @@ impl Tracker {
                 r: 0.0,
                 source: Source::Range,
             }; HISTORY],
+            head: 0,
             len: 0,
             trust: PerSource::default(),
             counters: TrackCounters::default(),
@@ -760,15 +771,14 @@ impl Tracker {
         let (base, at) = if !late {
             (f, self.len)
         } else {
-            let i = self.history[..self.len]
-                .iter()
-                .position(|e| e.time > t)
+            let i = (0..self.len)
+                .find(|&i| self.entry(i).time > t)
                 .unwrap_or(self.len);
-            if i == self.len || self.history[i].before.t > t {
+            if i == self.len || self.entry(i).before.t > t {
                 self.counters.too_late[s] += 1;
                 return Err(TrackError::TooLate);
             }
-            (self.history[i].before, i)
+            (self.entry(i).before, i)
         };
         let cfg = self.cfg;
         let model = Model::of(s, &cfg);
@@ -819,7 +829,8 @@ impl Tracker {
         };
         g.update(z, r, model);
         // Re-apply the newer samples after the late one.
-        for e in self.history[at..self.len].iter_mut() {
+        for i in at..self.len {
+            let e = &mut self.history[(self.head + i) % HISTORY];
             e.before = g;
             g = g.predicted(e.time, &cfg);
             g.update(e.z, e.r, Model::of(e.source, &cfg));
@@ -843,16 +854,24 @@ impl Tracker {
         self.run_trusted = SourceSet::EMPTY;
     }
 
-    /// Inserts `e` at position `at`, dropping the oldest entry when full.
+    /// The `i`-th oldest entry of the history.
+    fn entry(&self, i: usize) -> &Entry {
+        &self.history[(self.head + i) % HISTORY]
+    }
+
+    /// Inserts `e` at position `at`, dropping the oldest entry when full;
+    /// the entries after `at` move up by one (none for a sample in order).
     fn insert(&mut self, at: usize, e: Entry) {
         let mut at = at;
         if self.len == HISTORY {
-            self.history.copy_within(1..HISTORY, 0);
+            self.head = (self.head + 1) % HISTORY;
             self.len -= 1;
             at = at.saturating_sub(1);
         }
-        self.history.copy_within(at..self.len, at + 1);
-        self.history[at] = e;
+        for i in (at..self.len).rev() {
+            self.history[(self.head + i + 1) % HISTORY] = *self.entry(i);
+        }
+        self.history[(self.head + at) % HISTORY] = e;
         self.len += 1;
     }
 
