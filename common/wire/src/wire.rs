@@ -835,12 +835,18 @@ mod tests {
             track: None,
             published_ns: 1,
         };
-        let mut expect = vec![WIRE_VERSION, 9, 4, 1, 0x80, 0xb4, 0x89, 0x13];
-        expect.extend([1, 1]);
-        expect.extend(1.0f64.to_le_bytes());
-        expect.extend([0, 1, 0, 0, 0, 0, 4, 1]);
-        expect.extend(0.0f64.to_le_bytes());
-        expect.extend([1, 0, 0, 2]);
+        // docs/wire.md's worked example, by hand.
+        let expect: Vec<u8> = [
+            &[0x03, 0x09][..],                           // version 3, kind 9
+            &[0x04, 0x01, 0x80, 0xB4, 0x89, 0x13],       // tick 2, revision 1, time_ns
+            &[0x01, 0x01, 0, 0, 0, 0, 0, 0, 0xF0, 0x3F], // car, Some(1.0)
+            &[0x00, 0x01],                               // no veto, supports
+            &[0x00, 0x00, 0x00, 0x00],                   // none
+            &[0x04, 0x01, 0, 0, 0, 0, 0, 0, 0, 0],       // lost, Some(0.0)
+            &[0x01, 0x00],                               // vetoes
+            &[0x00, 0x02],                               // no track, published_ns 1
+        ]
+        .concat();
         assert_eq!(encode(&m), expect);
         assert_eq!(decode::<BeliefMsg>(&expect), Ok(m));
         let refused = |m: BeliefMsg| decode::<BeliefMsg>(&encode(&m));
