@@ -18,8 +18,12 @@ const DRONE_DEADLINE_NS: i64 = 100_000_000;
 const TICK_NS: i64 = 10_000_000;
 
 /// Wall time of instant `t_s` of the recorded run, from replay's start line.
+/// The wall-clock instant (ns) at which the replay that printed `start`
+/// publishes the recorded run's instant `t_s`, at its `speed`.
 fn wall_of(start: &serde_json::Value, t_s: f64) -> i64 {
-    start["base_ns"].as_i64().unwrap() + (t_s * 1e9).round() as i64
+    let first = start["first_sample_s"].as_f64().unwrap();
+    let speed = start["speed"].as_f64().unwrap();
+    start["base_ns"].as_i64().unwrap() + ((first + (t_s - first) / speed) * 1e9).round() as i64
 }
 
 fn assert_offline_equal(rec: &Recording) -> serde_json::Value {
@@ -146,7 +150,10 @@ fn drone_restarted_resumes_full_fusion() {
     let Some(csv) = dataset_path() else { return };
     let _g = serial();
     let mut rig = Rig::start("restart", &[]).unwrap();
-    let mut sb = rig.replay(&csv, &[]).unwrap();
+    // At half speed, so that the restarted drone (its start and the feed's
+    // reconnection to it take a few hundred ms) has over two seconds of
+    // the recorded drone camera left to deliver.
+    let mut sb = rig.replay(&csv, &["--speed", "0.5"]).unwrap();
     let start = sb
         .wait_json("replay_start", Duration::from_secs(10))
         .unwrap();
