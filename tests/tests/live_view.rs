@@ -774,10 +774,29 @@ fn the_view_through_the_router_under_mutual_tls_gets_every_channel() {
         );
     }
     assert!(per_topic["/decision"] > 300, "{per_topic:?}");
-    // The previews come at the nodes' rate (4 a second per camera over a
-    // run of about 20 s), not the frames' 10; some show a car's box.
-    let previews = end["forwarded"]["preview"].as_u64().unwrap_or(0);
-    assert!((20..=2 * 4 * 30).contains(&previews), "{end}");
+    // Each node sends previews at its rate, 4 a second, not the frames'
+    // 10 (its status, written on stopping); the view shows what they
+    // sent, some with a car's box.
+    let mut sent = 0;
+    for id in ["wheelchair-camera", "drone-camera"] {
+        let path = rig.dir.join(id).join("status.json");
+        let st: Value = serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
+        let (frames, previews) = (
+            st["camera"]["frames"].as_u64().unwrap(),
+            st["previews_published"].as_u64().unwrap(),
+        );
+        assert!(frames >= 30, "{id}: {st}");
+        assert!(
+            previews * 10 >= frames * 3 && previews * 10 <= frames * 4 + 10,
+            "{id}: {previews} previews of {frames} frames at 10 frames/s and 4 previews/s"
+        );
+        sent += previews;
+    }
+    let shown = end["forwarded"]["preview"].as_u64().unwrap_or(0);
+    assert!(
+        shown > 0 && shown <= sent,
+        "{shown} shown of {sent} sent: {end}"
+    );
     assert!(
         end["forwarded"]["preview_with_box"].as_u64().unwrap_or(0) > 0,
         "{end}"

@@ -143,8 +143,7 @@ struct Live {
     /// A belief is due: a tick of the belief's grid began, or the verdict
     /// changed since the last belief sent.
     belief_due: bool,
-    /// The verdict of the newest decision, and of the last belief sent.
-    verdict: Option<Verdict>,
+    /// The verdict of the decision behind the last belief sent.
     belief_verdict: Option<Verdict>,
     inputs: Option<StreamRecorder<InputEvent>>,
     decisions: Option<StreamRecorder<Decision>>,
@@ -200,9 +199,8 @@ const BELIEF_EVERY_TICKS: i64 = 10;
 
 impl Outputs for Live {
     fn decision(&mut self, d: &Decision) {
-        self.verdict = Some(d.verdict);
         self.belief_due |= (d.revision == 0 && d.tick.0 % BELIEF_EVERY_TICKS == 0)
-            || self.belief_verdict != self.verdict;
+            || self.belief_verdict != Some(d.verdict);
         let msg = DecisionMsg::new(d, wall_now().0);
         match self.publisher.put(wire::encode(&msg)).wait() {
             Ok(()) => self.published += 1,
@@ -228,7 +226,8 @@ impl Outputs for Live {
     }
     fn belief(&mut self, b: &Belief) {
         self.belief_due = false;
-        self.belief_verdict = self.verdict;
+        // `pending` is the newest decision, the one the belief stands behind.
+        self.belief_verdict = self.pending.map(|p| p.verdict);
         let msg = BeliefMsg::new(b, wall_now().0);
         if let Err(e) = self.belief.put(wire::encode(&msg)).wait() {
             self.publish_errors += 1;
@@ -337,7 +336,6 @@ async fn start_agent(
             belief,
             belief_watched,
             belief_due: false,
-            verdict: None,
             belief_verdict: None,
             inputs: Some(inputs_rec),
             decisions: Some(decisions_rec),

@@ -830,7 +830,7 @@ impl Tracker {
         g.update(z, r, model);
         // Re-apply the newer samples after the late one.
         for i in at..self.len {
-            let e = &mut self.history[(self.head + i) % HISTORY];
+            let e = self.entry_mut(i);
             e.before = g;
             g = g.predicted(e.time, &cfg);
             g.update(e.z, e.r, Model::of(e.source, &cfg));
@@ -857,6 +857,10 @@ impl Tracker {
     /// The `i`-th oldest entry of the history.
     fn entry(&self, i: usize) -> &Entry {
         &self.history[(self.head + i) % HISTORY]
+    }
+
+    fn entry_mut(&mut self, i: usize) -> &mut Entry {
+        &mut self.history[(self.head + i) % HISTORY]
     }
 
     /// Inserts `e` at position `at`, dropping the oldest entry when full;

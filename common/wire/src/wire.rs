@@ -515,8 +515,10 @@ pub struct PreviewMsg {
 impl Message for PreviewMsg {
     const KIND: Kind = Kind::Preview;
     const MAX_BYTES: usize = MAX_FRAME_BYTES + 64;
-    /// A JPEG as for [`FrameMsg`]; a car has a valid box, a clear frame none.
+    /// From a camera; a JPEG as for [`FrameMsg`]; a car has a valid box,
+    /// a clear frame none.
     fn validate(&self) -> Result<(), DecodeError> {
+        check(self.source != Source::Range)?;
         check(distance_ok(self.distance))?;
         check(match (self.observed, &self.detection) {
             (Observed::Car, Some(b)) => b.valid(),
@@ -798,6 +800,11 @@ mod tests {
         ] {
             assert_eq!(refused(bad_box(broken)), Err(DecodeError::BadValue));
         }
+        let from_the_rsu = PreviewMsg {
+            source: Source::Range,
+            ..car.clone()
+        };
+        assert_eq!(refused(from_the_rsu), Err(DecodeError::BadValue));
         let not_jpeg = PreviewMsg {
             jpeg: vec![1, 2, 3],
             ..car
@@ -1080,7 +1087,11 @@ mod tests {
             });
         (frame(), proptest::option::of(bbox), 0.0..50.0f64).prop_map(|(f, detection, distance)| {
             PreviewMsg {
-                source: f.source,
+                source: if f.source == Source::Range {
+                    Source::DroneCamera
+                } else {
+                    f.source
+                },
                 seq: f.seq,
                 time_ns: f.time_ns,
                 observed: if detection.is_some() {

@@ -66,19 +66,14 @@ impl Decider {
     pub fn belief(&self) -> Option<Belief> {
         let d = self.last?;
         let j = &self.judged;
-        let v = self.cfg.worst_case_speed;
         let sources = PerSource(Source::ALL.map(|s| {
-            let remembered = self.evidence.unanswered(s, j.fresh);
-            let lost = self.evidence.lost(s);
             let (evidence, nearest) = if j.unanswered.contains(s) {
-                let is_lost = j.lost.contains(s);
-                let placed = if is_lost { lost } else { remembered };
-                let term = if is_lost {
+                let term = if j.lost.contains(s) {
                     BeliefTerm::Lost
                 } else {
                     BeliefTerm::Remembered
                 };
-                (term, placed.map(|p| Meters(p.worst_at(d.time, v))))
+                (term, j.unanswered_at[s].map(Meters))
             } else if j.fresh.contains(s) {
                 let term = match (j.clear.contains(s), j.vetoes.contains(s)) {
                     (false, _) => BeliefTerm::Car,

@@ -45,6 +45,9 @@ pub(super) struct Judged {
     /// Of those, the sources whose dangerous car is one they lost from
     /// their field rather than one they last saw before falling silent.
     pub(super) lost: SourceSet,
+    /// Per unanswered source: where that car may be at the tick (m), at
+    /// the worst case in time.
+    pub(super) unanswered_at: PerSource<Option<f64>>,
 }
 
 impl Judged {
@@ -142,10 +145,11 @@ impl Decider {
             self.judge_fresh(s, &l, time, age, &mut j);
         }
         for s in Source::ALL {
-            if let Some(lost) = self.unanswered_vetoes(s, time, j.fresh) {
+            if let Some((lost, at)) = self.unanswered_vetoes(s, time, j.fresh) {
                 j.vetoes = j.vetoes.with(s);
                 j.aged_vetoes = j.aged_vetoes.with(s);
                 j.unanswered = j.unanswered.with(s);
+                j.unanswered_at[s] = Some(at);
                 if lost {
                     j.lost = j.lost.with(s);
                 }
@@ -218,8 +222,9 @@ impl Decider {
     /// Rule 6a: a silent source's last car, moved towards the wheelchair at
     /// the worst-case speed since, vetoes while no source that agreed with
     /// it reports (a car seen does not vanish with its sensor). Returns
-    /// whether the vetoing car is one the source lost, or `None` for no veto.
-    fn unanswered_vetoes(&self, s: Source, time: TimeNs, fresh: SourceSet) -> Option<bool> {
+    /// whether the vetoing car is one the source lost and where it may be
+    /// (m), or `None` for no veto.
+    fn unanswered_vetoes(&self, s: Source, time: TimeNs, fresh: SourceSet) -> Option<(bool, f64)> {
         let lost = self.evidence.lost(s);
         let unanswered = self.evidence.unanswered(s, fresh);
         let (placed, is_lost) = match (unanswered, lost) {
@@ -239,7 +244,7 @@ impl Decider {
             speed: MetersPerSecond(v),
             acceleration: MetersPerSecond2(0.0),
         };
-        vetoes(&self.cfg.danger, &judged, true).then_some(is_lost)
+        vetoes(&self.cfg.danger, &judged, true).then_some((is_lost, judged.distance.0))
     }
 
     /// Rule 7, the support of one source that does not veto: a local source
