@@ -3,7 +3,7 @@
 # cmake builds Cyclone DDS inside zenoh-plugin-ros2dds's cyclors).
 # Idempotent; skips apt when everything is already there.
 set -euo pipefail
-pkgs=(libopencv-dev clang libclang-dev cmake pkg-config nftables iproute2 iptables fonts-dejavu-core python3-pip systemd zstd)
+pkgs=(libopencv-dev libturbojpeg0-dev clang libclang-dev cmake pkg-config nftables iproute2 iptables fonts-dejavu-core python3-pip systemd zstd)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

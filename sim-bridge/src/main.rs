@@ -4,8 +4,10 @@
 //! This file only parses the command line and dispatches to the library.
 
 use clap::{Parser, Subcommand};
-use sim_bridge::feed::{hostile, inject, render, replay, simulate};
-use sim_bridge::lab::{faultlab, filtered_fusion, frame_latency, fuzz_safety, latency, safety};
+use sim_bridge::feed::{frames, hostile, inject, render, replay, simulate};
+use sim_bridge::lab::{
+    calibrate, faultlab, filtered_fusion, frame_latency, fuzz_safety, latency, safety,
+};
 use sim_bridge::observe::{record, router, status, view};
 use sim_bridge::ros2::{bag, bridge, to_mcap};
 
@@ -37,6 +39,10 @@ enum Command {
     Simulate(simulate::Args),
     /// Render camera frames of a run or scenario: publish them on Zenoh or write an MP4.
     Render(render::Args),
+    /// Publish a video, an image directory or a camera device as JPEG frames on a robot's frame key.
+    Frames(frames::FramesArgs),
+    /// Fit a camera's focal length: from box-width/distance pairs, or from frames and their true distances.
+    Calibrate(calibrate::CalibrateArgs),
     /// Detection rate and distance error of the marker detector under each filter and level.
     Robustness(render::RobustnessArgs),
     /// RMSE and unsafe CROSS of distance and tracking fusion with the cameras re-measured under each filter.
@@ -81,6 +87,8 @@ fn main() -> anyhow::Result<()> {
         Command::FrameLatency(a) => rt.block_on(frame_latency::run(a)),
         Command::Simulate(a) => rt.block_on(simulate::run(a)),
         Command::Render(a) => rt.block_on(render::run(a)),
+        Command::Frames(a) => rt.block_on(frames::run(a)),
+        Command::Calibrate(a) => calibrate::calibrate_command(&a),
         Command::Robustness(a) => render::robustness(a),
         Command::FilteredFusion(a) => filtered_fusion::run(a),
         Command::Status(a) => rt.block_on(status::run(a)),

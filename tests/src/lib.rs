@@ -331,3 +331,36 @@ pub fn assert_evaluate_plots(csv: &Path, label: &str, figures: &[&str]) {
     }
     let _ = std::fs::remove_dir_all(dir);
 }
+
+/// Plays `camera` (`video:PATH` or `images:DIR`) through `sim-bridge
+/// frames` as `robot`'s frames to the node listening on `connect`, to its
+/// end (bounded by `timeout`); returns the `frames_end` counts and whether
+/// the command succeeded.
+pub fn play_frames(
+    dir: &Path,
+    name: &str,
+    robot: &str,
+    camera: &str,
+    connect: &str,
+    prefix: &str,
+    timeout: Duration,
+) -> (serde_json::Value, bool) {
+    let a = strings(&[
+        "frames",
+        "--robot",
+        robot,
+        "--camera",
+        camera,
+        "--connect",
+        connect,
+        "--prefix",
+        prefix,
+    ]);
+    let mut p = Proc::start(name, &bin("sim-bridge"), &a, dir).expect("starting sim-bridge frames");
+    let end = p.wait_json("frames_end", timeout).expect("frames_end");
+    let ok = p
+        .wait_exit(Duration::from_secs(10))
+        .expect("sim-bridge frames exits")
+        .success();
+    (end["counts"].clone(), ok)
+}

@@ -1,6 +1,7 @@
 //! Clear observations end to end, on real pixels: `sim-bridge render`
 //! writes frames of an empty road (the car far outside the view) and of a
-//! car close ahead, the real `crossing-camera` runs OpenCV on them, and its
+//! car close ahead, `sim-bridge frames` plays them to the real
+//! `crossing-camera`, which runs OpenCV on them, and its
 //! `--dump` file shows what it published: a clear observation at the
 //! camera's clear range for each frame without a detection, a car for each
 //! frame with one (docs/safety.md rule 6a).
@@ -10,7 +11,7 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use crossing_tests::rig::Endpoints;
-use crossing_tests::{bin, serial, strings, temp_dir, wait_until, Proc};
+use crossing_tests::{bin, play_frames, serial, strings, temp_dir, wait_until, Proc};
 use serde_json::Value;
 
 /// The renderer's default camera (1280 px, 120°): `W · f / min_box_px`
@@ -51,25 +52,46 @@ fn render(dir: &Path, name: &str, camera: &str, extra: &[&str]) -> (String, Path
     )
 }
 
-/// Runs `crossing-camera --robot ROBOT` on `video` to its end; returns its
-/// final status and the dump's lines.
+/// Runs `crossing-camera --robot ROBOT` on `video` (played by `sim-bridge
+/// frames`) to its end; returns its final status and the dump's lines.
 fn run_camera(dir: &Path, name: &str, robot: &str, video: &str) -> (Value, Vec<Value>) {
     let ep = Endpoints::new(name);
     let dump = dir.join(format!("{name}.jsonl"));
     let record = dir.join(name);
     let mut a = strings(&["run", "--robot", robot, "--listen", &ep.drone]);
-    a.extend(strings(&["--prefix", &ep.prefix, "--camera"]));
-    a.push(format!("video:{video}"));
+    a.extend(strings(&["--prefix", &ep.prefix, "--camera", "zenoh"]));
     a.extend(["--dump".into(), dump.display().to_string()]);
     a.extend(["--record".into(), record.display().to_string()]);
     let mut p = Proc::start(name, &bin("crossing-camera"), &a, dir).unwrap();
+    let camera = format!("video:{video}");
+    let (played, ok) = play_frames(
+        dir,
+        &format!("{name}-frames"),
+        robot,
+        &camera,
+        &ep.drone,
+        &ep.prefix,
+        Duration::from_secs(60),
+    );
+    assert!(ok && played["errors"] == 0, "{played}");
+    let sent = played["sent"].as_u64().unwrap();
     let status = record.join("status.json");
-    let ended = wait_until(Duration::from_secs(60), || {
-        read_json(&status).is_some_and(|v| v["camera"]["ended"] == true)
+    let seen = wait_until(Duration::from_secs(20), || {
+        read_json(&status).is_some_and(|v| {
+            v["camera"]["frames"].as_u64().unwrap_or(0)
+                + v["camera"]["dropped"].as_u64().unwrap_or(0)
+                >= sent
+        })
     });
-    assert!(ended, "{name} did not finish: {:?}", read_json(&status));
+    assert!(
+        seen,
+        "{name} did not see all {sent} frames: {:?}",
+        read_json(&status)
+    );
     p.stop(Duration::from_secs(10)).unwrap();
-    (read_json(&status).unwrap(), read_lines(&dump))
+    let st = read_json(&status).unwrap();
+    assert_eq!(st["camera"]["dropped"], 0, "{st}");
+    (st, read_lines(&dump))
 }
 
 /// The `frame,distance_m` truth CSV as frame -> true distance.

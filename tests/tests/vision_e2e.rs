@@ -1,5 +1,6 @@
 //! Camera-derived distances end to end, on real pixels: `sim-bridge render`
-//! makes the frames (MP4 or JPEG over Zenoh), the real `crossing-camera`
+//! makes the frames (an MP4 that `sim-bridge frames` plays, or JPEG over
+//! Zenoh directly), the real `crossing-camera`
 //! nodes run OpenCV on them and publish estimates to the real `drone` and
 //! `wheelchair` agents, and the results are read back from the nodes'
 //! `--dump` files and the agents' recordings. Each test has its own ports and
@@ -15,7 +16,7 @@ use std::time::Duration;
 use crossing_core::policy::{Mode, Observed, PolicyConfig};
 use crossing_core::Source;
 use crossing_tests::rig::{Endpoints, Recording};
-use crossing_tests::{bin, dataset_path, serial, strings, temp_dir, wait_until, Proc};
+use crossing_tests::{bin, dataset_path, play_frames, serial, strings, temp_dir, wait_until, Proc};
 use serde_json::Value;
 
 fn read_json(p: &Path) -> Option<Value> {
@@ -103,19 +104,27 @@ fn mp4_read_back_equals_zenoh_frames() {
     let n_frames = file["frames"].as_u64().unwrap();
     assert!(n_frames > 100, "{written}");
 
-    // Read back from the file.
-    let mut d1 = drone(
-        "drone-mp4",
+    // Read back from the file by `sim-bridge frames`.
+    let mut d1 = drone("drone-mp4", &ep.drone, &ep.prefix, "zenoh", &dir);
+    let (played, ok) = play_frames(
+        &dir,
+        "frames-mp4",
+        "drone",
+        &format!("video:{video}"),
         &ep.drone,
         &ep.prefix,
-        &format!("video:{video}"),
-        &dir,
+        Duration::from_secs(60),
     );
-    let st1 = wait_status(&dir.join("drone-mp4"), Duration::from_secs(40), |v| {
-        v["camera"]["ended"] == true
+    assert!(ok, "sim-bridge frames failed: {played}");
+    assert_eq!(played["sent"].as_u64(), Some(n_frames), "{played}");
+    assert_eq!(played["errors"], 0, "{played}");
+    let st1 = wait_status(&dir.join("drone-mp4"), Duration::from_secs(20), |v| {
+        v["camera"]["frames"].as_u64().unwrap_or(0) + v["camera"]["dropped"].as_u64().unwrap_or(0)
+            >= n_frames
     });
     d1.stop(Duration::from_secs(10)).unwrap();
     let st1 = read_json(&dir.join("drone-mp4/status.json")).unwrap_or(st1);
+    assert_eq!(st1["camera"]["dropped"], 0, "no frame dropped: {st1}");
 
     // The same frames, live over Zenoh.
     let mut d2 = drone("drone-zenoh", &ep.wheelchair, &ep.prefix, "zenoh", &dir);
@@ -181,7 +190,7 @@ fn mp4_read_back_equals_zenoh_frames() {
     assert!(mean_rel < 0.01, "mean distance difference {mean_rel}");
 
     // The same video calibrates the renderer's focal length back.
-    let out = Command::new(bin("crossing-camera"))
+    let out = Command::new(bin("sim-bridge"))
         .args(["calibrate", "--json", "--frames"])
         .arg(format!("video:{video}"))
         .arg("--truth")
@@ -399,8 +408,8 @@ fn calibrate(bin_name: &str, csv: &PathBuf) -> std::process::Output {
         .unwrap()
 }
 
-/// `crossing-camera calibrate` recovers a known focal length from a
-/// generated CSV, and names the line of a bad row.
+/// `sim-bridge calibrate` recovers a known focal length from a generated
+/// CSV, and names the line of a bad row.
 #[test]
 fn calibrate_recovers_a_known_focal_length() {
     let dir = temp_dir("vision-calibrate");
@@ -415,7 +424,7 @@ fn calibrate_recovers_a_known_focal_length() {
     let csv = dir.join("pairs.csv");
     std::fs::write(&csv, &text).unwrap();
     {
-        let b = "crossing-camera";
+        let b = "sim-bridge";
         let out = calibrate(b, &csv);
         assert!(
             out.status.success(),
@@ -431,16 +440,16 @@ fn calibrate_recovers_a_known_focal_length() {
     }
     let bad = dir.join("bad.csv");
     std::fs::write(&bad, "box_width_px,distance_m\n100,1.0\n120,0.9\n-5,2\n").unwrap();
-    let out = calibrate("crossing-camera", &bad);
+    let out = calibrate("sim-bridge", &bad);
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("line 4"), "{err}");
 }
 
-/// Unreadable frames are counted, never fatal: the camera node keeps
-/// running and reports them and the end of its source in its status.
+/// Unreadable images are counted, never fatal: `sim-bridge frames` skips
+/// them, reports them at the end of its source and exits cleanly.
 #[test]
-fn unreadable_frames_are_counted_not_fatal() {
+fn unreadable_images_are_counted_not_fatal() {
     let _g = serial();
     let dir = temp_dir("vision-bad-frames");
     let imgs = dir.join("imgs");
@@ -450,15 +459,46 @@ fn unreadable_frames_are_counted_not_fatal() {
     std::fs::write(imgs.join("notes.txt"), b"ignored").unwrap();
     let ep = Endpoints::new("vision-bad-frames");
     let camera = format!("images:{}", imgs.display());
-    let mut d = drone("drone", &ep.drone, &ep.prefix, &camera, &dir);
-    let st = wait_status(&dir.join("drone"), Duration::from_secs(20), |v| {
-        v["camera"]["ended"] == true
-    });
-    assert!(d.alive(), "the camera node survived unreadable frames");
+    let mut d = drone("drone", &ep.drone, &ep.prefix, "zenoh", &dir);
+    let (played, ok) = play_frames(
+        &dir,
+        "frames",
+        "drone",
+        &camera,
+        &ep.drone,
+        &ep.prefix,
+        Duration::from_secs(20),
+    );
+    assert!(
+        ok,
+        "sim-bridge frames failed on unreadable images: {played}"
+    );
+    assert_eq!(played["errors"], 2, "{played}");
+    assert_eq!(played["sent"], 0, "{played}");
+    assert!(d.alive(), "the camera node is up");
     d.stop(Duration::from_secs(10)).unwrap();
-    assert_eq!(st["camera"]["errors"], 2, "{st}");
-    assert_eq!(st["camera"]["frames"], 0, "{st}");
-    assert_eq!(st["published"], 0, "{st}");
+}
+
+/// The camera node reads frames from Zenoh only: given a file it refuses
+/// to start and says which command publishes that file's frames.
+#[test]
+fn the_camera_node_names_the_command_for_a_file_source() {
+    let out = Command::new(bin("crossing-camera"))
+        .args([
+            "run",
+            "--robot",
+            "drone",
+            "--camera",
+            "video:/tmp/flight.mp4",
+        ])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("sim-bridge frames --robot drone --camera video:/tmp/flight.mp4"),
+        "{err}"
+    );
 }
 
 /// `sim-bridge frame-latency`, briefly: rendered frames through both

@@ -1,7 +1,6 @@
 //! `crossing-camera`: one robot's camera pipeline as a process of its own.
 //!
-//! Frames (from Zenoh, a video, an image directory or a device) go through
-//! the detector and triangle similarity; each processed frame becomes a
+//! JPEG frames from Zenoh go through the detector and triangle similarity; each processed frame becomes a
 //! `DistanceEstimate` on the robot's camera estimate key — the same key a
 //! recorded or simulated camera uses: a car at its distance, or, for a frame
 //! without a detection, a clear road up to the camera's clear range
@@ -19,10 +18,13 @@
 //! rate_hz`, [`preview`]).
 //!
 //! Keeping OpenCV here means a hang or crash in image decoding cannot stop
-//! a decision, and the deciding processes start in milliseconds.
-//! `crossing-camera calibrate` fits the focal length.
+//! a decision, and the deciding processes start in milliseconds. The node
+//! decodes with libjpeg-turbo and links only OpenCV's core, image
+//! processing and DNN modules, so it carries none of the image codecs' and
+//! video I/O's dependencies; a video, an image directory or a local device
+//! reaches it as frames on Zenoh from `sim-bridge frames`, and
+//! `sim-bridge calibrate` fits the focal length.
 
-mod calibrate;
 mod live;
 mod message;
 mod preview;
@@ -31,7 +33,7 @@ use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
-use anyhow::{anyhow, Context, Result};
+use anyhow::{anyhow, bail, Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use crossing_core::units::Meters;
 use crossing_core::Source;
@@ -57,8 +59,6 @@ struct Cli {
 enum Command {
     /// Run the camera node.
     Run(RunArgs),
-    /// Fit the camera's focal length from box widths and true distances.
-    Calibrate(calibrate::CalibrateArgs),
 }
 
 /// Which robot's camera this is.
@@ -76,8 +76,9 @@ struct RunArgs {
     /// Whose camera: its frame and estimate keys.
     #[arg(long, value_enum)]
     robot: Robot,
-    /// Frames from `zenoh` (the robot's frame key), `video:PATH`,
-    /// `images:DIR` or `device:N`; default: the settings' `vision.camera`.
+    /// Frames from `zenoh`, the robot's frame key: the default and the
+    /// node's only source (`sim-bridge frames` publishes a `video:PATH`,
+    /// `images:DIR` or `device:N` there).
     #[arg(long, value_name = "SPEC")]
     camera: Option<CameraSpec>,
     /// Settings file (TOML) with a `[vision]` table (detector, focal length...).
@@ -176,10 +177,6 @@ fn main() -> Result<()> {
     crossing_net::init_logging();
     match Cli::parse().command {
         Command::Run(a) => crossing_net::process::runtime()?.block_on(run(a)),
-        Command::Calibrate(a) => {
-            let cfg = CameraConfig::load(a.config.as_deref())?;
-            calibrate::calibrate_command(&a, &cfg.vision)
-        }
     }
 }
 
@@ -235,16 +232,29 @@ fn publish_estimate(
     }
 }
 
+/// The node reads frames from Zenoh only: a file or a device is published
+/// there by `sim-bridge frames`, and the error says so.
+fn zenoh_only(spec: Option<&CameraSpec>, robot: Robot) -> Result<()> {
+    let Some(spec) = spec.filter(|s| **s != CameraSpec::Zenoh) else {
+        return Ok(());
+    };
+    let robot = robot.to_possible_value().map(|v| v.get_name().to_owned());
+    bail!(
+        "camera `{spec}`: the camera node reads its frames from Zenoh; publish them there with \
+         `sim-bridge frames --robot {} --camera {spec}` beside it and run this node with \
+         `--camera zenoh`",
+        robot.unwrap_or_default()
+    )
+}
+
 fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
     m.lock().unwrap_or_else(|p| p.into_inner())
 }
 
 async fn run(args: RunArgs) -> Result<()> {
     let cfg = CameraConfig::load(args.config.as_deref())?;
-    let spec = cfg
-        .vision
-        .spec(args.camera.as_ref())?
-        .ok_or_else(|| anyhow!("no camera: give --camera SPEC or vision.camera in --config"))?;
+    let spec = cfg.vision.spec(args.camera.as_ref())?;
+    zenoh_only(spec.as_ref(), args.robot)?;
     let keys = args.net.keys();
     let (source, frame_key, estimate_key, preview_key, name) = match args.robot {
         Robot::Wheelchair => (
@@ -309,7 +319,6 @@ async fn run(args: RunArgs) -> Result<()> {
             source,
             thread_name: name,
         },
-        &spec,
         &cfg.vision,
         move |f| f(&mut lock(&st)),
         move |frame| lock(&picked).offer(frame.time_ns, &frame.jpeg),
@@ -332,7 +341,7 @@ async fn run(args: RunArgs) -> Result<()> {
         }
     };
     let _status = declare_status(&session, keys.status(&id), status.clone()).await?;
-    tracing::info!(prefix = %args.net.prefix, robot = ?args.robot, camera = ?spec,
+    tracing::info!(prefix = %args.net.prefix, robot = ?args.robot,
         clear_range_m = publishing.clear_range.0, "camera node up");
     let write_status = || {
         if let Some(dir) = &args.record {

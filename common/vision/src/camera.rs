@@ -70,6 +70,19 @@ impl FromStr for CameraSpec {
     }
 }
 
+impl std::fmt::Display for CameraSpec {
+    /// The spec as `--camera` takes it.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            CameraSpec::Zenoh => write!(f, "zenoh"),
+            CameraSpec::Video(p) => write!(f, "video:{}", p.display()),
+            CameraSpec::Images(d) => write!(f, "images:{}", d.display()),
+            CameraSpec::Device(CameraDevice::Index(i)) => write!(f, "device:{i}"),
+            CameraSpec::Device(CameraDevice::Path(p)) => write!(f, "device:{p}"),
+        }
+    }
+}
+
 impl CameraSpec {
     /// Whether frames come from a file (and are therefore paced by the agent).
     pub fn is_file(&self) -> bool {
@@ -81,8 +94,8 @@ impl CameraSpec {
 ///
 /// ```toml
 /// [vision]
-/// camera = "zenoh"            # or video:PATH, images:DIR, device:N; --camera overrides
-/// fps = 30.0                  # image directories (and videos without a rate)
+/// camera = "zenoh"            # the node's only source; --camera overrides
+/// fps = 30.0                  # calibrate: image directories (and videos without a rate)
 /// stall_ms = 1000             # report a silent source after this long
 /// queue = 8                   # frames buffered from Zenoh; more are dropped (counted)
 /// [vision.detector]
@@ -101,9 +114,11 @@ impl CameraSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct CameraSettings {
-    /// Frame source (same syntax as `--camera`); `None`: no camera.
+    /// Frame source (same syntax as `--camera`); the camera node takes
+    /// only `zenoh`, its default.
     pub camera: Option<String>,
-    /// Frame rate of image directories, and of videos that do not say.
+    /// Frame rate of image directories, and of videos that do not say
+    /// (`sim-bridge calibrate --frames`).
     pub fps: f64,
     /// A source silent this long is reported as stalled (ms).
     pub stall_ms: u64,
@@ -198,80 +213,50 @@ impl CameraSettings {
     }
 }
 
-/// A running camera: its pipeline and, for `zenoh`, the sender that feeds it.
-pub struct OpenedCamera {
-    /// The pipeline.
-    pub pipeline: VisionPipeline,
-    /// For `CameraSpec::Zenoh`: where received frames go (`try_send`; a full
-    /// queue means the frame is dropped and should be counted).
-    pub frames: Option<mpsc::SyncSender<EncodedFrame>>,
-    /// Whether the loop should pace frames to their capture time (files).
-    pub pace: bool,
-    /// Give up on the source after this many failed frames in a row: a
-    /// camera or a file that keeps failing is broken. `None` for Zenoh,
-    /// where a bad payload says nothing about the next one (and a hostile
-    /// sender must not be able to switch the camera off).
-    pub max_consecutive_errors: Option<u32>,
-}
-
-/// Opens `spec` with `settings`; file timestamps start at `start`.
-pub fn open_camera(
-    spec: &CameraSpec,
-    settings: &CameraSettings,
-    start: TimeNs,
-) -> Result<OpenedCamera> {
-    settings.validate()?;
-    // One frame at a time on one thread: OpenCV's worker pool would cost
-    // more in wake-ups on a small robot computer than it saves.
-    opencv::core::set_num_threads(1).context("setting OpenCV to one thread")?;
-    let (source, frames): (Box<dyn FrameSource>, _) = match spec {
-        CameraSpec::Zenoh => {
-            let (tx, src) = EncodedFrameSource::bounded(
-                settings.queue,
-                Duration::from_millis(settings.stall_ms),
-            );
-            (
-                Box::new(src.with_min_width(settings.detect_width)),
-                Some(tx),
-            )
-        }
-        CameraSpec::Video(p) => (
-            FrameSourceConfig::Video {
+impl CameraSpec {
+    /// Opens a file or device source (`video:`, `images:`, `device:`);
+    /// files play at their own rate (`fps` for images and for videos that
+    /// do not say), stamped from `start`. `zenoh` has no source to open.
+    pub fn open_source(&self, fps: f64, start: TimeNs) -> Result<Box<dyn FrameSource>> {
+        let config = match self {
+            CameraSpec::Zenoh => bail!("`zenoh` frames come from a subscriber, not a source"),
+            CameraSpec::Video(p) => FrameSourceConfig::Video {
                 path: p.clone(),
-                fallback_fps: Some(settings.fps),
-            }
-            .open(start)?,
-            None,
-        ),
-        CameraSpec::Images(d) => (
-            FrameSourceConfig::Images {
+                fallback_fps: Some(fps),
+            },
+            CameraSpec::Images(d) => FrameSourceConfig::Images {
                 dir: d.clone(),
-                fps: Some(settings.fps),
-            }
-            .open(start)?,
-            None,
-        ),
-        CameraSpec::Device(d) => (
-            FrameSourceConfig::Camera {
+                fps: Some(fps),
+            },
+            CameraSpec::Device(d) => FrameSourceConfig::Camera {
                 device: d.clone(),
                 width: None,
                 height: None,
                 fps: None,
-            }
-            .open(start)?,
-            None,
-        ),
-    };
+            },
+        };
+        config.open(start)
+    }
+}
+
+/// The camera node's pipeline on JPEG frames from Zenoh, and the sender
+/// that feeds it (`try_send`; a full queue means the frame is dropped and
+/// should be counted).
+pub fn open_zenoh_camera(
+    settings: &CameraSettings,
+) -> Result<(VisionPipeline, mpsc::SyncSender<EncodedFrame>)> {
+    settings.validate()?;
+    // One frame at a time on one thread: OpenCV's worker pool would cost
+    // more in wake-ups on a small robot computer than it saves.
+    opencv::core::set_num_threads(1).context("setting OpenCV to one thread")?;
+    let (tx, src) =
+        EncodedFrameSource::bounded(settings.queue, Duration::from_millis(settings.stall_ms));
+    let source = Box::new(src.with_min_width(settings.detect_width));
     let detector = settings.detector.build()?;
-    Ok(OpenedCamera {
-        pipeline: VisionPipeline::new(source, detector, settings.distance_params()),
-        pace: spec.is_file(),
-        max_consecutive_errors: match frames {
-            Some(_) => None,
-            None => Some(MAX_CONSECUTIVE_ERRORS),
-        },
-        frames,
-    })
+    Ok((
+        VisionPipeline::new(source, detector, settings.distance_params()),
+        tx,
+    ))
 }
 
 /// How many recent frames the percentiles are taken over.
@@ -465,30 +450,23 @@ pub struct CameraEstimate {
     pub distance: Meters,
 }
 
-/// Consecutive processing errors after which the loop gives up on a camera or file.
-pub const MAX_CONSECUTIVE_ERRORS: u32 = 50;
-
-/// Runs `pipeline` until the source ends, `stop` is set, or the source
-/// fails `max_errors` frames in a row (never, with `None`). `stats` is
+/// Runs `pipeline` until the source ends or `stop` is set. `stats` is
 /// called with every frame's bookkeeping and `on_observation` with each
-/// processed frame that gave a distance (a car) or had no detection (clear);
-/// a frame that failed is neither. With `pace`, a frame
-/// is not processed before the wall clock (`now`) reaches its capture time.
-/// A stalled source is reported (logged once per stall) and asked again:
-/// each ask blocks for the stall timeout, so this never spins.
+/// processed frame that gave a distance (a car) or had no detection
+/// (clear); a frame that failed is neither, and the next is decoded: a bad
+/// payload says nothing about the next one, and a hostile sender must not
+/// be able to switch the camera off. A stalled source is reported (logged
+/// once per stall) and asked again: each ask blocks for the stall timeout,
+/// so this never spins.
 pub fn run_camera_loop(
     mut pipeline: VisionPipeline,
-    pace: bool,
-    max_errors: Option<u32>,
     stop: &AtomicBool,
-    now: impl Fn() -> TimeNs,
     mut stats: impl FnMut(&mut dyn FnMut(&mut CameraStats)),
     mut on_observation: impl FnMut(CameraObservation),
 ) {
     let describe = pipeline.describe();
     stats(&mut |s| s.describe = describe.clone());
     tracing::info!(camera = %describe, "camera pipeline running");
-    let mut errors_in_a_row = 0u32;
     let mut stalled = false;
     while !stop.load(Ordering::Relaxed) {
         match pipeline.next_estimate() {
@@ -501,8 +479,7 @@ pub fn run_camera_loop(
                     tracing::warn!(camera = %describe, ?waited, "camera source stalled: no frame");
                 }
                 stalled = true;
-                // No sleep here: a Zenoh source blocks for its stall timeout
-                // and a camera backs off by itself; files never stall.
+                // No sleep here: a Zenoh source blocks for its stall timeout.
                 stats(&mut |s| s.stalls += 1);
             }
             Ok(Step::Estimate(e)) => {
@@ -510,13 +487,6 @@ pub fn run_camera_loop(
                     tracing::info!(camera = %describe, "camera source delivering again");
                 }
                 stalled = false;
-                errors_in_a_row = 0;
-                if pace {
-                    let wait = e.capture_time.0 - now().0;
-                    if wait > 0 {
-                        std::thread::sleep(Duration::from_nanos(wait as u64));
-                    }
-                }
                 tracing::debug!(
                     frame = e.frame_index,
                     decode_ms = e.timings.decode.as_secs_f64() * 1e3,
@@ -549,16 +519,8 @@ pub fn run_camera_loop(
                 }
             }
             Err(err) => {
-                errors_in_a_row += 1;
                 stats(&mut |s| s.errors += 1);
                 tracing::warn!(camera = %describe, "frame failed: {err:#}");
-                if max_errors.is_some_and(|m| errors_in_a_row >= m) {
-                    tracing::error!(
-                        camera = %describe,
-                        "{errors_in_a_row} frames in a row failed: giving up on this source"
-                    );
-                    break;
-                }
             }
         }
     }
@@ -723,15 +685,20 @@ pub fn calibrate(
             if !camera.is_file() {
                 bail!("calibrate reads frames from `video:PATH` or `images:DIR` only");
             }
+            settings.validate()?;
             let truth: std::collections::BTreeMap<u64, f64> = parse_truth_csv(&read_text(truth)?)
                 .with_context(|| format!("in {}", truth.display()))?
                 .into_iter()
                 .collect();
-            let mut cam = open_camera(camera, settings, TimeNs(0))?;
+            let mut pipeline = VisionPipeline::new(
+                camera.open_source(settings.fps, TimeNs(0))?,
+                settings.detector.build()?,
+                settings.distance_params(),
+            );
             let mut pairs = Vec::new();
             let mut skipped = 0u64;
             loop {
-                match cam.pipeline.next_estimate()? {
+                match pipeline.next_estimate()? {
                     Step::End => break,
                     Step::Stalled { .. } => bail!("frame source stalled while calibrating"),
                     Step::Estimate(e) => match (e.detection, truth.get(&e.frame_index)) {
@@ -826,6 +793,15 @@ mod tests {
             Ok(CameraSpec::Device(CameraDevice::Index(2)))
         );
         assert!("video:".parse::<CameraSpec>().is_err());
+        for s in [
+            "zenoh",
+            "video:/a/b.mp4",
+            "images:d",
+            "device:2",
+            "device:/dev/v",
+        ] {
+            assert_eq!(s.parse::<CameraSpec>().unwrap().to_string(), s);
+        }
         assert!("usb".parse::<CameraSpec>().is_err());
     }
 

@@ -21,6 +21,8 @@ use serde::{Deserialize, Serialize};
 
 use crossing_core::units::TimeNs;
 
+use crate::jpeg_decode::{decode_jpeg_into, JpegDecoder, Reduction};
+
 /// One decoded frame and when it was captured.
 #[derive(Debug)]
 pub struct Frame {
@@ -101,84 +103,6 @@ pub fn encode_jpeg_quality(image: &Mat, quality: i32) -> Result<Vec<u8>> {
         bail!("OpenCV refused to JPEG-encode the image");
     }
     Ok(buf.to_vec())
-}
-
-/// Decode JPEG bytes into an 8-bit BGR image. Only JPEG, and only within
-/// the frame limits: the header is checked before OpenCV sees the bytes
-/// ([`crossing_wire::jpeg::check_jpeg`]), so another format or a
-/// decompression bomb is refused without decoding.
-pub fn decode_jpeg(bytes: &[u8]) -> Result<Mat> {
-    let mut m = Mat::default();
-    decode_jpeg_into(bytes, Reduction::Full, &mut m)?;
-    Ok(m)
-}
-
-/// How much smaller than the JPEG an image is decoded: the decoder's own
-/// DCT scaling (OpenCV's `IMREAD_REDUCED_COLOR_2/4/8`), far cheaper than
-/// decoding in full and resizing.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-pub enum Reduction {
-    /// Every pixel.
-    #[default]
-    Full,
-    /// Half the width and height.
-    Half,
-    /// A quarter.
-    Quarter,
-    /// An eighth.
-    Eighth,
-}
-
-impl Reduction {
-    /// Full-frame pixels per decoded pixel (1, 2, 4 or 8).
-    pub fn factor(self) -> u32 {
-        match self {
-            Reduction::Full => 1,
-            Reduction::Half => 2,
-            Reduction::Quarter => 4,
-            Reduction::Eighth => 8,
-        }
-    }
-
-    /// The largest reduction that leaves a `width`-pixel frame at least
-    /// `min_width` pixels wide (`Full` when the frame is not wider).
-    pub fn keeping_width(width: u32, min_width: u32) -> Reduction {
-        [Reduction::Eighth, Reduction::Quarter, Reduction::Half]
-            .into_iter()
-            .find(|r| width / r.factor() >= min_width.max(1))
-            .unwrap_or(Reduction::Full)
-    }
-
-    fn imread_flag(self) -> i32 {
-        match self {
-            Reduction::Full => imgcodecs::IMREAD_COLOR,
-            Reduction::Half => imgcodecs::IMREAD_REDUCED_COLOR_2,
-            Reduction::Quarter => imgcodecs::IMREAD_REDUCED_COLOR_4,
-            Reduction::Eighth => imgcodecs::IMREAD_REDUCED_COLOR_8,
-        }
-    }
-}
-
-/// [`decode_jpeg`] into `dst`, reduced by `reduction`: a `dst` of the
-/// right size is reused (no allocation), and the bytes are read in place
-/// (no copy). Returns the JPEG's own width and height.
-pub fn decode_jpeg_into(bytes: &[u8], reduction: Reduction, dst: &mut Mat) -> Result<(u32, u32)> {
-    if bytes.is_empty() {
-        bail!("cannot decode an empty JPEG payload");
-    }
-    let size = crossing_wire::jpeg::check_jpeg(bytes).map_err(|e| {
-        anyhow::anyhow!(
-            "frame of {} bytes refused before decoding: {e}",
-            bytes.len()
-        )
-    })?;
-    let buf = Mat::from_slice(bytes).context("wrapping the JPEG payload")?;
-    imgcodecs::imdecode_to(&buf, reduction.imread_flag(), dst)
-        .context("OpenCV failed to decode the JPEG payload")?;
-    if dst.empty() {
-        bail!("payload of {} bytes is not a decodable image", bytes.len());
-    }
-    Ok((size.width, size.height))
 }
 
 /// A camera device read through V4L2 (or whatever backend OpenCV picks).
@@ -455,6 +379,7 @@ pub struct EncodedFrameSource {
     index: u64,
     min_width: Option<u32>,
     spare: Mat,
+    decoder: Option<JpegDecoder>,
 }
 
 impl EncodedFrameSource {
@@ -469,6 +394,7 @@ impl EncodedFrameSource {
                 index: 0,
                 min_width: None,
                 spare: Mat::default(),
+                decoder: None,
             },
         )
     }
@@ -486,6 +412,7 @@ impl EncodedFrameSource {
                 index: 0,
                 min_width: None,
                 spare: Mat::default(),
+                decoder: None,
             },
         )
     }
@@ -527,8 +454,12 @@ impl FrameSource for EncodedFrameSource {
             (Some(w), Ok(size)) => Reduction::keeping_width(size.width, w),
             _ => Reduction::Full,
         };
+        let decoder = match &mut self.decoder {
+            Some(d) => d,
+            None => self.decoder.insert(JpegDecoder::new()?),
+        };
         let mut image = std::mem::take(&mut self.spare);
-        decode_jpeg_into(&ef.jpeg, reduction, &mut image)
+        decode_jpeg_into(decoder, &ef.jpeg, reduction, &mut image)
             .with_context(|| format!("in-memory frame {}", self.index))?;
         let index = self.index;
         self.index += 1;

@@ -18,6 +18,7 @@ pub mod camera;
 pub mod detector;
 pub mod filters;
 pub mod frame_source;
+pub mod jpeg_decode;
 pub mod marker;
 pub mod render;
 pub mod yolo;
@@ -31,9 +32,10 @@ pub use detector::{BBox, Detection, Detector, DetectorConfig};
 pub use distance::{fit_focal_length, DistanceParams, FocalFit};
 pub use filters::{robustness_markdown, robustness_table, Filter, FilterKind, RobustnessRow};
 pub use frame_source::{
-    decode_jpeg, decode_jpeg_into, encode_jpeg, EncodedFrame, EncodedFrameSource, Frame,
-    FrameResult, FrameSource, FrameSourceConfig, Reduction,
+    encode_jpeg, EncodedFrame, EncodedFrameSource, Frame, FrameResult, FrameSource,
+    FrameSourceConfig,
 };
+pub use jpeg_decode::{decode_jpeg, decode_jpeg_into, JpegDecoder, Reduction};
 pub use marker::{MarkerConfig, MarkerDetector};
 pub use render::{CameraModel, CarPose, RenderConfig, Renderer, VideoFormat, VideoSink};
 pub use yolo::{YoloConfig, YoloDetector};

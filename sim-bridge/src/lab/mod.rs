@@ -6,8 +6,10 @@
 //! the latency from a camera frame's capture to the decision, [`safety`] scores the live
 //! policy's safety per case, [`fuzz_safety`] searches for single faults
 //! that make it cross unsafely, and [`filtered_fusion`] re-measures the
-//! cameras through environmental filters and scores the fusions.
+//! cameras through environmental filters and scores the fusions;
+//! [`calibrate`] fits a camera's focal length.
 
+pub mod calibrate;
 pub mod faultlab;
 pub mod filtered_fusion;
 pub mod frame_latency;

@@ -1,9 +1,11 @@
-//! `crossing-camera calibrate`: the least-squares focal length from
-//! box-width/distance pairs, or from frames and their true distances.
+//! `sim-bridge calibrate`: a camera's least-squares focal length from
+//! box-width/distance pairs, or from frames (a video or an image
+//! directory) and their true distances, measured by the camera node's own
+//! detector.
 
 use std::path::PathBuf;
 
-use anyhow::{bail, Result};
+use anyhow::{bail, Context, Result};
 use crossing_vision::camera::{calibrate, CalibrationInput, CameraSettings, CameraSpec};
 
 /// `calibrate` options.
@@ -26,7 +28,8 @@ pub struct CalibrateArgs {
     /// Width of the object's visible face (m).
     #[arg(long, default_value_t = crossing_vision::distance::ROBOMASTER_WIDTH_M)]
     pub object_width_m: f64,
-    /// Settings file whose `[vision]` table chooses the detector (frames only).
+    /// The camera node's settings file: its `[vision]` table chooses the
+    /// detector (frames only; other tables are ignored).
     #[arg(short, long, value_name = "FILE")]
     pub config: Option<PathBuf>,
     /// Print the report as JSON instead of a sentence.
@@ -35,7 +38,9 @@ pub struct CalibrateArgs {
 }
 
 /// Runs `calibrate` with `settings` (the camera's `[vision]` table) and prints the fit.
-pub fn calibrate_command(a: &CalibrateArgs, settings: &CameraSettings) -> Result<()> {
+pub fn calibrate_command(a: &CalibrateArgs) -> Result<()> {
+    let settings = load_settings(a.config.as_deref())?;
+    let settings = &settings;
     let input = match (&a.pairs, &a.frames, &a.truth) {
         (Some(p), None, _) => CalibrationInput::Pairs(p.clone()),
         (None, Some(f), Some(t)) => CalibrationInput::Frames {
@@ -51,4 +56,22 @@ pub fn calibrate_command(a: &CalibrateArgs, settings: &CameraSettings) -> Result
         println!("{}", r.line());
     }
     Ok(())
+}
+
+/// The `[vision]` table of a camera node's settings file (default: the
+/// node's defaults).
+fn load_settings(path: Option<&std::path::Path>) -> Result<CameraSettings> {
+    #[derive(serde::Deserialize, Default)]
+    #[serde(default)]
+    struct Node {
+        vision: CameraSettings,
+    }
+    let Some(p) = path else {
+        return Ok(CameraSettings::default());
+    };
+    let text = std::fs::read_to_string(p)
+        .with_context(|| format!("reading settings file {}", p.display()))?;
+    let node: Node =
+        toml::from_str(&text).with_context(|| format!("in settings file {}", p.display()))?;
+    Ok(node.vision)
 }
