@@ -22,6 +22,7 @@ use super::distance::{fit_focal_length, DistanceParams, FocalFit};
 use super::frame_source::{
     CameraDevice, EncodedFrame, EncodedFrameSource, FrameSource, FrameSourceConfig,
 };
+use super::jpeg_decode::{Reduction, MIN_DECODED_BOX_PX};
 use super::render::CameraModel;
 use super::{Estimate, Step, Timings, VisionPipeline};
 use crossing_core::admission::Plausibility;
@@ -133,9 +134,10 @@ pub struct CameraSettings {
     /// detection is a clear road up to [`CameraSettings::clear_range`].
     pub min_box_px: f64,
     /// Frames from Zenoh are decoded at the largest JPEG reduction (1/2,
-    /// 1/4, 1/8) that leaves them at least this many pixels wide, and the
-    /// detector runs on that; boxes are scaled back to the frame's pixels.
-    /// `None`: every pixel is decoded.
+    /// 1/4, 1/8) that leaves them at least this many pixels wide, but never
+    /// beyond [`CameraSettings::max_reduction`], and the detector runs on
+    /// that; boxes are scaled back to the frame's pixels. `None`: every
+    /// pixel is decoded.
     pub detect_width: Option<u32>,
 }
 
@@ -200,6 +202,15 @@ impl CameraSettings {
         Meters(own.min(Plausibility::default().max_distance(source)))
     }
 
+    /// The largest JPEG reduction `detect_width` may choose: the one that
+    /// keeps the smallest trusted box ([`CameraSettings::min_box_px`]) at
+    /// least [`MIN_DECODED_BOX_PX`] wide once decoded, so that a car
+    /// inside the clear range is never too small to be found and a frame
+    /// without a detection stays a true clear road.
+    pub fn max_reduction(&self) -> Reduction {
+        Reduction::keeping_box(self.min_box_px, MIN_DECODED_BOX_PX)
+    }
+
     /// The camera to use: `--camera` if given, else the settings' own.
     pub fn spec(&self, cli: Option<&CameraSpec>) -> Result<Option<CameraSpec>> {
         if let Some(c) = cli {
@@ -251,7 +262,10 @@ pub fn open_zenoh_camera(
     opencv::core::set_num_threads(1).context("setting OpenCV to one thread")?;
     let (tx, src) =
         EncodedFrameSource::bounded(settings.queue, Duration::from_millis(settings.stall_ms));
-    let source = Box::new(src.with_min_width(settings.detect_width));
+    let source = Box::new(
+        src.with_min_width(settings.detect_width)
+            .with_max_reduction(settings.max_reduction()),
+    );
     let detector = settings.detector.build()?;
     Ok((
         VisionPipeline::new(source, detector, settings.distance_params()),

@@ -378,6 +378,7 @@ pub struct EncodedFrameSource {
     timeout: Duration,
     index: u64,
     min_width: Option<u32>,
+    max_reduction: Reduction,
     spare: Mat,
     decoder: Option<JpegDecoder>,
 }
@@ -393,6 +394,7 @@ impl EncodedFrameSource {
                 timeout,
                 index: 0,
                 min_width: None,
+                max_reduction: Reduction::Eighth,
                 spare: Mat::default(),
                 decoder: None,
             },
@@ -411,6 +413,7 @@ impl EncodedFrameSource {
                 timeout,
                 index: 0,
                 min_width: None,
+                max_reduction: Reduction::Eighth,
                 spare: Mat::default(),
                 decoder: None,
             },
@@ -422,6 +425,13 @@ impl EncodedFrameSource {
     /// `None` decodes every pixel.
     pub fn with_min_width(mut self, min_width: Option<u32>) -> Self {
         self.min_width = min_width;
+        self
+    }
+
+    /// Never decodes smaller than `max`, whatever the minimum width allows
+    /// (default: no bound).
+    pub fn with_max_reduction(mut self, max: Reduction) -> Self {
+        self.max_reduction = max;
         self
     }
 
@@ -451,7 +461,7 @@ impl FrameSource for EncodedFrameSource {
         // Decoding time only: waiting for the frame to arrive is not decoding.
         let t0 = Instant::now();
         let reduction = match (self.min_width, crossing_wire::jpeg::check_jpeg(&ef.jpeg)) {
-            (Some(w), Ok(size)) => Reduction::keeping_width(size.width, w),
+            (Some(w), Ok(size)) => Reduction::keeping_width(size.width, w).min(self.max_reduction),
             _ => Reduction::Full,
         };
         let decoder = match &mut self.decoder {

@@ -20,9 +20,17 @@ use opencv::core::{Mat, CV_8UC3};
 use opencv::prelude::*;
 use serde::{Deserialize, Serialize};
 
+/// The smallest box (decoded pixels wide) a detector is trusted to find: a
+/// frame is never decoded so small that the smallest trusted box of the
+/// frame would be narrower ([`Reduction::keeping_box`]). The marker
+/// detector finds boxes down to about 5 decoded pixels (its 30-pixel area
+/// floor); 8 leaves a margin.
+pub const MIN_DECODED_BOX_PX: f64 = 8.0;
+
 /// How much smaller than the JPEG an image is decoded: the decoder's own
-/// DCT scaling, far cheaper than decoding in full and resizing.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+/// DCT scaling, far cheaper than decoding in full and resizing. Ordered
+/// from `Full` to `Eighth`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Default, Serialize, Deserialize)]
 pub enum Reduction {
     /// Every pixel.
     #[default]
@@ -52,6 +60,15 @@ impl Reduction {
         [Reduction::Eighth, Reduction::Quarter, Reduction::Half]
             .into_iter()
             .find(|r| width / r.factor() >= min_width.max(1))
+            .unwrap_or(Reduction::Full)
+    }
+
+    /// The largest reduction that leaves a `box_px`-wide box of the frame
+    /// at least `floor_px` wide once decoded (`Full` when none does).
+    pub fn keeping_box(box_px: f64, floor_px: f64) -> Reduction {
+        [Reduction::Eighth, Reduction::Quarter, Reduction::Half]
+            .into_iter()
+            .find(|r| box_px / f64::from(r.factor()) >= floor_px)
             .unwrap_or(Reduction::Full)
     }
 

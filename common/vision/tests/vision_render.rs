@@ -380,3 +380,42 @@ fn a_reduced_decode_keeps_boxes_in_frame_pixels_and_distances_close() {
     assert_eq!(Reduction::keeping_width(2560, 640), Reduction::Quarter);
     assert_eq!(Reduction::keeping_width(1280, 641), Reduction::Full);
 }
+
+/// However small `detect_width` asks, a frame is never decoded so small
+/// that the smallest trusted box would fall below the detector's floor: a
+/// car just inside the clear range of a 640x360 camera (a 17 px box,
+/// `min_box_px` 16) is still found with `detect_width = 80`, which alone
+/// would decode at an eighth (a 2 px box) and call the road clear.
+#[test]
+fn a_small_detect_width_never_hides_a_car_inside_the_clear_range() {
+    use crossing_vision::camera::{open_zenoh_camera, CameraSettings};
+    let camera = CameraModel::from_hfov(640, 360, 120.0, 0.5);
+    let settings = CameraSettings {
+        detect_width: Some(80),
+        distance: Some(camera.distance_params()),
+        ..CameraSettings::default()
+    };
+    assert_eq!(settings.min_box_px, 16.0);
+    assert_eq!(settings.max_reduction(), Reduction::Half);
+    let mut r = Renderer::new(RenderConfig {
+        camera,
+        ..RenderConfig::default()
+    })
+    .unwrap();
+    let (mut pipeline, tx) = open_zenoh_camera(&settings).unwrap();
+    let d = 2.6;
+    let frame = r.render(&CarPose::ahead(d)).unwrap();
+    tx.send(EncodedFrame::encode(&frame, TimeNs(1)).unwrap())
+        .unwrap();
+    drop(tx);
+    let Step::Estimate(e) = pipeline.next_estimate().unwrap() else {
+        panic!("the frame gives an estimate");
+    };
+    let det = e.detection.expect("the car 2.6 m away is found");
+    let got = e.distance.unwrap().0;
+    println!("detect_width 80: box {:.1} px, {got:.3} m", det.bbox.w);
+    assert!((got / d - 1.0).abs() < 0.05, "{got} m for {d} m");
+    assert_eq!(Reduction::keeping_box(16.0, 8.0), Reduction::Half);
+    assert_eq!(Reduction::keeping_box(32.0, 8.0), Reduction::Quarter);
+    assert_eq!(Reduction::keeping_box(7.0, 8.0), Reduction::Full);
+}
