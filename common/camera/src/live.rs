@@ -58,7 +58,7 @@ pub async fn start_camera(
         source,
         thread_name,
     } = feed;
-    let (pipeline, tx) = open_zenoh_camera(settings)?;
+    let (pipeline, tx) = open_zenoh_camera(settings, source)?;
     let count = stats.clone();
     let subscriber = session
         .declare_subscriber(&frame_key)

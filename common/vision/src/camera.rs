@@ -202,13 +202,16 @@ impl CameraSettings {
         Meters(own.min(Plausibility::default().max_distance(source)))
     }
 
-    /// The largest JPEG reduction `detect_width` may choose: the one that
-    /// keeps the smallest trusted box ([`CameraSettings::min_box_px`]) at
-    /// least [`MIN_DECODED_BOX_PX`] wide once decoded, so that a car
-    /// inside the clear range is never too small to be found and a frame
-    /// without a detection stays a true clear road.
-    pub fn max_reduction(&self) -> Reduction {
-        Reduction::keeping_box(self.min_box_px, MIN_DECODED_BOX_PX)
+    /// The largest JPEG reduction `detect_width` may choose for `source`:
+    /// the one that keeps the smallest box a car inside the clear range
+    /// can have (`W · f / clear_range`, at least `min_box_px`) at least
+    /// [`MIN_DECODED_BOX_PX`] wide once decoded, so that such a car is
+    /// never too small to be found and a frame without a detection stays a
+    /// true clear road.
+    pub fn max_reduction(&self, source: Source) -> Reduction {
+        let p = self.distance_params();
+        let box_at_range = p.object_width_m * p.focal_px / self.clear_range(source).0;
+        Reduction::keeping_box(box_at_range, MIN_DECODED_BOX_PX)
     }
 
     /// The camera to use: `--camera` if given, else the settings' own.
@@ -250,11 +253,12 @@ impl CameraSpec {
     }
 }
 
-/// The camera node's pipeline on JPEG frames from Zenoh, and the sender
+/// The camera node's pipeline on `source`'s JPEG frames from Zenoh, and the sender
 /// that feeds it (`try_send`; a full queue means the frame is dropped and
 /// should be counted).
 pub fn open_zenoh_camera(
     settings: &CameraSettings,
+    source: Source,
 ) -> Result<(VisionPipeline, mpsc::SyncSender<EncodedFrame>)> {
     settings.validate()?;
     // One frame at a time on one thread: OpenCV's worker pool would cost
@@ -264,7 +268,7 @@ pub fn open_zenoh_camera(
         EncodedFrameSource::bounded(settings.queue, Duration::from_millis(settings.stall_ms));
     let source = Box::new(
         src.with_min_width(settings.detect_width)
-            .with_max_reduction(settings.max_reduction()),
+            .with_max_reduction(settings.max_reduction(source)),
     );
     let detector = settings.detector.build()?;
     Ok((

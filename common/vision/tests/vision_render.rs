@@ -396,13 +396,20 @@ fn a_small_detect_width_never_hides_a_car_inside_the_clear_range() {
         ..CameraSettings::default()
     };
     assert_eq!(settings.min_box_px, 16.0);
-    assert_eq!(settings.max_reduction(), Reduction::Half);
+    let source = crossing_core::Source::WheelchairCamera;
+    assert_eq!(settings.max_reduction(source), Reduction::Half);
+    // Trusting only 32 px boxes halves the clear range: a quarter is fine.
+    let wide = CameraSettings {
+        min_box_px: 32.0,
+        ..settings.clone()
+    };
+    assert_eq!(wide.max_reduction(source), Reduction::Quarter);
     let mut r = Renderer::new(RenderConfig {
         camera,
         ..RenderConfig::default()
     })
     .unwrap();
-    let (mut pipeline, tx) = open_zenoh_camera(&settings).unwrap();
+    let (mut pipeline, tx) = open_zenoh_camera(&settings, source).unwrap();
     let d = 2.6;
     let frame = r.render(&CarPose::ahead(d)).unwrap();
     tx.send(EncodedFrame::encode(&frame, TimeNs(1)).unwrap())
