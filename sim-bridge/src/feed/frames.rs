@@ -62,6 +62,12 @@ pub async fn run(a: FramesArgs) -> Result<()> {
     if a.camera == CameraSpec::Zenoh {
         bail!("`--camera zenoh` is where frames go, not where they come from: give video:PATH, images:DIR or device:N");
     }
+    if !(a.fps.is_finite() && a.fps > 0.0) {
+        bail!(
+            "--fps must be a positive number of frames a second, not {}",
+            a.fps
+        );
+    }
     let (source, key) = match a.robot {
         CameraName::Drone => (Source::DroneCamera, a.net.keys().drone_camera_frame()),
         CameraName::Wheelchair => (
