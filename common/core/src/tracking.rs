@@ -58,7 +58,11 @@
 //!
 //! Fixed-size `nalgebra` matrices and arrays only: no heap; a clone copies
 //! the filter and the valid history entries, at most about three kilobytes
-//! (eight 5×5 states).
+//! (eight 5×5 states), and a copy into another tracker (`clone_from`) skips
+//! the entries it holds already.
+
+use std::fmt;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use nalgebra::{Matrix5, Vector5};
 use serde::{Deserialize, Serialize};
@@ -456,12 +460,18 @@ impl Filter {
         t: TimeNs(0),
     };
 
+    /// Whether `t` is later than this state's instant (a prediction to it
+    /// moves the state).
+    fn is_before(&self, t: TimeNs) -> bool {
+        t > self.t
+    }
+
     /// The state predicted to `t` (never backwards: an earlier `t` keeps it).
     fn predicted(&self, t: TimeNs, cfg: &TrackingConfig) -> Filter {
-        let dt = t.since(self.t).0;
-        if dt <= 0.0 {
+        if !self.is_before(t) {
             return *self;
         }
+        let dt = t.since(self.t).0;
         let (dt2, dt3) = (dt * dt, dt * dt * dt);
         // d' = -v, v' = a, a' = jerk; the scale errors are constant.
         let mut f = Matrix5::identity();
@@ -497,6 +507,27 @@ impl Filter {
         }
     }
 
+    /// Whether every number of the state and its covariance is finite.
+    fn is_finite(&self) -> bool {
+        let (x, p) = (self.x.as_slice(), self.p.as_slice());
+        x.iter().chain(p).all(|v| v.is_finite())
+    }
+
+    /// This state as the estimate at `t` (at this state's instant if that is
+    /// later), or `None` unless every number is finite.
+    fn estimate(&self, t: TimeNs) -> Option<TrackEstimate> {
+        let sd = |i: usize| self.p[(i, i)].max(0.0).sqrt();
+        self.is_finite().then(|| TrackEstimate {
+            time: self.t.max(t),
+            distance: Meters(self.x[0]),
+            speed: MetersPerSecond(self.x[1]),
+            acceleration: MetersPerSecond2(self.x[2]),
+            sigma_distance: Meters(sd(0)),
+            sigma_speed: MetersPerSecond(sd(1)),
+            sigma_acceleration: MetersPerSecond2(sd(2)),
+        })
+    }
+
     /// The predicted measurement of a sensor and its Jacobian row.
     fn observe(&self, m: Model) -> (f64, Vector5<f64>) {
         let mut h = Vector5::zeros();
@@ -508,45 +539,107 @@ impl Filter {
         (self.x[0] * gain, h)
     }
 
-    /// Innovation and its variance for measurement `z` with white variance
-    /// `r` of a sensor.
-    fn innovation(&self, z: f64, r: f64, m: Model) -> (f64, f64) {
-        let (zh, h) = self.observe(m);
-        (z - zh, h.dot(&(self.p * h)) + r)
-    }
-
-    /// The measurement update (Joseph form: P stays symmetric and positive).
-    fn update(&mut self, z: f64, r: f64, m: Model) {
+    /// The innovation of measurement `z` of a sensor at this state.
+    fn innovation(&self, z: f64, m: Model) -> Innovation {
         let (zh, h) = self.observe(m);
         let ph = self.p * h;
-        let s = h.dot(&ph) + r;
+        Innovation {
+            y: z - zh,
+            hph: h.dot(&ph),
+            h,
+            ph,
+        }
+    }
+
+    /// The measurement update for measurement `z` with white variance `r`
+    /// of a sensor.
+    fn update(&mut self, z: f64, r: f64, m: Model) {
+        let inn = self.innovation(z, m);
+        self.apply(&inn, r);
+    }
+
+    /// The measurement update for innovation `inn` (computed at this state)
+    /// with white variance `r` (Joseph form: P stays symmetric and positive).
+    fn apply(&mut self, inn: &Innovation, r: f64) {
+        let Innovation { y, h, ph, hph } = *inn;
+        let s = hph + r;
         if !(s.is_finite() && s > 0.0) {
             return;
         }
         let gain: Vector5<f64> = ph / s;
-        self.x += gain * (z - zh);
+        self.x += gain * y;
         let ikh = Matrix5::identity() - gain * h.transpose();
         let p = ikh * self.p * ikh.transpose() + gain * gain.transpose() * r;
         self.p = (p + p.transpose()) * 0.5;
     }
 }
 
-/// One accepted measurement and the state just before it.
+/// A measurement's innovation at a state: `y = z - h(x)`, the Jacobian row
+/// `h`, `P h` and `h·P h` (the innovation variance without the noise).
+#[derive(Debug, Clone, Copy)]
+struct Innovation {
+    y: f64,
+    h: Vector5<f64>,
+    ph: Vector5<f64>,
+    hph: f64,
+}
+
+impl Innovation {
+    /// The normalized innovation squared under white variance `r`.
+    fn nis(&self, r: f64) -> f64 {
+        self.y * self.y / (self.hph + r)
+    }
+}
+
+/// One measurement as the filter uses it: `z` read by `source` at `time`,
+/// with white variance `r`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Entry {
-    before: Filter,
+struct Reading {
     time: TimeNs,
     z: f64,
     r: f64,
     source: Source,
 }
 
+/// One accepted measurement and the state just before it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Entry {
+    before: Filter,
+    reading: Reading,
+}
+
+/// Where history stamps come from: every stamp drawn is new in the process.
+static NEXT_STAMP: AtomicU64 = AtomicU64::new(1);
+
+/// The stamp of each history slot's entry. A stamp is drawn afresh
+/// whenever an entry is written, and moves and is copied with its entry, so
+/// two trackers whose slots carry the same stamp hold the same entry there
+/// and a copy skips it. 0 marks the initial entry of [`Tracker::new`]. Not
+/// part of the state: never compared, shown as `..`.
+#[derive(Clone, Copy)]
+struct Stamps([u64; HISTORY]);
+
+impl fmt::Debug for Stamps {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("..")
+    }
+}
+
+impl Stamps {
+    /// Gives slot `k` a stamp no entry has had.
+    fn renew(&mut self, k: usize) {
+        self.0[k] = NEXT_STAMP.fetch_add(1, Ordering::Relaxed);
+    }
+}
+
 /// The tracking filter; see the module documentation.
 ///
 /// Cloned (and compared) by hand: only the `len` valid history entries
-/// are copied, and `clone_from` copies into place; the decider copies the
-/// committed filter into the tick it computes on every event. The history
-/// is a ring, so a sample in order is appended without moving the others.
+/// are copied, and `clone_from` copies into place only those whose stamps
+/// differ; the decider copies the committed filter into the tick it
+/// computes on every event, which differs from it by the entries of one
+/// tick. The history is a ring, so a sample in order is appended without
+/// moving the others.
 #[derive(Debug)]
 pub struct Tracker {
     cfg: TrackingConfig,
@@ -554,6 +647,7 @@ pub struct Tracker {
     /// Accepted measurements in time order, oldest first, as a ring: the
     /// `i`-th is `history[(head + i) % HISTORY]`; `len` valid.
     history: [Entry; HISTORY],
+    stamps: Stamps,
     head: usize,
     len: usize,
     trust: PerSource<SourceTrust>,
@@ -581,7 +675,8 @@ impl Clone for Tracker {
         let Tracker {
             cfg,
             filter,
-            history,
+            history: _,
+            stamps: _,
             head,
             len,
             trust,
@@ -594,13 +689,7 @@ impl Clone for Tracker {
         } = src;
         self.cfg = *cfg;
         self.filter = *filter;
-        // Entries outside the valid run are never read.
-        let (first, wrapped) = (
-            (*head + *len).min(HISTORY),
-            (*head + *len).saturating_sub(HISTORY),
-        );
-        self.history[*head..first].copy_from_slice(&history[*head..first]);
-        self.history[..wrapped].copy_from_slice(&history[..wrapped]);
+        self.copy_history(src);
         self.head = *head;
         self.len = *len;
         self.trust = *trust;
@@ -638,11 +727,14 @@ impl Tracker {
             filter: None,
             history: [Entry {
                 before: Filter::ZERO,
-                time: TimeNs(0),
-                z: 0.0,
-                r: 0.0,
-                source: Source::Range,
+                reading: Reading {
+                    time: TimeNs(0),
+                    z: 0.0,
+                    r: 0.0,
+                    source: Source::Range,
+                },
             }; HISTORY],
+            stamps: Stamps([0; HISTORY]),
             head: 0,
             len: 0,
             trust: PerSource::default(),
@@ -756,94 +848,136 @@ impl Tracker {
             return Err(TrackError::BadValue);
         }
         let z = d.0;
-        let Some(f) = self.filter else {
+        let Some(newest) = self.filter.as_ref().map(|f| f.t) else {
             self.start(s, t, z);
             return Ok(Outcome::Started);
         };
-        if t.saturating_since(f.t) > self.max_coast_ns() {
+        if t.saturating_since(newest) > self.max_coast_ns() {
             // The history spans the gap no longer.
             self.start(s, t, z);
             return Ok(Outcome::Started);
         }
-        // In order: from the current state. Out of sequence: from the state
-        // before the first newer accepted sample, if still kept.
-        let late = t < f.t;
-        let (base, at) = if !late {
-            (f, self.len)
-        } else {
-            let i = (0..self.len)
-                .find(|&i| self.entry(i).time > t)
-                .unwrap_or(self.len);
-            if i == self.len || self.entry(i).before.t > t {
-                self.counters.too_late[s] += 1;
-                return Err(TrackError::TooLate);
-            }
-            (self.entry(i).before, i)
+        let late = t < newest;
+        let Some(at) = self.position_of(t, late) else {
+            self.counters.too_late[s] += 1;
+            return Err(TrackError::TooLate);
         };
-        let cfg = self.cfg;
-        let model = Model::of(s, &cfg);
-        let mut g = base.predicted(t, &cfg);
+        let model = Model::of(s, &self.cfg);
+        let g = self.base(at).predicted(t, &self.cfg);
         let (r_nominal, r) = self.variances(s, &g);
-        let (y, s_nominal) = g.innovation(z, r_nominal, model);
-        let probation = !self.support.contains(s)
-            && !self.support.is_empty()
-            && self.seen[s] < self.cfg.probation_samples;
-        // Its trust before this sample (a gated sample lowers it at once).
-        let trusted = self.trust[s].health >= 1.0;
-        self.learn(s, y * y / s_nominal);
-        self.seen[s] = self.seen[s].saturating_add(1);
-        // Gated on the nominal noise: a source's low trust must not widen
-        // its own gate (a camera 30 % off would then be let in and drag the
-        // track away from the sources that agree with it).
-        if y * y / s_nominal > self.cfg.gate_nis {
-            self.counters.gated[s] += 1;
-            if !self.run_judged.contains(s) {
-                self.run_judged = self.run_judged.with(s);
-                if trusted {
-                    self.run_trusted = self.run_trusted.with(s);
-                }
-            }
-            if self.run_trusted.contains(s) {
-                self.gated_in_a_row += 1;
-            }
-            if self.gated_in_a_row >= self.cfg.reinit_after_gated {
-                // Every trusted source disagrees with the track: the track is
-                // wrong, not them.
-                self.counters.reinitialised += 1;
-                self.start(s, t, z);
-                return Ok(Outcome::Started);
-            }
-            return Ok(Outcome::Gated);
+        let inn = g.innovation(z, model);
+        if let Some(outcome) = self.judge(s, t, z, inn.nis(r_nominal)) {
+            return Ok(outcome);
         }
-        if probation {
-            self.counters.probation[s] += 1;
-            return Ok(Outcome::Probation);
-        }
-        self.end_gated_run();
-        let entry = Entry {
-            before: base,
+        let reading = Reading {
             time: t,
             z,
             r,
             source: s,
         };
-        g.update(z, r, model);
-        // Re-apply the newer samples after the late one.
-        for i in at..self.len {
-            let e = self.entry_mut(i);
-            e.before = g;
-            g = g.predicted(e.time, &cfg);
-            g.update(e.z, e.r, Model::of(e.source, &cfg));
-        }
-        self.insert(at, entry);
-        self.filter = Some(g);
-        self.support = self.support.with(s);
-        self.counters.accepted[s] += 1;
+        self.accept(reading, at, g, &inn);
         if late {
             self.counters.refiltered[s] += 1;
             Ok(Outcome::Refiltered)
         } else {
             Ok(Outcome::Accepted)
+        }
+    }
+
+    /// The history position of a sample taken at `t`: in order, after
+    /// every entry; out of sequence (`late`), that of the first newer
+    /// entry, if the state before it is still kept (`None`: too late).
+    fn position_of(&self, t: TimeNs, late: bool) -> Option<usize> {
+        if !late {
+            return Some(self.len);
+        }
+        let i = (0..self.len).find(|&i| self.entry(i).reading.time > t)?;
+        (self.entry(i).before.t <= t).then_some(i)
+    }
+
+    /// The state a sample at history position `at` applies to: the state
+    /// before the entry there, or the current state after every entry.
+    fn base(&self, at: usize) -> &Filter {
+        match self.filter.as_ref() {
+            Some(f) if at == self.len => f,
+            _ => &self.entry(at).before,
+        }
+    }
+
+    /// Judges a sample of `s` at `t` reading `z` by its NIS under the
+    /// nominal noise: teaches `s`'s trust, and returns what became of the
+    /// sample unless it is to be used (gated, restarting the track, or on
+    /// probation).
+    fn judge(&mut self, s: Source, t: TimeNs, z: f64, nis: f64) -> Option<Outcome> {
+        let probation = !self.support.contains(s)
+            && !self.support.is_empty()
+            && self.seen[s] < self.cfg.probation_samples;
+        // Its trust before this sample (a gated sample lowers it at once).
+        let trusted = self.trust[s].health >= 1.0;
+        self.learn(s, nis);
+        self.seen[s] = self.seen[s].saturating_add(1);
+        // Gated on the nominal noise: a source's low trust must not widen
+        // its own gate (a camera 30 % off would then be let in and drag the
+        // track away from the sources that agree with it).
+        if nis > self.cfg.gate_nis {
+            return Some(self.gated(s, t, z, trusted));
+        }
+        if probation {
+            self.counters.probation[s] += 1;
+            return Some(Outcome::Probation);
+        }
+        None
+    }
+
+    /// Counts a gated sample of `s` (`trusted`: in full before it) at `t`
+    /// reading `z`, and restarts the track on it when every trusted source
+    /// has disagreed long enough.
+    fn gated(&mut self, s: Source, t: TimeNs, z: f64, trusted: bool) -> Outcome {
+        self.counters.gated[s] += 1;
+        if !self.run_judged.contains(s) {
+            self.run_judged = self.run_judged.with(s);
+            if trusted {
+                self.run_trusted = self.run_trusted.with(s);
+            }
+        }
+        if self.run_trusted.contains(s) {
+            self.gated_in_a_row += 1;
+        }
+        if self.gated_in_a_row < self.cfg.reinit_after_gated {
+            return Outcome::Gated;
+        }
+        // Every trusted source disagrees with the track: the track is
+        // wrong, not them.
+        self.counters.reinitialised += 1;
+        self.start(s, t, z);
+        Outcome::Started
+    }
+
+    /// Uses `reading` at history position `at`: `g` is the state it applies
+    /// to predicted to its time, and `inn` its innovation there. The newer
+    /// entries are re-applied after it.
+    fn accept(&mut self, reading: Reading, at: usize, mut g: Filter, inn: &Innovation) {
+        self.end_gated_run();
+        let before = *self.base(at);
+        g.apply(inn, reading.r);
+        self.reapply(at, &mut g);
+        self.insert(at, Entry { before, reading });
+        self.filter = Some(g);
+        self.support = self.support.with(reading.source);
+        self.counters.accepted[reading.source] += 1;
+    }
+
+    /// Re-applies the entries from position `at` on to `g`, the state after
+    /// a late sample; each entry's `before` becomes the state it applies to.
+    fn reapply(&mut self, at: usize, g: &mut Filter) {
+        for i in at..self.len {
+            let k = (self.head + i) % HISTORY;
+            self.stamps.renew(k);
+            let e = &mut self.history[k];
+            e.before = *g;
+            let x = e.reading;
+            *g = g.predicted(x.time, &self.cfg);
+            g.update(x.z, x.r, Model::of(x.source, &self.cfg));
         }
     }
 
@@ -859,10 +993,6 @@ impl Tracker {
         &self.history[(self.head + i) % HISTORY]
     }
 
-    fn entry_mut(&mut self, i: usize) -> &mut Entry {
-        &mut self.history[(self.head + i) % HISTORY]
-    }
-
     /// Inserts `e` at position `at`, dropping the oldest entry when full;
     /// the entries after `at` move up by one (none for a sample in order).
     fn insert(&mut self, at: usize, e: Entry) {
@@ -873,32 +1003,42 @@ impl Tracker {
             at = at.saturating_sub(1);
         }
         for i in (at..self.len).rev() {
-            self.history[(self.head + i + 1) % HISTORY] = *self.entry(i);
+            let (from, to) = ((self.head + i) % HISTORY, (self.head + i + 1) % HISTORY);
+            self.history[to] = self.history[from];
+            self.stamps.0[to] = self.stamps.0[from];
         }
-        self.history[(self.head + at) % HISTORY] = e;
+        let k = (self.head + at) % HISTORY;
+        self.history[k] = e;
+        self.stamps.renew(k);
         self.len += 1;
+    }
+
+    /// Makes the valid run of `src`'s history this tracker's, copying only
+    /// the entries whose stamps differ (those outside the run are never
+    /// read).
+    fn copy_history(&mut self, src: &Self) {
+        for i in 0..src.len {
+            let k = (src.head + i) % HISTORY;
+            if self.stamps.0[k] != src.stamps.0[k] {
+                self.history[k] = src.history[k];
+                self.stamps.0[k] = src.stamps.0[k];
+            }
+        }
     }
 
     /// The estimate predicted to `t` (at the newest sample's instant if `t`
     /// is earlier), or `None` without a track or after a coast longer than
     /// `max_coast_ms` (unknown: the policy waits).
     pub fn estimate(&self, t: TimeNs) -> Option<TrackEstimate> {
-        let f = self.filter?;
+        let f = self.filter.as_ref()?;
         if t.saturating_since(f.t) > self.max_coast_ns() {
             return None;
         }
-        let g = f.predicted(t, &self.cfg);
-        let sd = |i: usize| g.p[(i, i)].max(0.0).sqrt();
-        let ok = g.x.iter().all(|v| v.is_finite()) && g.p.iter().all(|v| v.is_finite());
-        ok.then(|| TrackEstimate {
-            time: g.t.max(t),
-            distance: Meters(g.x[0]),
-            speed: MetersPerSecond(g.x[1]),
-            acceleration: MetersPerSecond2(g.x[2]),
-            sigma_distance: Meters(sd(0)),
-            sigma_speed: MetersPerSecond(sd(1)),
-            sigma_acceleration: MetersPerSecond2(sd(2)),
-        })
+        if f.is_before(t) {
+            f.predicted(t, &self.cfg).estimate(t)
+        } else {
+            f.estimate(t)
+        }
     }
 
     /// Time since the newest sample used, at `t`.
@@ -1030,6 +1170,44 @@ mod tests {
         short.clone_from(&Tracker::new(a.cfg));
         assert_eq!(short, Tracker::new(a.cfg));
         assert_ne!(short, a);
+    }
+
+    #[test]
+    fn a_clone_copied_into_a_diverged_clone_is_exact() {
+        // Two clones of one track write different entries into the same
+        // history slots (in order, then re-filtered): a copy of either into
+        // the other must carry every entry that differs.
+        let a = converged();
+        let cfg = *a.config();
+        let z = |t: i64, n: f64| Meters(reading(&cfg, Source::Range, truth(t as f64 * 1e-3).0, n));
+        let (mut b, mut c) = (a.clone(), a.clone());
+        assert_eq!(
+            b.measure(Source::Range, ms(2000), z(2000, 0.5)),
+            Ok(Outcome::Accepted)
+        );
+        assert_eq!(
+            c.measure(Source::Range, ms(2000), z(2000, -0.5)),
+            Ok(Outcome::Accepted)
+        );
+        assert_ne!(b, c);
+        b.clone_from(&c);
+        assert_eq!(b, c);
+        assert_eq!(
+            c.measure(Source::Range, ms(1950), z(1950, 0.0)),
+            Ok(Outcome::Refiltered)
+        );
+        b.clone_from(&c);
+        assert_eq!(b, c);
+        // The copy refilters as the original does.
+        let mut d = a.clone();
+        d.clone_from(&c);
+        let (t, late) = (ms(1850), z(1850, 0.3));
+        assert_eq!(
+            c.measure(Source::Range, t, late),
+            d.measure(Source::Range, t, late)
+        );
+        assert_eq!(c, d);
+        assert_eq!(c.estimate(ms(2100)), d.estimate(ms(2100)));
     }
 
     #[test]

@@ -77,9 +77,15 @@ impl TimeNs {
     pub fn as_secs(self) -> f64 {
         self.0 as f64 * 1e-9
     }
-    /// `self - earlier`, in seconds (widened: never wraps).
+    /// `self - earlier`, in seconds (widened: never wraps). A difference
+    /// within the `i64` range converts from `i64` (the same rounding as from
+    /// `i128`, without the slow wide conversion).
     pub fn since(self, earlier: TimeNs) -> Seconds {
-        Seconds((i128::from(self.0) - i128::from(earlier.0)) as f64 * 1e-9)
+        let ns = match self.0.checked_sub(earlier.0) {
+            Some(ns) => ns as f64,
+            None => (i128::from(self.0) - i128::from(earlier.0)) as f64,
+        };
+        Seconds(ns * 1e-9)
     }
     /// `self - earlier` in nanoseconds, saturating at the `i64` range.
     pub fn saturating_since(self, earlier: TimeNs) -> i64 {
@@ -158,5 +164,27 @@ mod tests {
             i64::MAX
         );
         assert!(TimeNs(i64::MAX).since(TimeNs(i64::MIN)).0 > 1.8e10);
+    }
+
+    #[test]
+    fn since_is_the_wide_difference_rounded_once() {
+        let wide = |a: i64, b: i64| (i128::from(a) - i128::from(b)) as f64 * 1e-9;
+        let (max, min) = (i64::MAX, i64::MIN);
+        for (a, b) in [
+            (0, 0),
+            (10_000_000, 0),
+            (0, 10_000_000),
+            ((1 << 53) + 1, 0),
+            (max, 0),
+            (0, max),
+            (-1, max),
+            (max, -1),
+            (max, min),
+            (min, max),
+            (min, 1),
+        ] {
+            let got = TimeNs(a).since(TimeNs(b)).0;
+            assert_eq!(got.to_bits(), wide(a, b).to_bits(), "{a} - {b}");
+        }
     }
 }

@@ -14,7 +14,7 @@ use crate::source::{PerSource, Source, SourceSet};
 use crate::tracking::Tracker;
 use crate::units::{MetersPerSecond, MetersPerSecond2, Tick, TimeNs, TICK_NS};
 
-use super::config::{ConfigError, PolicyConfig};
+use super::config::{ConfigError, Degraded, PolicyConfig};
 use super::decision::{DeciderCounters, Decision, Mode, WaitCause};
 use super::judge::Judged;
 use super::slot::{Latest, Slot};
@@ -44,11 +44,35 @@ impl Clone for TickState {
     }
 
     fn clone_from(&mut self, src: &Self) {
+        self.copy_from(src, true);
+    }
+}
+
+impl TickState {
+    /// Copies `src` into this state in place; the local engine only
+    /// `with_local`. Without `Degraded::Local` it is never fed nor stepped,
+    /// so it stays as fresh in every state and its copy would change
+    /// nothing.
+    pub(super) fn copy_from(&mut self, src: &Self, with_local: bool) {
         self.full.clone_from(&src.full);
-        self.local.clone_from(&src.local);
+        if with_local {
+            self.local.clone_from(&src.local);
+        }
         self.hold_until = src.hold_until;
         self.settle_until = src.settle_until;
         self.mode = src.mode;
+    }
+
+    /// Swaps this state with `other`; the local engines only `with_local`
+    /// (see [`TickState::copy_from`]).
+    pub(super) fn swap_with(&mut self, other: &mut Self, with_local: bool) {
+        std::mem::swap(&mut self.full, &mut other.full);
+        if with_local {
+            std::mem::swap(&mut self.local, &mut other.local);
+        }
+        std::mem::swap(&mut self.hold_until, &mut other.hold_until);
+        std::mem::swap(&mut self.settle_until, &mut other.settle_until);
+        std::mem::swap(&mut self.mode, &mut other.mode);
     }
 }
 
@@ -161,6 +185,11 @@ impl Decider {
     /// The newest decision.
     pub fn last_decision(&self) -> Option<&Decision> {
         self.last.as_ref()
+    }
+
+    /// Whether the local engine is fed and stepped (`Degraded::Local`).
+    pub(super) fn steps_local(&self) -> bool {
+        matches!(self.cfg.degraded, Degraded::Local)
     }
 
     /// `ms` milliseconds in nanoseconds.
@@ -459,7 +488,8 @@ impl Decider {
         }
         for t in current.0 + 1..=target.0 {
             // `pending` becomes the committed state; `compute` rewrites `pending`.
-            std::mem::swap(&mut self.committed, &mut self.pending);
+            let with_local = self.steps_local();
+            self.committed.swap_with(&mut self.pending, with_local);
             self.current = Some(Tick(t));
             let d = self.compute(Tick(t), 0);
             emit(out, d);

@@ -132,19 +132,18 @@ impl Decider {
     /// tracking): `pending` starts as a copy of the committed state, the
     /// tracking filters take the tick's raw samples, and the engines step.
     /// The local engine decides only with `Degraded::Local`; otherwise its
-    /// output is never read, so it is not stepped (half the engine cost).
+    /// output is never read, so it is neither copied nor stepped (half the
+    /// engine cost).
     fn step_engines(&mut self, t: Tick, input: &TickInput) -> (FusedTick, Option<FusedTick>) {
         // Computed in place: `pending` starts as a copy of the committed state.
-        self.pending.clone_from(&self.committed);
+        let with_local = self.steps_local();
+        self.pending.copy_from(&self.committed, with_local);
         if self.cfg.fusion == FusionMethod::Tracking {
             self.feed_trackers(t, input);
         }
         let st = &mut self.pending;
         let full = st.full.step(input);
-        let local = match self.cfg.degraded {
-            Degraded::Local => Some(st.local.step(input)),
-            Degraded::Single { .. } => None,
-        };
+        let local = with_local.then(|| st.local.step(input));
         (full, local)
     }
 
@@ -166,7 +165,7 @@ impl Decider {
         }
         let all = &mut all[..n];
         all.sort_by_key(|x| (x.0, x.1));
-        let local = matches!(self.cfg.degraded, Degraded::Local);
+        let local = self.steps_local();
         for &(time, s, d) in all.iter() {
             // Refusals are counted by the tracker itself.
             let _ = self.pending.full.measure(s, time, Meters(d));
