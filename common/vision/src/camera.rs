@@ -687,7 +687,7 @@ fn read_text(p: &Path) -> Result<String> {
     std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))
 }
 
-/// The `drone calibrate` / `wheelchair calibrate` command: least-squares
+/// The `sim-bridge calibrate` command: least-squares
 /// focal length for an object `object_width_m` wide.
 pub fn calibrate(
     input: &CalibrationInput,
