@@ -266,10 +266,8 @@ pub fn open_zenoh_camera(
     opencv::core::set_num_threads(1).context("setting OpenCV to one thread")?;
     let (tx, src) =
         EncodedFrameSource::bounded(settings.queue, Duration::from_millis(settings.stall_ms));
-    let source = Box::new(
-        src.with_min_width(settings.detect_width)
-            .with_max_reduction(settings.max_reduction(source)),
-    );
+    let source =
+        Box::new(src.with_reduction(settings.detect_width, settings.max_reduction(source)));
     let detector = settings.detector.build()?;
     Ok((
         VisionPipeline::new(source, detector, settings.distance_params()),

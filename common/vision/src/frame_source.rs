@@ -394,7 +394,7 @@ impl EncodedFrameSource {
                 timeout,
                 index: 0,
                 min_width: None,
-                max_reduction: Reduction::Eighth,
+                max_reduction: Reduction::Full,
                 spare: Mat::default(),
                 decoder: None,
             },
@@ -413,7 +413,7 @@ impl EncodedFrameSource {
                 timeout,
                 index: 0,
                 min_width: None,
-                max_reduction: Reduction::Eighth,
+                max_reduction: Reduction::Full,
                 spare: Mat::default(),
                 decoder: None,
             },
@@ -421,16 +421,12 @@ impl EncodedFrameSource {
     }
 
     /// Decodes each frame at the largest [`Reduction`] that keeps it at
-    /// least `min_width` pixels wide (the detector's working width);
-    /// `None` decodes every pixel.
-    pub fn with_min_width(mut self, min_width: Option<u32>) -> Self {
+    /// least `min_width` pixels wide (the detector's working width), but
+    /// never beyond `max` (for the camera node,
+    /// [`crate::camera::CameraSettings::max_reduction`]: the smallest car
+    /// it must find stays findable); `None` decodes every pixel.
+    pub fn with_reduction(mut self, min_width: Option<u32>, max: Reduction) -> Self {
         self.min_width = min_width;
-        self
-    }
-
-    /// Never decodes smaller than `max`, whatever the minimum width allows
-    /// (default: no bound).
-    pub fn with_max_reduction(mut self, max: Reduction) -> Self {
         self.max_reduction = max;
         self
     }

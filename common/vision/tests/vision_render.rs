@@ -331,7 +331,7 @@ fn robustness_table_under_filters() {
     }
 }
 
-/// A 1280x720 JPEG decoded at half size (`with_min_width(640)`): the
+/// A 1280x720 JPEG decoded at half size (`with_reduction(Some(640), ..)`): the
 /// detector sees 640x360 pixels, the box comes back in the frame's own
 /// pixels, and the distance stays within 3 % of the full decode's at every
 /// distance; a frame no wider than the minimum is decoded whole.
@@ -349,7 +349,8 @@ fn a_reduced_decode_keeps_boxes_in_frame_pixels_and_distances_close() {
         })
         .collect();
     let mut full_src = EncodedFrameSource::from_frames(encoded.clone());
-    let mut half_src = EncodedFrameSource::from_frames(encoded).with_min_width(Some(640));
+    let mut half_src =
+        EncodedFrameSource::from_frames(encoded).with_reduction(Some(640), Reduction::Eighth);
     let mut marker = MarkerDetector::new(MarkerConfig::default()).unwrap();
     for d in distances {
         let (FrameResult::Frame(full), FrameResult::Frame(half)) = (
