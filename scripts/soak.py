@@ -26,7 +26,10 @@ gaps are reported as `clock_step_gaps`, the steps as `host_clock_steps`.
 the robots' own stream is 640x360); the camera nodes get the renderer's
 focal length for it, and `--detect-width N` sets their
 `vision.detect_width`. Per process the report gives RSS, its peak
-(VmHWM) and CPU share of one core since the previous report.
+(VmHWM) and CPU share of one core since the previous report; per camera
+node also the frames it processed per second of that period (`fps`, below
+30 while the renderer prepares the next scenario) and its CPU time per
+frame (`cpu_ms_per_frame`: times 30 frames/s, its share at a steady 30).
 
 Usage: scripts/soak.py DURATION_S [--out DIR] [--bin target/release]
        [--width 640 --height 360] [--detect-width N]
@@ -124,8 +127,10 @@ def main():
         "drone": start("drone", ["drone", "run", "--listen", d_ep, "--connect", w_ep, "--prefix", prefix,
                                  "--record", str(out / "drone")]),
         "camera-wheelchair": start("camera-wheelchair", ["crossing-camera", "run", "--robot", "wheelchair",
-                                                         "--camera", "zenoh"] + cam + net_w),
+                                                         "--camera", "zenoh", "--record",
+                                                         str(out / "camera-wheelchair")] + cam + net_w),
         "camera-drone": start("camera-drone", ["crossing-camera", "run", "--robot", "drone", "--camera", "zenoh",
+                                               "--record", str(out / "camera-drone"),
                                                "--prefix", prefix, "--connect", d_ep] + cam),
     }
     listener = start("listener", ["sim-bridge", "record", "--out", str(out / "listener"),
@@ -185,7 +190,15 @@ def main():
     baseline = {}  # RSS after the first minute
     worst_growth = {}
     cpu_prev = {}
+    frames_prev = {}
     rows = []
+
+    def camera_frames(name):
+        """Frames the camera node has processed (its status.json, written each second)."""
+        try:
+            return json.loads((out / name / "status.json").read_text())["camera"]["frames"]
+        except (OSError, ValueError, KeyError):
+            return None
     failed_exit = []
 
     def safety():
@@ -213,6 +226,12 @@ def main():
             per[name] = {"rss_mb": round(rss / 2**20, 1), "vm_hwm_mb": vm_hwm_mb(p.pid),
                          "cpu_s": round(cpu, 1), "cpu_share": round(share, 3),
                          "write_syscalls": write_syscalls(p.pid)}
+            frames = camera_frames(name) if name.startswith("camera-") else None
+            if frames is not None:
+                n = frames - frames_prev.get(name, 0)
+                frames_prev[name] = frames
+                per[name]["fps"] = round(n / max(el - prev[1], 1e-9), 1)
+                per[name]["cpu_ms_per_frame"] = round((cpu - prev[0]) / n * 1e3, 2) if n else None
             if el >= 60 and name not in baseline:
                 baseline[name] = rss
             if name in baseline:
@@ -308,7 +327,8 @@ def main():
         "wheelchair_published": status["wheelchair"].get("published"),
         "frame_size": f"{a.width}x{a.height}",
         # Per process over the last report period while everything ran.
-        "cost": {n: {k: last_minute["procs"][n].get(k) for k in ("cpu_share", "rss_mb", "vm_hwm_mb")}
+        "cost": {n: {k: v for k in ("cpu_share", "rss_mb", "vm_hwm_mb", "fps", "cpu_ms_per_frame")
+                     if (v := last_minute["procs"][n].get(k)) is not None}
                  for n in last_minute["procs"]},
         "feed_failures": failed_exit,
         "out": str(out),

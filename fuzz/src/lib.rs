@@ -15,8 +15,8 @@ use std::path::Path;
 use crossing_core::policy::Decision;
 use crossing_data::record::{parse_jsonl, InputEvent};
 use crossing_wire::wire::{
-    decode, encode, BeliefMsg, DecisionMsg, DistanceEstimate, FrameMsg, Message, PreviewMsg,
-    RsuReading, TruthSample,
+    decode, decode_frame, encode, BeliefMsg, DecisionMsg, DistanceEstimate, FrameMsg, Message,
+    PreviewMsg, RsuReading, TruthSample,
 };
 
 /// A fuzz target: bytes in, a panic on any violated property.
@@ -44,8 +44,21 @@ fn roundtrip<M: Message + std::fmt::Debug + PartialEq>(bytes: &[u8]) {
     }
 }
 
+/// `decode_frame` (the camera node's in-place read) accepts and refuses
+/// exactly what `decode::<FrameMsg>` does, with the same fields.
+fn frame_in_place(bytes: &[u8]) {
+    let in_place = decode_frame(bytes).map(|f| FrameMsg {
+        source: f.source,
+        seq: f.seq,
+        time_ns: f.time_ns,
+        jpeg: f.jpeg.to_vec(),
+    });
+    assert_eq!(in_place, decode::<FrameMsg>(bytes), "decode_frame differs");
+}
+
 /// `crossing_wire::wire::decode` of every message kind.
 pub fn wire(bytes: &[u8]) {
+    frame_in_place(bytes);
     roundtrip::<DistanceEstimate>(bytes);
     roundtrip::<RsuReading>(bytes);
     roundtrip::<DecisionMsg>(bytes);

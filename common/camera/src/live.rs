@@ -5,7 +5,7 @@
 //! and what is done with an estimate (see `main.rs`: it is published).
 
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 use anyhow::{anyhow, Context, Result};
 
@@ -14,7 +14,7 @@ use crossing_vision::camera::{
     open_zenoh_camera, run_camera_loop, CameraObservation, CameraSettings, CameraStats,
 };
 use crossing_vision::EncodedFrame;
-use crossing_wire::wire::{self, FrameMsg};
+use crossing_wire::wire::{self, FrameMsg, FrameRef, Message};
 
 /// A running camera; dropping it stops the frame feed and the loop.
 pub struct CameraHandle {
@@ -50,7 +50,7 @@ pub async fn start_camera(
     feed: CameraFeed,
     settings: &CameraSettings,
     stats: impl Fn(&mut dyn FnMut(&mut CameraStats)) + Clone + Send + Sync + 'static,
-    on_frame: impl Fn(&FrameMsg) + Send + Sync + 'static,
+    on_frame: impl Fn(&FrameRef) + Send + Sync + 'static,
     on_observation: impl FnMut(CameraObservation) + Send + 'static,
 ) -> Result<CameraHandle> {
     let CameraFeed {
@@ -58,22 +58,33 @@ pub async fn start_camera(
         source,
         thread_name,
     } = feed;
-    let (pipeline, tx) = open_zenoh_camera(settings, source)?;
+    let (pipeline, feed) = open_zenoh_camera(settings, source)?;
     let count = stats.clone();
+    // A frame arrives in fragments; they are joined here, in a buffer kept
+    // from frame to frame, and the JPEG is copied once into a buffer the
+    // pipeline hands back: no allocation per frame once the feed runs.
+    let state = Mutex::new((feed, Vec::new()));
     let subscriber = session
         .declare_subscriber(&frame_key)
         .callback(move |sample| {
-            let bytes = sample.payload().to_bytes();
-            let frame = match wire::decode::<FrameMsg>(&bytes) {
+            let payload = sample.payload();
+            if payload.len() > FrameMsg::MAX_BYTES {
+                return count(&mut |s| s.refused += 1);
+            }
+            let mut state = state.lock().unwrap_or_else(|e| e.into_inner());
+            let (feed, joined) = &mut *state;
+            let frame = match wire::decode_frame(contiguous(payload, joined)) {
                 Ok(f) if f.source == source => f,
                 _ => return count(&mut |s| s.refused += 1),
             };
             on_frame(&frame);
+            let mut jpeg = feed.buffer();
+            jpeg.extend_from_slice(frame.jpeg);
             let ef = EncodedFrame {
                 capture_time: TimeNs(frame.time_ns),
-                jpeg: frame.jpeg,
+                jpeg,
             };
-            if tx.try_send(ef).is_err() {
+            if feed.try_send(ef).is_err() {
                 count(&mut |s| s.dropped += 1);
             }
         })
@@ -89,4 +100,18 @@ pub async fn start_camera(
         stop,
         _subscriber: subscriber,
     })
+}
+
+/// The payload's bytes: its one slice as it is, or its fragments joined
+/// into `buf`.
+fn contiguous<'a>(payload: &'a zenoh::bytes::ZBytes, buf: &'a mut Vec<u8>) -> &'a [u8] {
+    let mut slices = payload.slices();
+    match (slices.next(), slices.next()) {
+        (Some(one), None) => one,
+        _ => {
+            buf.clear();
+            payload.slices().for_each(|s| buf.extend_from_slice(s));
+            buf
+        }
+    }
 }

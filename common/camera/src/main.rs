@@ -321,7 +321,7 @@ async fn run(args: RunArgs) -> Result<()> {
         },
         &cfg.vision,
         move |f| f(&mut lock(&st)),
-        move |frame| lock(&picked).offer(frame.time_ns, &frame.jpeg),
+        move |frame| lock(&picked).offer(frame.time_ns, frame.jpeg),
         move |obs| publish_estimate(&o, &judged, publishing, &obs),
     )
     .await?;

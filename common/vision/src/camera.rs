@@ -11,7 +11,6 @@ use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::mpsc;
 use std::time::Duration;
 
 use anyhow::{bail, Context, Result};
@@ -20,7 +19,7 @@ use serde::{Deserialize, Serialize};
 use super::detector::{Detection, DetectorConfig};
 use super::distance::{fit_focal_length, DistanceParams, FocalFit};
 use super::frame_source::{
-    CameraDevice, EncodedFrame, EncodedFrameSource, FrameSource, FrameSourceConfig,
+    CameraDevice, EncodedFrameSource, FrameFeed, FrameSource, FrameSourceConfig,
 };
 use super::jpeg_decode::{Reduction, MIN_DECODED_BOX_PX};
 use super::render::CameraModel;
@@ -253,13 +252,13 @@ impl CameraSpec {
     }
 }
 
-/// The camera node's pipeline on `source`'s JPEG frames from Zenoh, and the sender
-/// that feeds it (`try_send`; a full queue means the frame is dropped and
+/// The camera node's pipeline on `source`'s JPEG frames from Zenoh, and the feed
+/// that fills it (`try_send`; a full queue means the frame is dropped and
 /// should be counted).
 pub fn open_zenoh_camera(
     settings: &CameraSettings,
     source: Source,
-) -> Result<(VisionPipeline, mpsc::SyncSender<EncodedFrame>)> {
+) -> Result<(VisionPipeline, FrameFeed)> {
     settings.validate()?;
     // One frame at a time on one thread: OpenCV's worker pool would cost
     // more in wake-ups on a small robot computer than it saves.

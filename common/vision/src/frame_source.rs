@@ -369,12 +369,36 @@ impl EncodedFrame {
     }
 }
 
+/// The sending end of a bounded [`EncodedFrameSource`]: frames go in, the
+/// buffers of decoded frames come back, so a live feed that fills
+/// [`FrameFeed::buffer`]s allocates nothing per frame once it runs.
+pub struct FrameFeed {
+    frames: mpsc::SyncSender<EncodedFrame>,
+    spent: mpsc::Receiver<Vec<u8>>,
+}
+
+impl FrameFeed {
+    /// An empty buffer for the next frame's JPEG: a decoded frame's, or a
+    /// new one while none has come back.
+    pub fn buffer(&self) -> Vec<u8> {
+        let mut b = self.spent.try_recv().unwrap_or_default();
+        b.clear();
+        b
+    }
+
+    /// Queues a frame; fails when the queue is full or the source is gone.
+    pub fn try_send(&self, frame: EncodedFrame) -> Result<(), mpsc::TrySendError<EncodedFrame>> {
+        self.frames.try_send(frame)
+    }
+}
+
 /// Frames that arrive as [`EncodedFrame`]s, from a list or over a channel.
 ///
 /// [`FrameResult::Stalled`] after `timeout` without a frame;
 /// [`FrameResult::End`] once every sender is dropped and the queue is empty.
 pub struct EncodedFrameSource {
     rx: mpsc::Receiver<EncodedFrame>,
+    spent: Option<mpsc::SyncSender<Vec<u8>>>,
     timeout: Duration,
     index: u64,
     min_width: Option<u32>,
@@ -391,6 +415,7 @@ impl EncodedFrameSource {
             tx,
             EncodedFrameSource {
                 rx,
+                spent: None,
                 timeout,
                 index: 0,
                 min_width: None,
@@ -402,14 +427,20 @@ impl EncodedFrameSource {
     }
 
     /// A source fed through a bounded queue of `capacity` frames: the
-    /// sender's `try_send` fails when the consumer lags, so a live feed drops
-    /// (and can count) frames instead of queueing without limit.
-    pub fn bounded(capacity: usize, timeout: Duration) -> (mpsc::SyncSender<EncodedFrame>, Self) {
+    /// feed's `try_send` fails when the consumer lags, so a live feed drops
+    /// (and can count) frames instead of queueing without limit; decoded
+    /// frames' buffers go back to the feed to be filled again.
+    pub fn bounded(capacity: usize, timeout: Duration) -> (FrameFeed, Self) {
         let (tx, rx) = mpsc::sync_channel(capacity);
+        let (spent_tx, spent_rx) = mpsc::sync_channel(capacity + 2);
         (
-            tx,
+            FrameFeed {
+                frames: tx,
+                spent: spent_rx,
+            },
             EncodedFrameSource {
                 rx,
+                spent: Some(spent_tx),
                 timeout,
                 index: 0,
                 min_width: None,
@@ -429,6 +460,13 @@ impl EncodedFrameSource {
         self.min_width = min_width;
         self.max_reduction = max;
         self
+    }
+
+    /// Returns a frame's buffer to the feed, if it has one and room.
+    fn give_back(&self, buffer: Vec<u8>) {
+        if let Some(spent) = &self.spent {
+            let _ = spent.try_send(buffer);
+        }
     }
 
     /// A source that plays `frames` in order and then ends.
@@ -465,8 +503,9 @@ impl FrameSource for EncodedFrameSource {
             None => self.decoder.insert(JpegDecoder::new()?),
         };
         let mut image = std::mem::take(&mut self.spare);
-        decode_jpeg_into(decoder, &ef.jpeg, reduction, &mut image)
-            .with_context(|| format!("in-memory frame {}", self.index))?;
+        let decoded = decode_jpeg_into(decoder, &ef.jpeg, reduction, &mut image);
+        self.give_back(ef.jpeg);
+        decoded.with_context(|| format!("in-memory frame {}", self.index))?;
         let index = self.index;
         self.index += 1;
         Ok(FrameResult::Frame(Frame {

@@ -32,7 +32,7 @@ pub use detector::{BBox, Detection, Detector, DetectorConfig};
 pub use distance::{fit_focal_length, DistanceParams, FocalFit};
 pub use filters::{robustness_markdown, robustness_table, Filter, FilterKind, RobustnessRow};
 pub use frame_source::{
-    encode_jpeg, EncodedFrame, EncodedFrameSource, Frame, FrameResult, FrameSource,
+    encode_jpeg, EncodedFrame, EncodedFrameSource, Frame, FrameFeed, FrameResult, FrameSource,
     FrameSourceConfig,
 };
 pub use jpeg_decode::{decode_jpeg, decode_jpeg_into, JpegDecoder, Reduction};

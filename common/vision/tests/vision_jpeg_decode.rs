@@ -127,3 +127,34 @@ fn a_truncated_jpeg_is_refused_and_the_next_frame_decodes() {
     };
     assert_same_pixels(&f.image, &opencv_decode(&jpeg, Reduction::Full), "after");
 }
+
+/// A live feed reuses its buffers: each decoded frame's JPEG buffer comes
+/// back to the feed (a refused frame's too), so once it runs the feed
+/// fills the same allocation instead of making one per frame.
+#[test]
+fn a_decoded_frames_buffer_comes_back_to_the_feed() {
+    let jpeg = rendered_jpegs(640, 360).remove(0);
+    let (feed, mut src) = EncodedFrameSource::bounded(2, std::time::Duration::from_secs(5));
+    let mut buf = feed.buffer();
+    assert_eq!(buf.capacity(), 0, "none has come back yet: a new buffer");
+    for (i, bytes) in [&jpeg[..], &jpeg[..jpeg.len() / 2], &jpeg[..]]
+        .iter()
+        .enumerate()
+    {
+        buf.extend_from_slice(bytes);
+        let at = buf.as_ptr();
+        feed.try_send(EncodedFrame {
+            capture_time: TimeNs(i as i64),
+            jpeg: buf,
+        })
+        .unwrap();
+        assert_eq!(
+            src.next_frame().is_ok(),
+            i != 1,
+            "frame {i}: only the cut one fails"
+        );
+        buf = feed.buffer();
+        assert!(buf.is_empty(), "a buffer comes back empty");
+        assert_eq!(buf.as_ptr(), at, "frame {i}'s buffer came back");
+    }
+}

@@ -413,7 +413,7 @@ fn a_small_detect_width_never_hides_a_car_inside_the_clear_range() {
     let (mut pipeline, tx) = open_zenoh_camera(&settings, source).unwrap();
     let d = 2.6;
     let frame = r.render(&CarPose::ahead(d)).unwrap();
-    tx.send(EncodedFrame::encode(&frame, TimeNs(1)).unwrap())
+    tx.try_send(EncodedFrame::encode(&frame, TimeNs(1)).unwrap())
         .unwrap();
     drop(tx);
     let Step::Estimate(e) = pipeline.next_estimate().unwrap() else {

@@ -131,19 +131,38 @@ pub fn encode<M: Message>(m: &M) -> Vec<u8> {
 
 /// Decodes and validates a message of kind `M`.
 pub fn decode<M: Message>(bytes: &[u8]) -> Result<M, DecodeError> {
+    let m: M = decode_body(bytes, M::KIND, M::MAX_BYTES)?;
+    m.validate()?;
+    Ok(m)
+}
+
+/// Decodes a [`FrameMsg`] in place, its JPEG borrowed from `bytes`: the
+/// same checks and the same refusals as `decode::<FrameMsg>`, without the
+/// copy of the frame (a camera node reads 30 of them a second).
+pub fn decode_frame(bytes: &[u8]) -> Result<FrameRef<'_>, DecodeError> {
+    let f: FrameRef = decode_body(bytes, Kind::Frame, FrameMsg::MAX_BYTES)?;
+    jpeg_ok(f.jpeg)?;
+    Ok(f)
+}
+
+/// The header checks, then the postcard body with nothing after it.
+fn decode_body<'a, T: Deserialize<'a>>(
+    bytes: &'a [u8],
+    kind: Kind,
+    max_bytes: usize,
+) -> Result<T, DecodeError> {
     match bytes {
         [] => Err(DecodeError::Empty),
-        b if b.len() > M::MAX_BYTES => Err(DecodeError::TooLarge),
+        b if b.len() > max_bytes => Err(DecodeError::TooLarge),
         [v, ..] if *v != WIRE_VERSION => Err(DecodeError::WrongVersion),
         [_] => Err(DecodeError::Malformed),
-        [_, k, ..] if *k != M::KIND as u8 => Err(DecodeError::WrongKind),
+        [_, k, ..] if *k != kind as u8 => Err(DecodeError::WrongKind),
         [_, _, body @ ..] => {
             let (m, rest) =
-                postcard::take_from_bytes::<M>(body).map_err(|_| DecodeError::Malformed)?;
+                postcard::take_from_bytes::<T>(body).map_err(|_| DecodeError::Malformed)?;
             if !rest.is_empty() {
                 return Err(DecodeError::TrailingBytes);
             }
-            m.validate()?;
             Ok(m)
         }
     }
@@ -450,6 +469,7 @@ pub struct FrameMsg {
     /// Capture time (ns).
     pub time_ns: i64,
     /// JPEG bytes.
+    #[serde(with = "crate::byte_string")]
     pub jpeg: Vec<u8>,
 }
 
@@ -459,8 +479,26 @@ impl Message for FrameMsg {
     /// JPEG only, with dimensions within the limits, read from its header
     /// before any decoder sees it ([`crate::jpeg::check_jpeg`]).
     fn validate(&self) -> Result<(), DecodeError> {
-        check(crate::jpeg::check_jpeg(&self.jpeg).is_ok())
+        jpeg_ok(&self.jpeg)
     }
+}
+
+/// A [`FrameMsg`] as [`decode_frame`] reads it: the same fields, the JPEG
+/// borrowed from the payload.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+pub struct FrameRef<'a> {
+    /// Which camera.
+    pub source: Source,
+    /// Sequence number.
+    pub seq: u64,
+    /// Capture time (ns).
+    pub time_ns: i64,
+    /// JPEG bytes.
+    pub jpeg: &'a [u8],
+}
+
+fn jpeg_ok(jpeg: &[u8]) -> Result<(), DecodeError> {
+    check(crate::jpeg::check_jpeg(jpeg).is_ok())
 }
 
 /// A detection's box in the captured frame's pixels (origin top left),
@@ -509,6 +547,7 @@ pub struct PreviewMsg {
     /// The detection's box; none for a clear frame.
     pub detection: Option<PreviewBox>,
     /// The frame's JPEG bytes.
+    #[serde(with = "crate::byte_string")]
     pub jpeg: Vec<u8>,
 }
 
@@ -525,7 +564,7 @@ impl Message for PreviewMsg {
             (Observed::Clear, None) => true,
             _ => false,
         })?;
-        check(crate::jpeg::check_jpeg(&self.jpeg).is_ok())
+        jpeg_ok(&self.jpeg)
     }
 }
 
@@ -1269,6 +1308,33 @@ mod tests {
             check_body_outcome(&b, decode::<PreviewMsg>(&b))?;
             let b = with(Kind::Belief);
             check_body_outcome(&b, decode::<BeliefMsg>(&b))?;
+        }
+
+        #[test]
+        fn a_frame_read_in_place_is_the_frame_decode_reads(
+            f in frame(),
+            cut in any::<proptest::sample::Index>(),
+            flip in any::<proptest::sample::Index>(),
+            garbage in proptest::collection::vec(any::<u8>(), 0..300),
+        ) {
+            let bytes = encode(&f);
+            let mut flipped = bytes.clone();
+            flipped[flip.index(bytes.len())] ^= 0x5a;
+            let mut padded = bytes.clone();
+            padded.push(0);
+            let mut framed = vec![WIRE_VERSION, Kind::Frame as u8];
+            framed.extend(&garbage);
+            for b in [&bytes, &bytes[..cut.index(bytes.len())], &flipped, &padded, &garbage, &framed] {
+                let owned = decode::<FrameMsg>(b);
+                let in_place = decode_frame(b).map(|r| FrameMsg {
+                    source: r.source,
+                    seq: r.seq,
+                    time_ns: r.time_ns,
+                    jpeg: r.jpeg.to_vec(),
+                });
+                prop_assert_eq!(in_place, owned);
+            }
+            prop_assert_eq!(decode_frame(&bytes).map(|r| r.jpeg), Ok(f.jpeg.as_slice()));
         }
 
         #[test]
