@@ -15,6 +15,7 @@
 pub use crossing_core::triangle as distance;
 
 pub mod camera;
+pub mod colour_table;
 pub mod detector;
 pub mod filters;
 pub mod frame_source;

@@ -1,18 +1,20 @@
 //! The classical colour-marker detector: needs no trained network, so it
 //! runs anywhere OpenCV does and is the reference the renderer's tests use.
 //!
-//! HSV threshold → morphological open then close → external contours →
+//! HSV threshold (a lookup in a [`ColourTable`] built from OpenCV's) →
+//! morphological open then close → external contours →
 //! the largest blob's bounding rectangle, with an optional sub-pixel
 //! refinement of the box's left and right edges (see
 //! [`MarkerDetector::detect`]). It finds one object (the biggest blob of the
 //! marker colour); it does not classify shapes or track over frames.
 
 use anyhow::{bail, Context, Result};
-use opencv::core::{self, Mat, Point, Rect, Scalar, Size, Vector};
+use opencv::core::{self, Mat, Point, Rect, Size, Vector};
 use opencv::imgproc;
 use opencv::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use super::colour_table::{ColourTable, HsvRange};
 use super::detector::{BBox, Detection, Detector};
 
 /// Settings of [`MarkerDetector`].
@@ -55,7 +57,7 @@ pub struct MarkerDetector {
     cfg: MarkerConfig,
     open_k: Option<Mat>,
     close_k: Option<Mat>,
-    hsv: Mat,
+    colours: ColourTable,
     mask: Mat,
     tmp: Mat,
 }
@@ -96,8 +98,11 @@ impl MarkerDetector {
         Ok(MarkerDetector {
             open_k: kernel(cfg.open_kernel)?,
             close_k: kernel(cfg.close_kernel)?,
+            colours: ColourTable::new(HsvRange {
+                low: cfg.hsv_low,
+                high: cfg.hsv_high,
+            })?,
             cfg,
-            hsv: Mat::default(),
             mask: Mat::default(),
             tmp: Mat::default(),
         })
@@ -109,33 +114,7 @@ impl MarkerDetector {
     }
 
     fn threshold(&mut self, frame: &Mat) -> Result<()> {
-        imgproc::cvt_color(frame, &mut self.hsv, imgproc::COLOR_BGR2HSV, 0)?;
-        let [l0, l1, l2] = self.cfg.hsv_low.map(f64::from);
-        let [h0, h1, h2] = self.cfg.hsv_high.map(f64::from);
-        if l0 <= h0 {
-            core::in_range(
-                &self.hsv,
-                &Scalar::new(l0, l1, l2, 0.0),
-                &Scalar::new(h0, h1, h2, 0.0),
-                &mut self.mask,
-            )?;
-        } else {
-            // Hue wraps: [l0, 180] ∪ [0, h0].
-            let mut a = Mat::default();
-            core::in_range(
-                &self.hsv,
-                &Scalar::new(l0, l1, l2, 0.0),
-                &Scalar::new(180.0, h1, h2, 0.0),
-                &mut a,
-            )?;
-            core::in_range(
-                &self.hsv,
-                &Scalar::new(0.0, l1, l2, 0.0),
-                &Scalar::new(h0, h1, h2, 0.0),
-                &mut self.tmp,
-            )?;
-            core::bitwise_or(&a, &self.tmp, &mut self.mask, &core::no_array())?;
-        }
+        self.colours.mask(frame, &mut self.mask)?;
         let border = imgproc::morphology_default_border_value()?;
         if let Some(k) = &self.open_k {
             imgproc::morphology_ex(
