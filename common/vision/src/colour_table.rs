@@ -5,10 +5,10 @@
 //!
 //! The table is built from the threshold itself, so its mask is the
 //! threshold's, pixel for pixel (`tests/vision_colour_table.rs` compares
-//! the two on every colour, on rendered frames and on noise). It takes
-//! 2 MiB, one bit per colour, read only where a summary cannot answer: per
-//! blue and green, the reds in the range as one run (256 KiB, which stays
-//! in the second-level cache), or a mark that they are not one run.
+//! the two on every colour, on rendered frames and on noise). Per blue and
+//! green it holds the reds in the range as one run (256 KiB in all, which
+//! stays in the second-level cache), or, for a pair whose reds are not one
+//! run, their bits (no range tried has such a pair).
 
 use anyhow::{bail, Context, Result};
 use opencv::core::{self, Mat, Scalar, CV_8UC1, CV_8UC3};
@@ -58,87 +58,68 @@ pub fn threshold_hsv(range: HsvRange, bgr: &Mat, s: &mut HsvScratch, mask: &mut 
     Ok(())
 }
 
-/// Words of the table: 2^24 bits.
-const WORDS: usize = (1 << 24) / 64;
-
 /// Entries of the summary: one per blue and green.
 const RUNS: usize = 1 << 16;
 
-/// A summary entry whose reds are not one run: the bit table answers.
+/// A summary entry whose reds are not one run; the low bits index
+/// [`ColourTable`]'s `split` rows.
 const SPLIT: u32 = 1 << 31;
 
-/// One bit per BGR colour: in the range or not; and per blue and green the
-/// reds in the range as the run `[start, start + len)`, `start` in bits
-/// 0-7 and `len` (0 to 256) from bit 8, or [`SPLIT`].
+/// Per blue and green, the reds in the range: the run `[start, start +
+/// len)` (`start` in bits 0-7, `len`, 0 to 256, from bit 8), or [`SPLIT`]
+/// and the index of their bits in `split`.
 pub struct ColourTable {
-    bits: Box<[u64; WORDS]>,
     runs: Box<[u32; RUNS]>,
+    split: Vec<[u64; 4]>,
 }
 
-/// The table index of a colour: blue, green, red, 8 bits each.
-fn index(b: u8, g: u8, r: u8) -> usize {
-    (usize::from(b) << 16) | (usize::from(g) << 8) | usize::from(r)
-}
-
-/// A zeroed fixed-size table on the heap.
-fn zeroed<T: Copy + Default, const N: usize>() -> Result<Box<[T; N]>> {
-    vec![T::default(); N]
-        .into_boxed_slice()
-        .try_into()
-        .map_err(|_| anyhow::anyhow!("colour table size"))
-}
-
-/// The summary entry of one blue and green: its 256 reds' bits as one run,
-/// or [`SPLIT`].
-fn run(row: &[u64]) -> u32 {
-    let set: u32 = row.iter().map(|w| w.count_ones()).sum();
-    let Some(first) = (0..256).find(|r| (row[r / 64] >> (r % 64)) & 1 == 1) else {
+/// The summary entry of one blue and green from its 256 reds' mask bytes
+/// (non-zero: inside); a row that is not one run goes to `split`.
+fn summarise(reds: &[u8], split: &mut Vec<[u64; 4]>) -> u32 {
+    let inside = |r: usize| reds[r] != 0;
+    let count = (0..256).filter(|&r| inside(r)).count();
+    let Some(first) = (0..256).find(|&r| inside(r)) else {
         return 0;
     };
-    let contiguous =
-        (first..first + set as usize).all(|r| r < 256 && (row[r / 64] >> (r % 64)) & 1 == 1);
-    if contiguous {
-        first as u32 | (set << 8)
-    } else {
-        SPLIT
+    if (first..first + count).all(|r| r < 256 && inside(r)) {
+        return first as u32 | ((count as u32) << 8);
     }
-}
-
-fn bit<const N: usize>(words: &[u64; N], i: usize) -> bool {
-    (words[i >> 6] >> (i & 63)) & 1 == 1
+    let mut bits = [0u64; 4];
+    for r in (0..256).filter(|&r| inside(r)) {
+        bits[r / 64] |= 1 << (r % 64);
+    }
+    split.push(bits);
+    SPLIT | (split.len() - 1) as u32
 }
 
 impl ColourTable {
     /// The table of `range`, from [`threshold_hsv`] on one 256x256 image of
     /// colours per blue value (green by row, red by column).
     pub fn new(range: HsvRange) -> Result<Self> {
-        let mut bits: Box<[u64; WORDS]> = zeroed()?;
+        let mut runs: Box<[u32; RUNS]> = vec![0u32; RUNS]
+            .into_boxed_slice()
+            .try_into()
+            .map_err(|_| anyhow::anyhow!("colour table size"))?;
+        let mut split = Vec::new();
         let mut colours = Mat::new_rows_cols_with_default(256, 256, CV_8UC3, Scalar::all(0.0))?;
         let (mut scratch, mut mask) = (HsvScratch::default(), Mat::default());
-        for b in 0..=255u8 {
+        for (b, entries) in runs.chunks_exact_mut(256).enumerate() {
             let px = colours.data_bytes_mut().context("colour image")?;
             for (i, p) in px.chunks_exact_mut(3).enumerate() {
-                p.copy_from_slice(&[b, (i >> 8) as u8, i as u8]);
+                p.copy_from_slice(&[b as u8, (i >> 8) as u8, i as u8]);
             }
             threshold_hsv(range, &colours, &mut scratch, &mut mask)?;
-            let base = index(b, 0, 0);
-            for (i, m) in mask.data_bytes().context("colour mask")?.iter().enumerate() {
-                if *m != 0 {
-                    bits[(base + i) >> 6] |= 1 << ((base + i) & 63);
-                }
+            let rows = mask.data_bytes().context("colour mask")?.chunks_exact(256);
+            for (entry, reds) in entries.iter_mut().zip(rows) {
+                *entry = summarise(reds, &mut split);
             }
         }
-        let mut runs: Box<[u32; RUNS]> = zeroed()?;
-        for (entry, row) in runs.iter_mut().zip(bits.chunks_exact(4)) {
-            *entry = run(row);
-        }
-        Ok(ColourTable { bits, runs })
+        Ok(ColourTable { runs, split })
     }
 
-    /// How many blue-and-green pairs the bit table answers (their reds are
-    /// not one run).
+    /// How many blue-and-green pairs have reds that are not one run.
     pub fn split_rows(&self) -> usize {
-        self.runs.iter().filter(|e| **e & SPLIT != 0).count()
+        self.split.len()
     }
 
     /// 255 in `mask` (made 8UC1, the frame's size) where `frame`'s pixel
@@ -158,7 +139,8 @@ impl ColourTable {
             let inside = if e & SPLIT == 0 {
                 u32::from(r).wrapping_sub(e & 0xff) < e >> 8
             } else {
-                bit(&self.bits, index(b, g, r))
+                let bits = &self.split[(e & !SPLIT) as usize];
+                (bits[usize::from(r >> 6)] >> (r & 63)) & 1 == 1
             };
             *m = if inside { 255 } else { 0 };
         }
@@ -170,40 +152,41 @@ impl ColourTable {
 mod tests {
     use super::*;
 
-    fn row(reds: impl IntoIterator<Item = usize>) -> [u64; 4] {
-        let mut w = [0u64; 4];
-        for r in reds {
-            w[r / 64] |= 1 << (r % 64);
+    fn reds(inside: impl IntoIterator<Item = usize>) -> Vec<u8> {
+        let mut row = vec![0u8; 256];
+        for r in inside {
+            row[r] = 255;
         }
-        w
+        row
     }
 
     #[test]
     fn a_row_of_reds_is_one_run_or_split() {
-        assert_eq!(run(&row([])), 0);
-        assert_eq!(run(&row(0..256)), 256 << 8);
-        assert_eq!(run(&row(60..70)), 60 | (10 << 8));
-        assert_eq!(run(&row([255])), 255 | (1 << 8));
-        assert_eq!(run(&row([3, 5])), SPLIT);
-        assert_eq!(run(&row((0..10).chain(250..256))), SPLIT);
+        let mut split = Vec::new();
+        assert_eq!(summarise(&reds([]), &mut split), 0);
+        assert_eq!(summarise(&reds(0..256), &mut split), 256 << 8);
+        assert_eq!(summarise(&reds(60..70), &mut split), 60 | (10 << 8));
+        assert_eq!(summarise(&reds([255]), &mut split), 255 | (1 << 8));
+        assert!(split.is_empty());
+        assert_eq!(summarise(&reds([3, 5]), &mut split), SPLIT);
+        assert_eq!(
+            summarise(&reds((0..10).chain(250..256)), &mut split),
+            SPLIT | 1
+        );
+        assert_eq!(split[0], [(1 << 3) | (1 << 5), 0, 0, 0]);
     }
 
-    /// A split row is answered by the bit table, a run by the summary.
+    /// A split row is answered by its bits, a run by the summary.
     #[test]
-    fn split_rows_are_read_from_the_bits() {
-        let mut bits: Box<[u64; WORDS]> = zeroed().unwrap();
+    fn split_rows_are_read_from_their_bits() {
         let (b, g) = (7u8, 9u8);
-        let i = index(b, g, 0) / 64;
-        bits[i..i + 4].copy_from_slice(&row([3, 5, 200]));
-        let j = index(b, 10, 0) / 64;
-        bits[j..j + 4].copy_from_slice(&row(100..120));
-        let mut runs: Box<[u32; RUNS]> = zeroed().unwrap();
-        for (entry, row) in runs.iter_mut().zip(bits.chunks_exact(4)) {
-            *entry = run(row);
-        }
-        let table = ColourTable { bits, runs };
+        let mut runs: Box<[u32; RUNS]> = vec![0u32; RUNS].into_boxed_slice().try_into().unwrap();
+        let mut split = Vec::new();
+        let at = |b: u8, g: u8| (usize::from(b) << 8) | usize::from(g);
+        runs[at(b, g)] = summarise(&reds([3, 5, 200]), &mut split);
+        runs[at(b, 10)] = summarise(&reds(100..120), &mut split);
+        let table = ColourTable { runs, split };
         assert_eq!(table.split_rows(), 1);
-        let reds: Vec<u8> = (0..=255).collect();
         let mut frame = Mat::new_rows_cols_with_default(2, 256, CV_8UC3, Scalar::all(0.0)).unwrap();
         for (k, p) in frame
             .data_bytes_mut()
@@ -211,7 +194,7 @@ mod tests {
             .chunks_exact_mut(3)
             .enumerate()
         {
-            p.copy_from_slice(&[b, if k < 256 { g } else { 10 }, reds[k % 256]]);
+            p.copy_from_slice(&[b, if k < 256 { g } else { 10 }, (k % 256) as u8]);
         }
         let mut mask = Mat::default();
         table.mask(&frame, &mut mask).unwrap();
