@@ -8,7 +8,9 @@
 //! the two on every colour, on rendered frames and on noise). Per blue and
 //! green it holds the reds in the range as one run (256 KiB in all, which
 //! stays in the second-level cache), or, for a pair whose reds are not one
-//! run, their bits (no range tried has such a pair).
+//! run, their bits (no range tried has such a pair). Where the processor
+//! has AVX2, eight pixels are looked up at once (one gather of their
+//! runs); elsewhere, and for a pair that is not one run, one at a time.
 
 use anyhow::{bail, Context, Result};
 use opencv::core::{self, Mat, Scalar, CV_8UC1, CV_8UC3};
@@ -133,18 +135,100 @@ impl ColourTable {
             .context("sizing the mask")?;
         let src = frame.data_bytes().context("frame pixels")?;
         let dst = mask.data_bytes_mut().context("mask pixels")?;
+        let done = self.mask_vectors(src, dst);
+        self.mask_pixels(&src[3 * done..], &mut dst[done..]);
+        Ok(())
+    }
+
+    /// The mask of the leading pixels of `src` (BGR) eight at a time where
+    /// the processor has AVX2; how many pixels of `dst` it wrote.
+    fn mask_vectors(&self, src: &[u8], dst: &mut [u8]) -> usize {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: AVX2 is present (checked above).
+            return unsafe { self.mask_avx2(src, dst) };
+        }
+        let _ = (src, dst);
+        0
+    }
+
+    /// The mask of every pixel of `src` (BGR) into `dst`, one at a time.
+    fn mask_pixels(&self, src: &[u8], dst: &mut [u8]) {
         let (pixels, _) = src.as_chunks::<3>();
         for (&[b, g, r], m) in pixels.iter().zip(dst.iter_mut()) {
-            let e = self.runs[(usize::from(b) << 8) | usize::from(g)];
-            let inside = if e & SPLIT == 0 {
-                u32::from(r).wrapping_sub(e & 0xff) < e >> 8
-            } else {
-                let bits = &self.split[(e & !SPLIT) as usize];
-                (bits[usize::from(r >> 6)] >> (r & 63)) & 1 == 1
-            };
-            *m = if inside { 255 } else { 0 };
+            *m = if self.holds(b, g, r) { 255 } else { 0 };
         }
-        Ok(())
+    }
+
+    /// Whether the range holds the colour.
+    fn holds(&self, b: u8, g: u8, r: u8) -> bool {
+        let e = self.runs[(usize::from(b) << 8) | usize::from(g)];
+        if e & SPLIT == 0 {
+            u32::from(r).wrapping_sub(e & 0xff) < e >> 8
+        } else {
+            let bits = &self.split[(e & !SPLIT) as usize];
+            (bits[usize::from(r >> 6)] >> (r & 63)) & 1 == 1
+        }
+    }
+
+    /// [`Self::mask_vectors`] with AVX2: per eight pixels, one gather of
+    /// their blue-and-green runs and the test of their reds against them;
+    /// eight pixels one of which is in a split pair are done one at a time.
+    /// Stops while 28 bytes are left, so that no load reads past `src`.
+    ///
+    /// # Safety
+    /// The processor must have AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn mask_avx2(&self, src: &[u8], dst: &mut [u8]) -> usize {
+        use std::arch::x86_64::*;
+        // Per 128-bit lane of four pixels: the run's index (green, then
+        // blue, as a little-endian u32) and the red, one u32 a pixel.
+        let index = _mm256_broadcastsi128_si256(_mm_setr_epi8(
+            1, 0, -1, -1, 4, 3, -1, -1, 7, 6, -1, -1, 10, 9, -1, -1,
+        ));
+        let red = _mm256_broadcastsi128_si256(_mm_setr_epi8(
+            2, -1, -1, -1, 5, -1, -1, -1, 8, -1, -1, -1, 11, -1, -1, -1,
+        ));
+        let low_byte = _mm256_set1_epi32(0xff);
+        let len_bits = _mm256_set1_epi32(0x1ff);
+        let minus_one = _mm256_set1_epi32(-1);
+        let pixels = dst.len().min(src.len() / 3);
+        let mut p = 0;
+        while p + 8 <= pixels && 3 * p + 28 <= src.len() {
+            let at = src.as_ptr().add(3 * p);
+            let lo = _mm_loadu_si128(at.cast());
+            let hi = _mm_loadu_si128(at.add(12).cast());
+            let bgr = _mm256_inserti128_si256::<1>(_mm256_castsi128_si256(lo), hi);
+            let runs = _mm256_i32gather_epi32::<4>(
+                self.runs.as_ptr().cast(),
+                _mm256_shuffle_epi8(bgr, index),
+            );
+            if _mm256_movemask_ps(_mm256_castsi256_ps(runs)) != 0 {
+                self.mask_pixels(&src[3 * p..3 * (p + 8)], &mut dst[p..p + 8]);
+                p += 8;
+                continue;
+            }
+            let from_start = _mm256_sub_epi32(
+                _mm256_shuffle_epi8(bgr, red),
+                _mm256_and_si256(runs, low_byte),
+            );
+            let len = _mm256_and_si256(_mm256_srli_epi32::<8>(runs), len_bits);
+            let inside = _mm256_and_si256(
+                _mm256_cmpgt_epi32(from_start, minus_one),
+                _mm256_cmpgt_epi32(len, from_start),
+            );
+            let words = _mm256_packs_epi32(inside, inside);
+            let bytes = _mm256_packs_epi16(words, words);
+            let out = dst.as_mut_ptr().add(p);
+            out.cast::<i32>()
+                .write_unaligned(_mm256_extract_epi32::<0>(bytes));
+            out.add(4)
+                .cast::<i32>()
+                .write_unaligned(_mm256_extract_epi32::<4>(bytes));
+            p += 8;
+        }
+        p
     }
 }
 
@@ -205,5 +289,54 @@ mod tests {
             .chain((100..120).map(|r| 256 + r))
             .collect();
         assert_eq!(inside, want);
+        assert!(m.iter().all(|&v| v == 0 || v == 255));
+    }
+
+    /// The lookup eight pixels at a time gives the one-at-a-time mask on
+    /// every colour, from five offsets into them (so that eight-pixel
+    /// groups start at other colours and the tails left to the one-at-a-
+    /// time loop differ), with split pairs among them, and on frames too
+    /// short for one group.
+    #[test]
+    fn eight_at_a_time_is_one_at_a_time() {
+        let mut split = Vec::new();
+        let mut runs: Box<[u32; RUNS]> = vec![0u32; RUNS].into_boxed_slice().try_into().unwrap();
+        for (i, e) in runs.iter_mut().enumerate() {
+            let (start, len) = (i % 251, (i * 7) % 257);
+            *e = if i % 97 == 0 {
+                summarise(&reds([i % 256, (i + 9) % 256]), &mut split)
+            } else {
+                (start | (len.min(256) << 8)) as u32
+            };
+        }
+        let table = ColourTable { runs, split };
+        let colours: Vec<u8> = (0..1u32 << 24)
+            .flat_map(|c| [(c >> 16) as u8, (c >> 8) as u8, c as u8])
+            .collect();
+        for skip in [0usize, 1, 5, 7, 9] {
+            let src = &colours[3 * skip..];
+            let mut fast = vec![7u8; src.len() / 3];
+            let mut slow = vec![7u8; src.len() / 3];
+            let done = table.mask_vectors(src, &mut fast);
+            #[cfg(target_arch = "x86_64")]
+            if std::arch::is_x86_feature_detected!("avx2") {
+                assert!(
+                    done + 16 > fast.len(),
+                    "skip {skip}: {done} pixels vectorised"
+                );
+            }
+            table.mask_pixels(&src[3 * done..], &mut fast[done..]);
+            table.mask_pixels(src, &mut slow);
+            assert!(fast == slow, "skip {skip}: the two lookups differ");
+            assert!(slow.contains(&255) && slow.contains(&0));
+        }
+        for len in 0..12 {
+            let src = &colours[3 * 5000..3 * (5000 + len)];
+            let (mut fast, mut slow) = (vec![7u8; len], vec![7u8; len]);
+            let done = table.mask_vectors(src, &mut fast);
+            table.mask_pixels(&src[3 * done..], &mut fast[done..]);
+            table.mask_pixels(src, &mut slow);
+            assert_eq!(fast, slow, "{len} pixels");
+        }
     }
 }
