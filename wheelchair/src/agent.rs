@@ -276,7 +276,13 @@ fn open_stream<T: Serialize + Send + 'static>(
 pub fn run(args: RunArgs) -> Result<()> {
     let cfg = AgentConfig::load(args.config.as_deref())?;
     cfg.check_live()?;
-    crossing_net::process::runtime()?.block_on(run_async(args, cfg))
+    // On a worker, not the main thread: the worker that a tick's timer
+    // wakes runs the tick itself, with no hand-off to a blocked thread.
+    crossing_net::process::runtime()?.block_on(async {
+        tokio::spawn(run_async(args, cfg))
+            .await
+            .map_err(|e| anyhow!("the agent's task ended abnormally: {e}"))?
+    })
 }
 
 async fn run_async(args: RunArgs, cfg: AgentConfig) -> Result<()> {

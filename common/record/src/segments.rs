@@ -10,13 +10,16 @@
 //! exist (a crash between rename and delete) the `.zst` wins.
 //!
 //! Writes are batched and flushed at least every [`SegmentConfig::flush_ms`]:
-//! a crash loses at most that much, and the reader reports the torn last line
+//! a crash loses at most that much (and, through a [`StreamRecorder`], the
+//! [`DRAIN_EVERY`] its lines wait in the queue), and the reader reports the torn last line
 //! it then finds. A failed write (disk full) closes the segment, counts the
 //! lines it loses, and the next write after a back-off opens a new segment:
 //! recording resumes by itself when space returns.
 //!
 //! [`StreamRecorder`] runs the writer on its own thread behind a bounded
-//! queue, so the caller (a decider) never waits for the disk.
+//! queue, so the caller (a decider) never waits for the disk; the thread
+//! takes what is queued every [`DRAIN_EVERY`] rather than waking for each
+//! line, so that recording costs the caller no thread hand-off.
 
 use std::fs::{self, File};
 use std::io::{BufRead, BufReader, BufWriter, Read, Write};
@@ -453,6 +456,23 @@ fn compress_segment(dir: &Path, index: u64, level: i32) -> std::io::Result<()> {
     fs::remove_file(&plain)
 }
 
+/// How often a [`StreamRecorder`]'s thread takes the queued lines. Its
+/// queue holds what arrives in that time (the agents' queues hold 65,536
+/// lines: 20 ms of over three million lines a second).
+pub const DRAIN_EVERY: Duration = Duration::from_millis(20);
+
+/// Writes every line queued in `rx`; false once the sender is gone (and
+/// all it sent is written).
+fn drain<T: Serialize>(rx: &mpsc::Receiver<T>, w: &mut SegmentWriter) -> bool {
+    loop {
+        match rx.try_recv() {
+            Ok(v) => w.write(&v),
+            Err(mpsc::TryRecvError::Empty) => return true,
+            Err(mpsc::TryRecvError::Disconnected) => return false,
+        }
+    }
+}
+
 /// A [`SegmentWriter`] on its own thread behind a bounded queue: `record`
 /// never blocks; a full queue counts the line as dropped.
 pub struct StreamRecorder<T> {
@@ -473,11 +493,10 @@ impl<T: Serialize + Send + 'static> StreamRecorder<T> {
             .spawn(move || {
                 let mut next_flush = Instant::now() + every;
                 loop {
-                    let wait = next_flush.saturating_duration_since(Instant::now());
-                    match rx.recv_timeout(wait) {
-                        Ok(v) => w.write(&v),
-                        Err(mpsc::RecvTimeoutError::Timeout) => {}
-                        Err(mpsc::RecvTimeoutError::Disconnected) => break,
+                    std::thread::sleep(DRAIN_EVERY);
+                    let open = drain(&rx, &mut w);
+                    if !open {
+                        break;
                     }
                     if Instant::now() >= next_flush {
                         w.flush();
@@ -875,6 +894,31 @@ mod tests {
         }
         let st = r.finish();
         assert_eq!((st.written, st.dropped), (1, 0));
+    }
+
+    /// A burst that fills the queue between two drains is written whole
+    /// and in order, and what is queued when the recorder finishes is
+    /// written before it returns.
+    #[test]
+    fn recorder_writes_a_full_queue_and_what_is_left_at_finish() {
+        let d = tmpdir("burst");
+        let r = StreamRecorder::<Ev>::start(&d, SegmentConfig::default(), 500).unwrap();
+        for n in 0..500 {
+            r.record(ev(n));
+        }
+        std::thread::sleep(DRAIN_EVERY * 3);
+        for n in 500..800 {
+            r.record(ev(n));
+        }
+        let st = r.finish();
+        assert_eq!((st.written, st.dropped), (800, 0));
+        let got: Vec<u64> = read_recording::<Ev>(&d)
+            .unwrap()
+            .events
+            .iter()
+            .map(|e| e.n)
+            .collect();
+        assert_eq!(got, (0..800).collect::<Vec<u64>>());
     }
 
     /// The races of a reader beside a live writer: a listed plain segment
