@@ -278,10 +278,13 @@ pub fn run(args: RunArgs) -> Result<()> {
     cfg.check_live()?;
     // On a worker, not the main thread: the worker that a tick's timer
     // wakes runs the tick itself, with no hand-off to a blocked thread.
+    // A panic in it is the process's, as if it had run on the main thread.
     crossing_net::process::runtime()?.block_on(async {
-        tokio::spawn(run_async(args, cfg))
-            .await
-            .map_err(|e| anyhow!("the agent's task ended abnormally: {e}"))?
+        match tokio::spawn(run_async(args, cfg)).await {
+            Ok(result) => result,
+            Err(e) if e.is_panic() => std::panic::resume_unwind(e.into_panic()),
+            Err(e) => Err(anyhow!("the agent's task was cancelled: {e}")),
+        }
     })
 }
 
