@@ -461,16 +461,29 @@ fn compress_segment(dir: &Path, index: u64, level: i32) -> std::io::Result<()> {
 /// lines: 20 ms of over three million lines a second).
 pub const DRAIN_EVERY: Duration = Duration::from_millis(20);
 
-/// Writes every line queued in `rx`; false once the sender is gone (and
-/// all it sent is written).
-fn drain<T: Serialize>(rx: &mpsc::Receiver<T>, w: &mut SegmentWriter) -> bool {
-    loop {
+/// What [`drain`] left in the queue.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Drained {
+    /// Nothing: the thread may sleep.
+    Empty,
+    /// Lines still queued after `most` were written: drain again at once.
+    More,
+    /// The sender is gone and all it sent is written.
+    Closed,
+}
+
+/// Writes the lines queued in `rx`, at most `most` of them, so that a
+/// sender that never lets the queue empty still sees its lines flushed
+/// between two calls.
+fn drain<T: Serialize>(rx: &mpsc::Receiver<T>, w: &mut SegmentWriter, most: usize) -> Drained {
+    for _ in 0..most {
         match rx.try_recv() {
             Ok(v) => w.write(&v),
-            Err(mpsc::TryRecvError::Empty) => return true,
-            Err(mpsc::TryRecvError::Disconnected) => return false,
+            Err(mpsc::TryRecvError::Empty) => return Drained::Empty,
+            Err(mpsc::TryRecvError::Disconnected) => return Drained::Closed,
         }
     }
+    Drained::More
 }
 
 /// A [`SegmentWriter`] on its own thread behind a bounded queue: `record`
@@ -492,12 +505,12 @@ impl<T: Serialize + Send + 'static> StreamRecorder<T> {
             .name("recorder".into())
             .spawn(move || {
                 let mut next_flush = Instant::now() + every;
-                loop {
-                    std::thread::sleep(DRAIN_EVERY);
-                    let open = drain(&rx, &mut w);
-                    if !open {
-                        break;
+                let mut left = Drained::Empty;
+                while left != Drained::Closed {
+                    if left == Drained::Empty {
+                        std::thread::sleep(DRAIN_EVERY);
                     }
+                    left = drain(&rx, &mut w, queue.max(1));
                     if Instant::now() >= next_flush {
                         w.flush();
                         next_flush = Instant::now() + every;
@@ -919,6 +932,34 @@ mod tests {
             .map(|e| e.n)
             .collect();
         assert_eq!(got, (0..800).collect::<Vec<u64>>());
+    }
+
+    /// A drain writes at most its share and says what it left: more lines,
+    /// none, or a closed queue once the sender is gone and all is written.
+    #[test]
+    fn a_drain_writes_at_most_its_share_and_says_what_is_left() {
+        let d = tmpdir("drain");
+        let mut w = SegmentWriter::create(&d, SegmentConfig::default()).unwrap();
+        let (tx, rx) = mpsc::sync_channel::<Ev>(16);
+        for n in 0..10 {
+            tx.send(ev(n)).unwrap();
+        }
+        assert_eq!(drain(&rx, &mut w, 4), Drained::More);
+        assert_eq!(w.counters().snapshot().written, 4);
+        assert_eq!(drain(&rx, &mut w, 4), Drained::More);
+        assert_eq!(drain(&rx, &mut w, 4), Drained::Empty);
+        tx.send(ev(10)).unwrap();
+        drop(tx);
+        assert_eq!(drain(&rx, &mut w, 4), Drained::Closed);
+        let st = w.finish();
+        assert_eq!((st.written, st.dropped), (11, 0));
+        let got: Vec<u64> = read_recording::<Ev>(&d)
+            .unwrap()
+            .events
+            .iter()
+            .map(|e| e.n)
+            .collect();
+        assert_eq!(got, (0..11).collect::<Vec<u64>>());
     }
 
     /// The races of a reader beside a live writer: a listed plain segment
