@@ -313,22 +313,26 @@ fn hostile_input_is_counted_and_changes_nothing() {
     // The hostile ordering attack (epoch 1): a valid sample, an exact copy
     // and an older one. The copy and the older one must never be used. (The
     // valid one itself may lose a race against the real stream and be
-    // refused as out of order; then all three are refused.)
+    // refused as out of order; then all three are refused. A real sample
+    // of the source accepted between the valid one and its copy makes the
+    // copy out of order rather than a duplicate.)
     let mut probe = crossing_core::policy::Decider::new(cfg);
     for s in [Source::Range, Source::DroneCamera] {
-        let outcomes: Vec<(u64, Option<crossing_core::policy::Rejection>)> = rec
-            .inputs
-            .iter()
-            .filter_map(|e| match e {
-                InputEvent::Measurement { now_ns, m } => {
-                    let r = probe
-                        .on_measurement(m, crossing_core::TimeNs(*now_ns), &mut Vec::new())
-                        .err();
-                    (m.source == s && m.epoch == 1).then_some((m.seq, r))
-                }
-                _ => None,
-            })
-            .collect();
+        let mut real_accepted_between = false;
+        let mut outcomes: Vec<(u64, Option<crossing_core::policy::Rejection>)> = Vec::new();
+        for e in &rec.inputs {
+            let InputEvent::Measurement { now_ns, m } = e else {
+                continue;
+            };
+            let r = probe
+                .on_measurement(m, crossing_core::TimeNs(*now_ns), &mut Vec::new())
+                .err();
+            if m.source == s && m.epoch == 1 {
+                outcomes.push((m.seq, r));
+            } else if m.source == s && r.is_none() && outcomes.len() == 1 {
+                real_accepted_between = true;
+            }
+        }
         assert_eq!(
             outcomes.len(),
             3,
@@ -339,8 +343,10 @@ fn hostile_input_is_counted_and_changes_nothing() {
         assert_eq!(copy.0, valid.0);
         assert!(older.0 < valid.0);
         match valid.1 {
-            None => assert_eq!(copy.1, Some(Duplicate), "{s}: {outcomes:?}"),
-            Some(_) => assert!(
+            None if !real_accepted_between => {
+                assert_eq!(copy.1, Some(Duplicate), "{s}: {outcomes:?}")
+            }
+            _ => assert!(
                 matches!(copy.1, Some(Duplicate | OutOfOrder)),
                 "{s}: {outcomes:?}"
             ),

@@ -708,6 +708,16 @@ mod tests {
         pad: String,
     }
 
+    /// The numbers of the events recorded in `d`, in order.
+    fn numbers(d: &Path) -> Vec<u64> {
+        read_recording::<Ev>(d)
+            .unwrap()
+            .events
+            .iter()
+            .map(|e| e.n)
+            .collect()
+    }
+
     fn ev(n: u64) -> Ev {
         Ev {
             n,
@@ -925,13 +935,7 @@ mod tests {
         }
         let st = r.finish();
         assert_eq!((st.written, st.dropped), (800, 0));
-        let got: Vec<u64> = read_recording::<Ev>(&d)
-            .unwrap()
-            .events
-            .iter()
-            .map(|e| e.n)
-            .collect();
-        assert_eq!(got, (0..800).collect::<Vec<u64>>());
+        assert_eq!(numbers(&d), (0..800).collect::<Vec<u64>>());
     }
 
     /// A drain writes at most its share and says what it left: more lines,
@@ -953,13 +957,7 @@ mod tests {
         assert_eq!(drain(&rx, &mut w, 4), Drained::Closed);
         let st = w.finish();
         assert_eq!((st.written, st.dropped), (11, 0));
-        let got: Vec<u64> = read_recording::<Ev>(&d)
-            .unwrap()
-            .events
-            .iter()
-            .map(|e| e.n)
-            .collect();
-        assert_eq!(got, (0..11).collect::<Vec<u64>>());
+        assert_eq!(numbers(&d), (0..11).collect::<Vec<u64>>());
     }
 
     /// The races of a reader beside a live writer: a listed plain segment
