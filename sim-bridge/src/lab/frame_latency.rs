@@ -99,13 +99,34 @@ impl CameraPath {
     }
 }
 
-/// Per path: estimate sequence -> capture stamp, the newest sequence a
-/// decision used, and the intervals (ms).
+/// Per path: estimate sequence -> capture stamp, and estimate sequence ->
+/// arrival of the first decision that used it. The two are joined after
+/// the run: a decision may reach this process before the estimate it used
+/// does (they come from different processes), and that decision is still
+/// the first.
 #[derive(Default)]
 struct Tally {
     stamps: HashMap<u64, i64>,
-    last_used: Option<u64>,
-    intervals: Vec<f64>,
+    first_use: HashMap<u64, i64>,
+}
+
+impl Tally {
+    /// Capture -> first decision (ms), for every estimate of a frame this
+    /// process published that a decision used.
+    fn intervals(&self, published: &HashSet<i64>) -> Vec<f64> {
+        let mut v: Vec<(u64, f64)> = self
+            .first_use
+            .iter()
+            .filter_map(|(seq, &used)| {
+                let capture = *self.stamps.get(seq)?;
+                published
+                    .contains(&capture)
+                    .then(|| (*seq, (used - capture) as f64 / 1e6))
+            })
+            .collect();
+        v.sort_by_key(|&(seq, _)| seq);
+        v.into_iter().map(|(_, ms)| ms).collect()
+    }
 }
 
 /// What the listeners share.
@@ -263,19 +284,8 @@ async fn measure(
                 };
                 let sh = &mut *lock(&sh);
                 for path in [CameraPath::OwnCamera, CameraPath::DroneCamera] {
-                    let Some(u) = d.used[path.slot().index()] else {
-                        continue;
-                    };
-                    let t = sh.tally(path);
-                    if t.last_used.is_some_and(|l| u.seq <= l) {
-                        continue;
-                    }
-                    t.last_used = Some(u.seq);
-                    let Some(&capture) = t.stamps.get(&u.seq) else {
-                        continue;
-                    };
-                    if sh.published.contains(&capture) {
-                        sh.tally(path).intervals.push((now - capture) as f64 / 1e6);
+                    if let Some(u) = d.used[path.slot().index()] {
+                        sh.tally(path).first_use.entry(u.seq).or_insert(now);
                     }
                 }
             })
@@ -326,7 +336,10 @@ async fn measure(
     let sh = std::mem::take(&mut *lock(&shared));
     let _ = std::fs::remove_dir_all(&rec);
     let _ = session.close().await;
-    Ok((sh.own.intervals, sh.drone.intervals))
+    Ok((
+        sh.own.intervals(&sh.published),
+        sh.drone.intervals(&sh.published),
+    ))
 }
 
 /// Runs the benchmark and prints its rows.
@@ -382,4 +395,22 @@ pub async fn run(a: FrameLatencyArgs) -> Result<()> {
     }
     let _ = std::fs::remove_dir_all(&work);
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_frame_whose_decision_came_first_is_still_measured() {
+        // Frame 1's first decision arrived before its estimate (the stamp
+        // was inserted after); frame 2's capture was not published here.
+        let mut t = Tally::default();
+        t.first_use
+            .extend([(0, 11_000_000), (1, 24_000_000), (2, 30_000_000)]);
+        t.stamps
+            .extend([(0, 1_000_000), (1, 20_000_000), (2, 25_000_000)]);
+        let published = HashSet::from([1_000_000, 20_000_000]);
+        assert_eq!(t.intervals(&published), vec![10.0, 4.0]);
+    }
 }

@@ -363,6 +363,21 @@ type Files = (Option<PathBuf>, Option<PathBuf>, Option<PathBuf>);
 
 /// One measurement of drone publish -> wheelchair decision over `scheme`
 /// on ports `p..p+3`; returns the intervals in microseconds.
+fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|p| p.into_inner())
+}
+
+/// Publication -> first decision (µs) for every sample both were heard
+/// for, in sequence order.
+fn joined(published: &HashMap<u64, i64>, first_use: &HashMap<u64, i64>) -> Vec<f64> {
+    let mut v: Vec<(u64, f64)> = first_use
+        .iter()
+        .filter_map(|(seq, &used)| Some((*seq, (used - published.get(seq)?) as f64 / 1e3)))
+        .collect();
+    v.sort_by_key(|&(seq, _)| seq);
+    v.into_iter().map(|(_, us)| us).collect()
+}
+
 async fn system(
     a: &LatencyArgs,
     probe: DistanceEstimate,
@@ -387,22 +402,22 @@ async fn system(
     let dr = agent_args(&["run"], scheme, drf, p + 2, &[p, p + 1], prefix);
     let _children = [spawn("wheelchair", &wc)?, spawn("drone", &dr)?];
     let keys = me.keys();
+    // Sequence -> the drone's publication, and sequence -> the arrival of
+    // the first decision that used it, joined after the run: the decision
+    // may reach this process before the drone's estimate does.
     let published: Arc<Mutex<HashMap<u64, i64>>> = Arc::default();
-    let system: Arc<Mutex<(Vec<f64>, u64)>> = Arc::default();
+    let first_use: Arc<Mutex<HashMap<u64, i64>>> = Arc::default();
     let pb = published.clone();
     let _est = session
         .declare_subscriber(keys.drone_estimate())
         .callback(move |s| {
             if let Ok(e) = wire::decode::<DistanceEstimate>(&s.payload().to_bytes()) {
-                pb.lock()
-                    .unwrap_or_else(|p| p.into_inner())
-                    .insert(e.seq, e.published_ns);
+                lock(&pb).insert(e.seq, e.published_ns);
             }
         })
         .await
         .map_err(|e| anyhow!("{e}"))?;
-    let pb = published.clone();
-    let sy = system.clone();
+    let fu = first_use.clone();
     let _dec = session
         .declare_subscriber(keys.decision())
         .callback(move |s| {
@@ -410,16 +425,8 @@ async fn system(
             let Ok(d) = wire::decode::<DecisionMsg>(&s.payload().to_bytes()) else {
                 return;
             };
-            let Some(u) = d.used[Source::DroneCamera.index()] else {
-                return;
-            };
-            let mut sy = sy.lock().unwrap_or_else(|p| p.into_inner());
-            // The first decision that includes a sample ends its interval.
-            if u.seq + 1 > sy.1 {
-                if let Some(t) = pb.lock().unwrap_or_else(|p| p.into_inner()).get(&u.seq) {
-                    sy.0.push((now - t) as f64 / 1e3);
-                    sy.1 = u.seq + 1;
-                }
+            if let Some(u) = d.used[Source::DroneCamera.index()] {
+                lock(&fu).entry(u.seq).or_insert(now);
             }
         })
         .await
@@ -449,8 +456,22 @@ async fn system(
         tokio::time::sleep(period).await;
     }
     tokio::time::sleep(Duration::from_millis(500)).await;
-    let (sys, _) = std::mem::take(&mut *system.lock().unwrap_or_else(|p| p.into_inner()));
+    let sys = joined(&lock(&published), &lock(&first_use));
     let _ = std::fs::remove_dir_all(&rec);
     let _ = session.close().await;
     Ok(sys)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_sample_whose_decision_came_first_is_still_measured() {
+        // Sample 1's decision arrived (at 1_500 ns) before this process
+        // heard the drone's estimate; sample 3 was never published here.
+        let published = HashMap::from([(0, 1_000), (1, 1_200), (2, 2_000)]);
+        let first_use = HashMap::from([(1, 1_500), (0, 1_100), (2, 2_600), (3, 3_000)]);
+        assert_eq!(joined(&published, &first_use), vec![0.1, 0.3, 0.6]);
+    }
 }
