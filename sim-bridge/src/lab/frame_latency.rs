@@ -38,7 +38,7 @@ use crossing_vision::{encode_jpeg, CameraModel, CarPose, RenderConfig, Renderer}
 use crossing_wire::wire::{self, DecisionMsg, DistanceEstimate, FrameMsg};
 use zenoh::qos::{CongestionControl, Priority};
 
-use super::latency::{agent_args, bare_zenoh, net_on, percentiles, spawn};
+use super::latency::{agent_args, bare_zenoh, first_decision_ns, lock, net_on, percentiles, spawn};
 
 /// `sim-bridge frame-latency` options.
 #[derive(Debug, clap::Args)]
@@ -114,18 +114,12 @@ impl Tally {
     /// Capture -> first decision (ms), for every estimate of a frame this
     /// process published that a decision used.
     fn intervals(&self, published: &HashSet<i64>) -> Vec<f64> {
-        let mut v: Vec<(u64, f64)> = self
-            .first_use
-            .iter()
-            .filter_map(|(seq, &used)| {
-                let capture = *self.stamps.get(seq)?;
-                published
-                    .contains(&capture)
-                    .then(|| (*seq, (used - capture) as f64 / 1e6))
-            })
-            .collect();
-        v.sort_by_key(|&(seq, _)| seq);
-        v.into_iter().map(|(_, ms)| ms).collect()
+        let mut ours = self.stamps.clone();
+        ours.retain(|_, capture| published.contains(capture));
+        first_decision_ns(&ours, &self.first_use)
+            .into_iter()
+            .map(|ns| ns as f64 / 1e6)
+            .collect()
     }
 }
 
@@ -144,10 +138,6 @@ impl Shared {
             CameraPath::DroneCamera => &mut self.drone,
         }
     }
-}
-
-fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
-    m.lock().unwrap_or_else(|p| p.into_inner())
 }
 
 /// One row of the report.

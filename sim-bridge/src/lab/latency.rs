@@ -361,23 +361,31 @@ pub(crate) async fn bare_zenoh(
 /// Zenoh files of (this process, the wheelchair, the drone).
 type Files = (Option<PathBuf>, Option<PathBuf>, Option<PathBuf>);
 
-/// One measurement of drone publish -> wheelchair decision over `scheme`
-/// on ports `p..p+3`; returns the intervals in microseconds.
-fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+/// The lab's shared state, poisoned or not: a panicked listener must not
+/// hide what the others measured.
+pub(crate) fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
     m.lock().unwrap_or_else(|p| p.into_inner())
 }
 
-/// Publication -> first decision (µs) for every sample both were heard
-/// for, in sequence order.
-fn joined(published: &HashMap<u64, i64>, first_use: &HashMap<u64, i64>) -> Vec<f64> {
-    let mut v: Vec<(u64, f64)> = first_use
+/// Start -> first decision (ns), in sequence order, for every sequence
+/// number both maps hold: `start` from one process (the stamp of a sample
+/// or a frame), `first_use` the arrival of the first decision that used
+/// it, from another. Joined after the run because the decision may arrive
+/// first.
+pub(crate) fn first_decision_ns(
+    start: &HashMap<u64, i64>,
+    first_use: &HashMap<u64, i64>,
+) -> Vec<i64> {
+    let mut v: Vec<(u64, i64)> = first_use
         .iter()
-        .filter_map(|(seq, &used)| Some((*seq, (used - published.get(seq)?) as f64 / 1e3)))
+        .filter_map(|(seq, &used)| Some((*seq, used - start.get(seq)?)))
         .collect();
     v.sort_by_key(|&(seq, _)| seq);
-    v.into_iter().map(|(_, us)| us).collect()
+    v.into_iter().map(|(_, ns)| ns).collect()
 }
 
+/// One measurement of drone publish -> wheelchair decision over `scheme`
+/// on ports `p..p+3`; returns the intervals in microseconds.
 async fn system(
     a: &LatencyArgs,
     probe: DistanceEstimate,
@@ -456,7 +464,10 @@ async fn system(
         tokio::time::sleep(period).await;
     }
     tokio::time::sleep(Duration::from_millis(500)).await;
-    let sys = joined(&lock(&published), &lock(&first_use));
+    let sys = first_decision_ns(&lock(&published), &lock(&first_use))
+        .into_iter()
+        .map(|ns| ns as f64 / 1e3)
+        .collect();
     let _ = std::fs::remove_dir_all(&rec);
     let _ = session.close().await;
     Ok(sys)
@@ -472,6 +483,9 @@ mod tests {
         // heard the drone's estimate; sample 3 was never published here.
         let published = HashMap::from([(0, 1_000), (1, 1_200), (2, 2_000)]);
         let first_use = HashMap::from([(1, 1_500), (0, 1_100), (2, 2_600), (3, 3_000)]);
-        assert_eq!(joined(&published, &first_use), vec![0.1, 0.3, 0.6]);
+        assert_eq!(
+            first_decision_ns(&published, &first_use),
+            vec![100, 300, 600]
+        );
     }
 }

@@ -35,7 +35,7 @@ use crossing_wire::wire::{self, DecisionMsg, DistanceEstimate};
 use tokio::time::Instant;
 use zenoh::pubsub::Publisher;
 
-use super::latency::{agent_args, net_on, spawn};
+use super::latency::{agent_args, lock, net_on, spawn};
 
 /// The honest sensors' car: far enough that a standing car is no danger.
 pub const FAR: f64 = 6.0;
@@ -99,10 +99,6 @@ impl Watch {
             }
         }
     }
-}
-
-fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
-    m.lock().unwrap_or_else(|p| p.into_inner())
 }
 
 /// The two local sensors' publishers and sequence numbers.
