@@ -270,15 +270,59 @@ fn zenoh_config_file_sets_the_session() {
     assert!(err.contains("bad.json5"), "{err}");
 }
 
-#[test]
-fn status_queryable_and_liveliness_loss_end_to_end() {
-    let _g = serial();
-    let mut rig = Rig::start("status", &[]).unwrap();
+/// A wheelchair and a drone, once the wheelchair counts the drone's token.
+fn rig_with_the_drone_seen(label: &str) -> Rig {
+    let rig = Rig::start(label, &[]).unwrap();
     let ep = rig.ep.clone();
     let up = wait_until(Duration::from_secs(10), || {
         query_status(&ep.wheelchair, &ep.prefix, "wheelchair", &[])["drone_tokens"] == 1
     });
     assert!(up, "the drone's liveliness token reached the wheelchair");
+    rig
+}
+
+/// The names of a running process's threads (`/proc/PID/task/*/comm`).
+fn thread_names(pid: u32) -> Vec<String> {
+    let tasks = std::fs::read_dir(format!("/proc/{pid}/task")).expect("the process runs");
+    tasks
+        .filter_map(|t| std::fs::read_to_string(t.ok()?.path().join("comm")).ok())
+        .map(|n| n.trim().to_owned())
+        .collect()
+}
+
+/// Zenoh names its runtimes' threads `<runtime>-<n>`: `rx` is the one the
+/// agents keep (docs/performance.md, one Zenoh thread).
+#[test]
+fn the_agents_run_zenoh_on_its_rx_runtime_alone() {
+    let _g = serial();
+    let mut rig = rig_with_the_drone_seen("zenoh-threads");
+    for (agent, p) in [("wheelchair", &rig.wheelchair), ("drone", &rig.drone)] {
+        let names = thread_names(p.pid().unwrap());
+        assert!(
+            names.iter().any(|n| n.starts_with("rx-")),
+            "{agent}: no Zenoh rx thread in {names:?}"
+        );
+        let others: Vec<_> = names
+            .iter()
+            .filter(|n| {
+                ["tx-", "acc-", "app-", "net-"]
+                    .iter()
+                    .any(|r| n.starts_with(r))
+            })
+            .collect();
+        assert!(
+            others.is_empty(),
+            "{agent}: other Zenoh runtimes {others:?}"
+        );
+    }
+    rig.finish().unwrap();
+}
+
+#[test]
+fn status_queryable_and_liveliness_loss_end_to_end() {
+    let _g = serial();
+    let mut rig = rig_with_the_drone_seen("status");
+    let ep = rig.ep.clone();
     let st = query_status(&ep.wheelchair, &ep.prefix, "wheelchair", &[]);
     // The public status (issue 10): counters and modes, no refusal details.
     assert_eq!(st["id"], "wheelchair");

@@ -1,7 +1,8 @@
 //! `wheelchair run`: the agent's wiring. Zenoh callbacks and the tick timer
 //! hand every input to the [`AgentCore`] under one lock; the core's
-//! decisions are published and, with every input event, queued for the
-//! recorder thread. While someone subscribes to the belief key, the
+//! decisions are queued in its [`Outbox`] and published, in order, once the
+//! lock is released, and, with every input event, queued for the recorder
+//! thread. While someone subscribes to the belief key, the
 //! decider's belief is published too, ten times a second and whenever the
 //! verdict changes.
 //!
@@ -13,7 +14,7 @@
 //! the decider never waits for the disk, and recording resumes by itself.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Duration;
 
@@ -33,6 +34,7 @@ use crossing_wire::wire::{self, BeliefMsg, ClockQuery, ClockReply, DecisionMsg};
 use serde::Serialize;
 use wheelchair::agent_core::{AgentCore, CoreStatus, InputKey, Outputs};
 use wheelchair::config::AgentConfig;
+use wheelchair::outbox::Outbox;
 use zenoh::pubsub::Subscriber;
 use zenoh::qos::{CongestionControl, Priority};
 use zenoh::sample::SampleKind;
@@ -134,11 +136,53 @@ impl Status {
     }
 }
 
-/// The live outputs: Zenoh for decisions, the recorder queue for both.
-struct Live {
-    publisher: zenoh::pubsub::Publisher<'static>,
-    /// The belief's publisher, and whether a subscriber matches it now.
+/// A message the core produced, encoded, waiting in the outbox.
+enum Outgoing {
+    Decision(Vec<u8>),
+    Belief(Vec<u8>),
+}
+
+/// The publishers, used outside the agent's lock, and what they sent.
+struct Senders {
+    outbox: Outbox<Outgoing>,
+    decision: zenoh::pubsub::Publisher<'static>,
     belief: zenoh::pubsub::Publisher<'static>,
+    /// Decisions published.
+    published: AtomicU64,
+    /// Decisions and beliefs that Zenoh refused.
+    publish_errors: AtomicU64,
+}
+
+impl Senders {
+    /// Publishes what the outbox holds, unless another thread is at it.
+    fn send_queued(&self) {
+        self.outbox.drain(|m| self.send(m));
+    }
+
+    fn send(&self, m: Outgoing) {
+        let (publisher, what, decision) = match &m {
+            Outgoing::Decision(_) => (&self.decision, "a decision", true),
+            Outgoing::Belief(_) => (&self.belief, "the belief", false),
+        };
+        let (Outgoing::Decision(bytes) | Outgoing::Belief(bytes)) = m;
+        match publisher.put(bytes).wait() {
+            Ok(()) if decision => {
+                self.published.fetch_add(1, Ordering::Relaxed);
+            }
+            Ok(()) => {}
+            Err(e) => {
+                self.publish_errors.fetch_add(1, Ordering::Relaxed);
+                tracing::warn!("publishing {what} failed: {e}");
+            }
+        }
+    }
+}
+
+/// The live outputs: the outbox for decisions and beliefs, the recorder
+/// queue for decisions and inputs.
+struct Live {
+    senders: Arc<Senders>,
+    /// Whether a subscriber matches the belief's key now.
     belief_watched: Arc<AtomicBool>,
     /// A belief is due: a tick of the belief's grid began, or the verdict
     /// changed since the last belief sent.
@@ -149,8 +193,6 @@ struct Live {
     decisions: Option<StreamRecorder<Decision>>,
     /// The tick's decision so far: only the last of each tick is recorded.
     pending: Option<Decision>,
-    published: u64,
-    publish_errors: u64,
 }
 
 impl Live {
@@ -202,13 +244,9 @@ impl Outputs for Live {
         self.belief_due |= (d.revision == 0 && d.tick.0 % BELIEF_EVERY_TICKS == 0)
             || self.belief_verdict != Some(d.verdict);
         let msg = DecisionMsg::new(d, wall_now().0);
-        match self.publisher.put(wire::encode(&msg)).wait() {
-            Ok(()) => self.published += 1,
-            Err(e) => {
-                self.publish_errors += 1;
-                tracing::warn!("publishing decision failed: {e}");
-            }
-        }
+        self.senders
+            .outbox
+            .push(Outgoing::Decision(wire::encode(&msg)));
         if let Some(p) = self.pending.filter(|p| p.tick != d.tick) {
             if let Some(r) = &self.decisions {
                 r.record(p);
@@ -229,10 +267,9 @@ impl Outputs for Live {
         // `pending` is the newest decision, the one the belief stands behind.
         self.belief_verdict = self.pending.map(|p| p.verdict);
         let msg = BeliefMsg::new(b, wall_now().0);
-        if let Err(e) = self.belief.put(wire::encode(&msg)).wait() {
-            self.publish_errors += 1;
-            tracing::warn!("publishing the belief failed: {e}");
-        }
+        self.senders
+            .outbox
+            .push(Outgoing::Belief(wire::encode(&msg)));
     }
 }
 
@@ -247,8 +284,8 @@ impl Agent {
         Status {
             id: id.to_owned(),
             core: self.core.status(),
-            published: self.live.published,
-            publish_errors: self.live.publish_errors,
+            published: self.live.senders.published.load(Ordering::Relaxed),
+            publish_errors: self.live.senders.publish_errors.load(Ordering::Relaxed),
             record_dropped: rec.dropped,
             record_errors: rec.errors,
             record_bytes: rec.disk_bytes,
@@ -257,8 +294,26 @@ impl Agent {
     }
 }
 
-fn lock(a: &Mutex<Agent>) -> MutexGuard<'_, Agent> {
-    a.lock().unwrap_or_else(|p| p.into_inner())
+/// The agent behind its lock, and its publishers beside it.
+struct Shared {
+    agent: Mutex<Agent>,
+    senders: Arc<Senders>,
+}
+
+impl Shared {
+    fn lock(&self) -> MutexGuard<'_, Agent> {
+        self.agent.lock().unwrap_or_else(|p| p.into_inner())
+    }
+
+    /// Runs `f` on the agent under its lock, then publishes what it queued.
+    fn run<R>(&self, f: impl FnOnce(&mut AgentCore, &mut Live) -> R) -> R {
+        let r = {
+            let a = &mut *self.lock();
+            f(&mut a.core, &mut a.live)
+        };
+        self.senders.send_queued();
+        r
+    }
 }
 
 /// Starts the bounded recording `dir/name/`.
@@ -299,7 +354,7 @@ async fn run_async(args: RunArgs, cfg: AgentConfig) -> Result<()> {
     let status_agent = agent.clone();
     let id = args.id.clone();
     let _status = declare_status(&session, keys.status(&args.id), move || {
-        lock(&status_agent).status(&id).public()
+        status_agent.lock().status(&id).public()
     })
     .await?;
 
@@ -325,12 +380,12 @@ async fn start_agent(
     keys: &Keys,
     args: &RunArgs,
     cfg: &AgentConfig,
-) -> Result<Arc<Mutex<Agent>>> {
+) -> Result<Arc<Shared>> {
     let (inputs_rec, decisions_rec) = (
         open_stream::<InputEvent>(&args.record, "inputs", cfg)?,
         open_stream::<Decision>(&args.record, "decisions", cfg)?,
     );
-    let publisher = session
+    let decision = session
         .declare_publisher(keys.decision())
         .congestion_control(CongestionControl::Drop)
         .priority(Priority::RealTime)
@@ -338,21 +393,28 @@ async fn start_agent(
         .await
         .map_err(|e| anyhow!("declaring the decision publisher: {e}"))?;
     let (belief, belief_watched) = declare_belief(session, keys).await?;
-    let agent = Arc::new(Mutex::new(Agent {
-        core: AgentCore::new(cfg.policy),
-        live: Live {
-            publisher,
-            belief,
-            belief_watched,
-            belief_due: false,
-            belief_verdict: None,
-            inputs: Some(inputs_rec),
-            decisions: Some(decisions_rec),
-            pending: None,
-            published: 0,
-            publish_errors: 0,
-        },
-    }));
+    let senders = Arc::new(Senders {
+        outbox: Outbox::default(),
+        decision,
+        belief,
+        published: AtomicU64::new(0),
+        publish_errors: AtomicU64::new(0),
+    });
+    let agent = Arc::new(Shared {
+        agent: Mutex::new(Agent {
+            core: AgentCore::new(cfg.policy),
+            live: Live {
+                senders: senders.clone(),
+                belief_watched,
+                belief_due: false,
+                belief_verdict: None,
+                inputs: Some(inputs_rec),
+                decisions: Some(decisions_rec),
+                pending: None,
+            },
+        }),
+        senders,
+    });
     tracing::info!(
         prefix = %args.net.prefix,
         fusion = ?cfg.policy.fusion,
@@ -390,7 +452,7 @@ async fn declare_belief(
 async fn subscribe_inputs(
     session: &zenoh::Session,
     keys: &Keys,
-    agent: &Arc<Mutex<Agent>>,
+    agent: &Arc<Shared>,
 ) -> Result<Vec<Subscriber<()>>> {
     let inputs = [
         (keys.rsu_ranges(), InputKey::RsuRanges),
@@ -414,8 +476,7 @@ async fn subscribe_inputs(
             .callback(move |sample| {
                 let now = wall_now();
                 let bytes = sample.payload().to_bytes();
-                let a = &mut *lock(&agent);
-                a.core.on_payload(input, &k, &bytes, now, &mut a.live);
+                agent.run(|core, live| core.on_payload(input, &k, &bytes, now, live));
             })
             .await
             .map_err(|e| anyhow!("subscribing to {key}: {e}"))?;
@@ -428,7 +489,7 @@ async fn subscribe_inputs(
 async fn subscribe_drone_liveliness(
     session: &zenoh::Session,
     keys: &Keys,
-    agent: &Arc<Mutex<Agent>>,
+    agent: &Arc<Shared>,
 ) -> Result<Subscriber<()>> {
     let live_agent = agent.clone();
     session
@@ -439,8 +500,7 @@ async fn subscribe_drone_liveliness(
             let now = wall_now();
             let present = sample.kind() == SampleKind::Put;
             tracing::info!(token = %sample.key_expr(), present, "drone liveliness");
-            let a = &mut *lock(&live_agent);
-            a.core.on_liveliness(present, now, &mut a.live);
+            live_agent.run(|core, live| core.on_liveliness(present, now, live));
         })
         .await
         .map_err(|e| anyhow!("subscribing to drone liveliness: {e}"))
@@ -452,7 +512,7 @@ async fn subscribe_drone_liveliness(
 /// ready once every key is declared, its watchdog fed only by a timer pass
 /// that made the core decide.
 async fn tick_until_stopped(
-    agent: &Arc<Mutex<Agent>>,
+    agent: &Arc<Shared>,
     args: &RunArgs,
     cfg: &AgentConfig,
     status_path: &Path,
@@ -471,25 +531,27 @@ async fn tick_until_stopped(
             break;
         }
         let now = wall_now();
-        let a = &mut *lock(agent);
-        a.core.on_timer(now, &mut a.live);
-        let decisions = a.core.decider().counters().decisions;
+        let decisions = agent.run(|core, live| {
+            core.on_timer(now, live);
+            core.decider().counters().decisions
+        });
         if decisions > decided {
             decided = decisions;
             notifier.loop_alive();
         }
         if now.0.saturating_sub(last_status.0) >= 1_000_000_000 {
             last_status = now;
-            write_json_atomic(status_path, &a.status(&args.id));
+            let status = agent.lock().status(&args.id);
+            write_json_atomic(status_path, &status);
         }
     }
     Ok(notifier)
 }
 
 /// The core's last decision, the recordings closed, the final status.json.
-fn shut_down(agent: &Arc<Mutex<Agent>>, id: &str, status_path: &Path) {
-    let a = &mut *lock(agent);
-    a.core.on_shutdown(wall_now(), &mut a.live);
+fn shut_down(agent: &Arc<Shared>, id: &str, status_path: &Path) {
+    agent.run(|core, live| core.on_shutdown(wall_now(), live));
+    let a = &mut *agent.lock();
     let rec = a.live.finish_recording();
     let mut status = a.status(id);
     (status.record_dropped, status.record_errors) = (rec.dropped, rec.errors);
@@ -509,13 +571,14 @@ const CLOCK_TIMEOUT: Duration = Duration::from_millis(500);
 /// replies in, or the timeout) without a usable reply.
 struct Pending {
     answered: AtomicBool,
-    agent: Arc<Mutex<Agent>>,
+    agent: Arc<Shared>,
 }
 
 impl Drop for Pending {
     fn drop(&mut self) {
         if !self.answered.load(Ordering::SeqCst) {
-            lock(&self.agent)
+            self.agent
+                .lock()
                 .core
                 .on_clock_unanswered(Source::DroneCamera);
         }
@@ -526,7 +589,7 @@ impl Drop for Pending {
 /// carrying `t1` (our clock), answered with the drone's `t2`/`t3`; `t4` is
 /// read the moment the reply arrives. About once a second, ten times as
 /// often until the estimator's window is half full.
-async fn clock_exchange(session: zenoh::Session, key: String, agent: Arc<Mutex<Agent>>) {
+async fn clock_exchange(session: zenoh::Session, key: String, agent: Arc<Shared>) {
     loop {
         let pending = Arc::new(Pending {
             answered: AtomicBool::new(false),
@@ -556,9 +619,8 @@ async fn clock_exchange(session: zenoh::Session, key: String, agent: Arc<Mutex<A
                     t3: crossing_core::TimeNs(r.t3_ns),
                     t4,
                 };
-                let a = &mut *lock(&p.agent);
-                a.core
-                    .on_clock_exchange(Source::DroneCamera, &x, t4, &mut a.live);
+                p.agent
+                    .run(|core, live| core.on_clock_exchange(Source::DroneCamera, &x, t4, live));
             })
             .await;
         if let Err(e) = r {
@@ -571,7 +633,7 @@ async fn clock_exchange(session: zenoh::Session, key: String, agent: Arc<Mutex<A
         // two more exchanges at the fast period, not a whole slow one first
         // (the drone is veto-only until then).
         tokio::time::sleep(CLOCK_FAST_PERIOD).await;
-        if lock(&agent).core.clock_samples(Source::DroneCamera) >= WINDOW / 2 {
+        if agent.lock().core.clock_samples(Source::DroneCamera) >= WINDOW / 2 {
             tokio::time::sleep(CLOCK_PERIOD.saturating_sub(CLOCK_FAST_PERIOD)).await;
         }
     }

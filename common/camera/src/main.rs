@@ -123,10 +123,18 @@ struct DumpLine<'a> {
     estimate: &'a DistanceEstimate,
 }
 
-/// Where estimates and previews go, and what happened to them.
+/// Where estimates and previews go (put by the detector thread alone), and
+/// what happened to them.
 struct Out {
     publisher: zenoh::pubsub::Publisher<'static>,
     preview_publisher: zenoh::pubsub::Publisher<'static>,
+    /// Never locked across a put: the status queryable, on a Zenoh thread,
+    /// never waits for one.
+    sent: Mutex<Sent>,
+}
+
+/// The counters and the dump behind [`Out`].
+struct Sent {
     dump: Option<std::io::BufWriter<std::fs::File>>,
     published: u64,
     clear_published: u64,
@@ -174,6 +182,7 @@ impl CameraConfig {
 }
 
 fn main() -> Result<()> {
+    crossing_net::process::one_zenoh_thread();
     crossing_net::init_logging();
     match Cli::parse().command {
         Command::Run(a) => crossing_net::process::runtime()?.block_on(run(a)),
@@ -192,7 +201,7 @@ struct Publishing {
 /// frame was picked for one, and appends the estimate to the dump; a dump
 /// that cannot be written is stopped, the publishing goes on.
 fn publish_estimate(
-    out: &Mutex<Out>,
+    out: &Out,
     previews: &Mutex<preview::Previews>,
     p: Publishing,
     obs: &CameraObservation,
@@ -200,17 +209,18 @@ fn publish_estimate(
     let msg = message::estimate_message(obs, p.source, p.epoch, wall_now().0, p.clear_range);
     let clear = matches!(obs, CameraObservation::Clear(_));
     let preview = lock(previews).take(obs, p.source, msg.distance);
-    let o = &mut *lock(out);
-    if let Some(pv) = preview {
-        match o.preview_publisher.put(wire::encode(&pv)).wait() {
-            Ok(()) => o.previews_published += 1,
-            Err(err) => {
-                o.publish_errors += 1;
-                tracing::warn!("publishing a camera preview failed: {err}");
-            }
+    let preview_sent = preview.map(|pv| out.preview_publisher.put(wire::encode(&pv)).wait());
+    let sent = out.publisher.put(wire::encode(&msg)).wait();
+    let o = &mut *lock(&out.sent);
+    match preview_sent {
+        Some(Ok(())) => o.previews_published += 1,
+        Some(Err(err)) => {
+            o.publish_errors += 1;
+            tracing::warn!("publishing a camera preview failed: {err}");
         }
+        None => {}
     }
-    match o.publisher.put(wire::encode(&msg)).wait() {
+    match sent {
         Ok(()) => {
             o.published += 1;
             o.clear_published += u64::from(clear);
@@ -293,15 +303,17 @@ async fn run(args: RunArgs) -> Result<()> {
         )),
         None => None,
     };
-    let out = Arc::new(Mutex::new(Out {
+    let out = Arc::new(Out {
         publisher,
         preview_publisher,
-        dump,
-        published: 0,
-        clear_published: 0,
-        previews_published: 0,
-        publish_errors: 0,
-    }));
+        sent: Mutex::new(Sent {
+            dump,
+            published: 0,
+            clear_published: 0,
+            previews_published: 0,
+            publish_errors: 0,
+        }),
+    });
     let previews = Arc::new(Mutex::new(preview::Previews::new(cfg.preview)));
     let stats = Arc::new(Mutex::new(CameraStats::default()));
     let publishing = Publishing {
@@ -328,7 +340,7 @@ async fn run(args: RunArgs) -> Result<()> {
     let status = {
         let (stats, out, id) = (stats.clone(), out.clone(), id.clone());
         move || {
-            let o = lock(&out);
+            let o = lock(&out.sent);
             Status {
                 id: id.clone(),
                 camera: lock(&stats).status(),

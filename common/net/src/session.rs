@@ -63,7 +63,7 @@ pub const MAX_ZENOH_MESSAGE_BYTES: usize = crossing_wire::wire::MAX_FRAME_BYTES 
 /// (the deployment files written by `crossing-deploy zenoh-config` hold the
 /// same ones): Zenoh key path and JSON5 value. See
 /// [`NetArgs::zenoh_config`] for why these values.
-pub const DEFAULT_SETTINGS: [(&str, &str); 7] = [
+pub const DEFAULT_SETTINGS: [(&str, &str); 8] = [
     ("transport/link/tx/lease", "2000"),
     ("transport/link/tx/keep_alive", "4"),
     (
@@ -78,7 +78,39 @@ pub const DEFAULT_SETTINGS: [(&str, &str); 7] = [
     ("connect/exit_on_failure", "false"),
     // MAX_ZENOH_MESSAGE_BYTES (1 MiB + 64 KiB), spelled out for a const.
     ("transport/link/rx/max_message_size", "1114112"),
+    // REAL_TIME_QUEUE_BATCHES, spelled out for a const.
+    ("transport/link/tx/queue/size/real_time", "16"),
 ];
+
+/// Batches in each link's real-time send queue, at least: Zenoh's maximum
+/// (its default is 2). Decisions and estimates are real-time and express,
+/// a batch each; with one Zenoh thread
+/// ([`crate::process::ONE_ZENOH_THREAD`]) the callbacks that publish run
+/// on the thread that empties the queue, and a third message put before it
+/// runs waited 1 ms (`wait_before_drop`) and was dropped. Zenoh allocates a
+/// queue's batches up front but writes only what it sends.
+pub const REAL_TIME_QUEUE_BATCHES: usize = 16;
+
+/// The Zenoh key of [`REAL_TIME_QUEUE_BATCHES`].
+const REAL_TIME_QUEUE_KEY: &str = "transport/link/tx/queue/size/real_time";
+
+/// Sets the real-time queue to [`REAL_TIME_QUEUE_BATCHES`] if `c` has fewer.
+fn raise_real_time_queue(c: &mut zenoh::Config) -> Result<()> {
+    let now = c
+        .get_json(REAL_TIME_QUEUE_KEY)
+        .ok()
+        .and_then(|v| v.parse::<usize>().ok())
+        .unwrap_or(0);
+    if now < REAL_TIME_QUEUE_BATCHES {
+        tracing::warn!(
+            "the Zenoh configuration's {REAL_TIME_QUEUE_KEY} is {now}: raised to \
+             {REAL_TIME_QUEUE_BATCHES} (fewer batches drop decisions in bursts)"
+        );
+        c.insert_json5(REAL_TIME_QUEUE_KEY, &REAL_TIME_QUEUE_BATCHES.to_string())
+            .map_err(|e| anyhow!("zenoh config {REAL_TIME_QUEUE_KEY}: {e}"))?;
+    }
+    Ok(())
+}
 
 fn json_list(v: &[String]) -> String {
     serde_json::to_string(v).unwrap_or_else(|_| "[]".into())
@@ -98,6 +130,8 @@ impl NetArgs {
     ///
     /// Zenoh's receive limit is [`MAX_ZENOH_MESSAGE_BYTES`]: a larger
     /// message is dropped by Zenoh's defragmenter before it is copied whole.
+    /// A file's real-time queue smaller than [`REAL_TIME_QUEUE_BATCHES`] is
+    /// raised to it, with a warning.
     pub fn zenoh_config(&self) -> Result<zenoh::Config> {
         let mut c = match &self.zenoh_config {
             Some(p) => zenoh::Config::from_file(p)
@@ -128,6 +162,7 @@ impl NetArgs {
             "scouting/multicast/enabled",
             self.multicast.to_string(),
         )?;
+        raise_real_time_queue(&mut c)?;
         Ok(c)
     }
 
@@ -218,16 +253,49 @@ mod tests {
             .find(|(k, _)| *k == "transport/link/rx/max_message_size")
             .expect("limit set");
         assert_eq!(v.parse::<usize>().unwrap(), MAX_ZENOH_MESSAGE_BYTES);
-        let a = NetArgs {
+        let c = args_with_file(None).zenoh_config().unwrap();
+        let got = c.get_json("transport/link/rx/max_message_size").unwrap();
+        assert_eq!(got, MAX_ZENOH_MESSAGE_BYTES.to_string());
+    }
+
+    fn args_with_file(file: Option<PathBuf>) -> NetArgs {
+        NetArgs {
             mode: ZenohMode::Peer,
             listen: vec![],
             connect: vec![],
-            zenoh_config: None,
+            zenoh_config: file,
             multicast: false,
             prefix: "p".into(),
-        };
-        let c = a.zenoh_config().unwrap();
-        let got = c.get_json("transport/link/rx/max_message_size").unwrap();
-        assert_eq!(got, MAX_ZENOH_MESSAGE_BYTES.to_string());
+        }
+    }
+
+    fn real_time_queue(a: &NetArgs) -> String {
+        a.zenoh_config()
+            .unwrap()
+            .get_json(REAL_TIME_QUEUE_KEY)
+            .unwrap()
+    }
+
+    #[test]
+    fn the_real_time_queue_is_sixteen_batches_by_default_and_from_a_file_that_says_less() {
+        let (_, v) = DEFAULT_SETTINGS
+            .iter()
+            .find(|(k, _)| *k == REAL_TIME_QUEUE_KEY)
+            .expect("queue set");
+        assert_eq!(v.parse::<usize>().unwrap(), REAL_TIME_QUEUE_BATCHES);
+        assert_eq!(real_time_queue(&args_with_file(None)), "16");
+        let dir = std::env::temp_dir().join(format!("rtq-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let few = dir.join("few.json5");
+        std::fs::write(
+            &few,
+            "{ transport: { link: { tx: { queue: { size: { real_time: 2 } } } } } }",
+        )
+        .unwrap();
+        let none = dir.join("none.json5");
+        std::fs::write(&none, "{ mode: \"peer\" }").unwrap();
+        assert_eq!(real_time_queue(&args_with_file(Some(few))), "16");
+        assert_eq!(real_time_queue(&args_with_file(Some(none))), "16");
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }

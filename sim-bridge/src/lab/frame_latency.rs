@@ -154,8 +154,20 @@ fn row(transport: &str, (w, h): (u32, u32), path: &str, v: &[f64]) {
         r["p50_ms"] = p50.into();
         r["p99_ms"] = p99.into();
         r["max_ms"] = max.into();
+        r["slowest_ms"] = slowest(v, SLOWEST).into();
     }
     crate::event(r);
+}
+
+/// How many of the slowest frames each row lists.
+const SLOWEST: usize = 5;
+
+/// The `n` largest of `v`, largest first, rounded to 0.1 ms.
+fn slowest(v: &[f64], n: usize) -> Vec<f64> {
+    let mut v = v.to_vec();
+    v.sort_by(|a, b| b.total_cmp(a));
+    v.truncate(n);
+    v.into_iter().map(|x| (x * 10.0).round() / 10.0).collect()
 }
 
 /// JPEG frames of a car coming from 4 m to 2.5 m and back, for each camera.
@@ -390,6 +402,15 @@ pub async fn run(a: FrameLatencyArgs) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_slowest_frames_are_listed_largest_first() {
+        assert_eq!(
+            slowest(&[3.0, 21.04, 5.5, 0.2, 18.96, 7.0, 6.0], 5),
+            [21.0, 19.0, 7.0, 6.0, 5.5]
+        );
+        assert_eq!(slowest(&[1.0], 5), [1.0]);
+    }
 
     #[test]
     fn a_frame_whose_decision_came_first_is_still_measured() {
