@@ -36,7 +36,6 @@ enum Command {
 }
 
 fn main() -> anyhow::Result<()> {
-    crossing_net::process::one_zenoh_thread();
     crossing_net::init_logging();
     match Cli::parse().command {
         Command::Run(a) => agent::run(*a),

@@ -281,43 +281,6 @@ fn rig_with_the_drone_seen(label: &str) -> Rig {
     rig
 }
 
-/// The names of a running process's threads (`/proc/PID/task/*/comm`).
-fn thread_names(pid: u32) -> Vec<String> {
-    let tasks = std::fs::read_dir(format!("/proc/{pid}/task")).expect("the process runs");
-    tasks
-        .filter_map(|t| std::fs::read_to_string(t.ok()?.path().join("comm")).ok())
-        .map(|n| n.trim().to_owned())
-        .collect()
-}
-
-/// Zenoh names its runtimes' threads `<runtime>-<n>`: `rx` is the one the
-/// agents keep (docs/performance.md, one Zenoh thread).
-#[test]
-fn the_agents_run_zenoh_on_its_rx_runtime_alone() {
-    let _g = serial();
-    let mut rig = rig_with_the_drone_seen("zenoh-threads");
-    for (agent, p) in [("wheelchair", &rig.wheelchair), ("drone", &rig.drone)] {
-        let names = thread_names(p.pid().unwrap());
-        assert!(
-            names.iter().any(|n| n.starts_with("rx-")),
-            "{agent}: no Zenoh rx thread in {names:?}"
-        );
-        let others: Vec<_> = names
-            .iter()
-            .filter(|n| {
-                ["tx-", "acc-", "app-", "net-"]
-                    .iter()
-                    .any(|r| n.starts_with(r))
-            })
-            .collect();
-        assert!(
-            others.is_empty(),
-            "{agent}: other Zenoh runtimes {others:?}"
-        );
-    }
-    rig.finish().unwrap();
-}
-
 #[test]
 fn status_queryable_and_liveliness_loss_end_to_end() {
     let _g = serial();

@@ -8,8 +8,9 @@
 //! sends everything queued, its own messages and any pushed meanwhile;
 //! otherwise it returns at once and the thread already sending sends them
 //! too, in order. So no thread waits for another's send (a Zenoh put into a
-//! full queue waits for the very thread that would empty it when Zenoh runs
-//! on one thread), and a WAIT never overtakes the CROSS it revises.
+//! full queue waits up to 1 ms, and a Zenoh thread waiting for the lock
+//! meanwhile holds up every input it reads), and a WAIT never overtakes
+//! the CROSS it revises.
 
 use std::cell::Cell;
 use std::collections::VecDeque;

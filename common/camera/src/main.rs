@@ -182,7 +182,6 @@ impl CameraConfig {
 }
 
 fn main() -> Result<()> {
-    crossing_net::process::one_zenoh_thread();
     crossing_net::init_logging();
     match Cli::parse().command {
         Command::Run(a) => crossing_net::process::runtime()?.block_on(run(a)),

@@ -1,5 +1,5 @@
 //! What every agent process does the same way around its Zenoh-free core:
-//! a small runtime and one Zenoh thread, a wait that ends on a timer, a signal or the run's
+//! a small runtime, a wait that ends on a timer, a signal or the run's
 //! duration, a liveliness token, a status queryable.
 //!
 //! Not here: anything an agent decides, decodes or records.
@@ -11,27 +11,6 @@ use std::time::Duration;
 
 use anyhow::{anyhow, Result};
 use zenoh::Wait;
-
-/// Zenoh's runtimes in an agent: everything handed over to `rx` with one
-/// worker, so one Zenoh thread reads the inputs and writes the outputs.
-/// Zenoh's defaults run five runtimes on six threads; with them every
-/// decision is also a wake-up of the `tx` thread, per link (see
-/// docs/performance.md). The agents publish outside their locks, so this
-/// thread never waits for one.
-pub const ONE_ZENOH_THREAD: &str = "(rx: (worker_threads: 1), tx: (handover: rx), \
-     acc: (handover: rx), app: (handover: rx), net: (handover: rx))";
-
-/// Sets `ZENOH_RUNTIME` to [`ONE_ZENOH_THREAD`] unless the environment sets
-/// it already. Call first in `main`, before any other thread exists: Zenoh
-/// reads the variable when it starts its first runtime.
-pub fn one_zenoh_thread() {
-    if std::env::var_os(ZENOH_RUNTIME).is_none() {
-        std::env::set_var(ZENOH_RUNTIME, ONE_ZENOH_THREAD);
-    }
-}
-
-/// The variable Zenoh reads its runtimes' settings from.
-const ZENOH_RUNTIME: &str = "ZENOH_RUNTIME";
 
 /// The agents' runtime: two worker threads (the robots' computers are small;
 /// the work is in Zenoh's callbacks, not in tasks).

@@ -84,10 +84,9 @@ pub const DEFAULT_SETTINGS: [(&str, &str); 8] = [
 
 /// Batches in each link's real-time send queue, at least: Zenoh's maximum
 /// (its default is 2). Decisions and estimates are real-time and express,
-/// a batch each; with one Zenoh thread
-/// ([`crate::process::ONE_ZENOH_THREAD`]) the callbacks that publish run
-/// on the thread that empties the queue, and a third message put before it
-/// runs waited 1 ms (`wait_before_drop`) and was dropped. Zenoh allocates a
+/// a batch each: with 2, a third message put before Zenoh's `tx` task
+/// emptied the queue waited 1 ms (`wait_before_drop`) and was dropped
+/// (docs/experiments/2026-12-24-zenoh-runtimes.md). Zenoh allocates a
 /// queue's batches up front but writes only what it sends.
 pub const REAL_TIME_QUEUE_BATCHES: usize = 16;
 
