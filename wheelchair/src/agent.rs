@@ -160,19 +160,17 @@ impl Senders {
     }
 
     fn send(&self, m: Outgoing) {
-        let (publisher, what, decision) = match &m {
-            Outgoing::Decision(_) => (&self.decision, "a decision", true),
-            Outgoing::Belief(_) => (&self.belief, "the belief", false),
+        let (publisher, bytes, counted) = match m {
+            Outgoing::Decision(b) => (&self.decision, b, Some(&self.published)),
+            Outgoing::Belief(b) => (&self.belief, b, None),
         };
-        let (Outgoing::Decision(bytes) | Outgoing::Belief(bytes)) = m;
         match publisher.put(bytes).wait() {
-            Ok(()) if decision => {
-                self.published.fetch_add(1, Ordering::Relaxed);
+            Ok(()) => {
+                counted.map(|n| n.fetch_add(1, Ordering::Relaxed));
             }
-            Ok(()) => {}
             Err(e) => {
                 self.publish_errors.fetch_add(1, Ordering::Relaxed);
-                tracing::warn!("publishing {what} failed: {e}");
+                tracing::warn!("publishing on {} failed: {e}", publisher.key_expr());
             }
         }
     }
