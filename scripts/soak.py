@@ -11,7 +11,9 @@ JSON line: RSS and CPU per process (/proc), decision gaps and worst tick
 lateness (from the listener), recording bytes on disk, and the safety metric
 (crossing_core::safety via `sim-bridge score` on the wheelchair's own
 recording). The last line, `soak_result`, says whether the targets held:
-RSS flat within 10 % after the first minute, 0 decision gaps, 0 unsafe CROSS,
+RSS flat within 10 % of its value at the first report after both the first
+minute and each agent recording's first closed segment (from which on a
+recorder holds its zstd context), 0 decision gaps, 0 unsafe CROSS,
 recordings within the retention limit.
 
 A gap in the tick numbers is excused only when this script itself saw the
@@ -85,6 +87,14 @@ def split_clock_step_gaps(gaps, host_steps):
             steps.remove(match)
             stepped.append(g)
     return plain, stepped
+
+
+def first_segments_closed(out):
+    """Whether each agent recording has closed (and compressed) its first
+    segment: a recorder holds its zstd context from then on, so that is
+    where the RSS baseline is taken."""
+    streams = ["wheelchair/inputs", "wheelchair/decisions", "drone/inputs"]
+    return all(any((out / s).glob("*.jsonl.zst")) for s in streams)
 
 
 def dir_bytes(d):
@@ -187,7 +197,7 @@ def main():
         if abs(now - wall_minus_mono) > 100_000_000:
             host_steps.append([round(time.monotonic() - t0, 1), round((now - wall_minus_mono) / 1e6, 1)])
         wall_minus_mono = now
-    baseline = {}  # RSS after the first minute
+    baseline = {}  # RSS at the first report after minute 1 and the first closed segments
     worst_growth = {}
     cpu_prev = {}
     frames_prev = {}
@@ -232,12 +242,12 @@ def main():
                 frames_prev[name] = frames
                 per[name]["fps"] = round(n / max(el - prev[1], 1e-9), 1)
                 per[name]["cpu_ms_per_frame"] = round((cpu - prev[0]) / n * 1e3, 2) if n else None
-            if el >= 60 and name not in baseline:
+            if el >= 60 and name not in baseline and first_segments_closed(out):
                 baseline[name] = rss
             if name in baseline:
                 g = rss / baseline[name] - 1
                 worst_growth[name] = max(worst_growth.get(name, 0.0), abs(g))
-                per[name]["rss_vs_minute1"] = round(g, 3)
+                per[name]["rss_vs_baseline"] = round(g, 3)
         rec = {k: dir_bytes(out / k) for k in ["wheelchair", "drone"]}
         row = {"event": "soak_final" if final else "soak_minute", "elapsed_s": round(el, 1),
                "procs": per, "listener_missing_ticks": listened["gaps"], "decisions_heard": listened["decisions"],
@@ -308,7 +318,7 @@ def main():
     result = {
         "event": "soak_result",
         "duration_s": final["elapsed_s"],
-        "rss_growth_after_minute1": {k: round(v, 3) for k, v in worst_growth.items()},
+        "rss_growth_after_baseline": {k: round(v, 3) for k, v in worst_growth.items()},
         "rss_flat": bool(worst_growth) and all(v <= 0.10 for v in worst_growth.values()),
         "decision_gaps": sum(plain_gaps),
         "clock_step_gaps": sum(step_gaps),

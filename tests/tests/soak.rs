@@ -1,8 +1,9 @@
 //! The two-minute soak: `scripts/soak.py 120` runs both agents, both camera
 //! nodes and the simulated feed (RSU 10 Hz, cameras 30 Hz with rendered
 //! frames) and must meet the soak targets: RSS flat within 10 % after the
-//! first minute, no decision gap, no unsafe CROSS, recordings within the
-//! retention limit. The hour-long run is the same script with 3600.
+//! first minute and the agents' first closed recording segments, no
+//! decision gap, no unsafe CROSS, recordings within the retention limit.
+//! The hour-long run is the same script with 3600.
 
 use std::process::Command;
 

@@ -30,8 +30,11 @@ pub enum Wake {
     Stop,
 }
 
-/// The end of an agent's run: a signal, or the optional duration.
+/// The end of an agent's run: a signal, or the optional duration. Its
+/// signal streams live as long as it does, so a wait (100 a second in the
+/// wheelchair's tick loop) arms one timer and registers nothing.
 pub struct Lifetime {
+    sigint: tokio::signal::unix::Signal,
     sigterm: tokio::signal::unix::Signal,
     deadline: Option<tokio::time::Instant>,
 }
@@ -48,18 +51,32 @@ impl Lifetime {
             Some(s) => Some(tokio::time::Instant::now() + Duration::from_secs_f64(s)),
             None => None,
         };
-        let sigterm = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate())?;
-        Ok(Lifetime { sigterm, deadline })
+        use tokio::signal::unix::{signal, SignalKind};
+        Ok(Lifetime {
+            sigint: signal(SignalKind::interrupt())?,
+            sigterm: signal(SignalKind::terminate())?,
+            deadline,
+        })
     }
 
     /// Sleeps for `d`, or less if the run ends first.
     pub async fn wait(&mut self, d: Duration) -> Wake {
-        let deadline = self.deadline;
+        let now = tokio::time::Instant::now();
+        let nap = self
+            .deadline
+            .map_or(d, |end| d.min(end.saturating_duration_since(now)));
         tokio::select! {
-            _ = tokio::time::sleep(d) => Wake::Timer,
-            _ = tokio::signal::ctrl_c() => Wake::Stop,
+            _ = tokio::time::sleep(nap) => self.after_sleep(),
+            _ = self.sigint.recv() => Wake::Stop,
             _ = self.sigterm.recv() => Wake::Stop,
-            _ = async { match deadline { Some(d) => tokio::time::sleep_until(d).await, None => std::future::pending().await } } => Wake::Stop,
+        }
+    }
+
+    /// [`Wake::Stop`] once the duration is over.
+    fn after_sleep(&self) -> Wake {
+        match self.deadline {
+            Some(end) if tokio::time::Instant::now() >= end => Wake::Stop,
+            _ => Wake::Timer,
         }
     }
 }
@@ -270,5 +287,60 @@ mod notify_tests {
         assert_eq!(got, ["READY=1", "WATCHDOG=1", "STOPPING=1"]);
         assert_eq!(n.errors, 0);
         let _ = std::fs::remove_dir_all(&dir);
+    }
+}
+
+#[cfg(test)]
+mod lifetime_tests {
+    use super::*;
+
+    /// Bounds every wait of these tests: a hang is a failure, not a stuck run.
+    const BOUND: Duration = Duration::from_secs(10);
+
+    fn runtime() -> tokio::runtime::Runtime {
+        tokio::runtime::Builder::new_current_thread()
+            .enable_all()
+            .build()
+            .unwrap()
+    }
+
+    #[test]
+    fn a_wait_inside_the_duration_is_a_timer_and_the_duration_ends_the_run() {
+        runtime().block_on(async {
+            let mut life = Lifetime::new(Some(0.2)).unwrap();
+            assert_eq!(life.wait(Duration::from_millis(1)).await, Wake::Timer);
+            let started = std::time::Instant::now();
+            let end = tokio::time::timeout(BOUND, life.wait(Duration::from_secs(3600))).await;
+            assert_eq!(
+                end,
+                Ok(Wake::Stop),
+                "the 0.2 s duration did not end a one-hour wait"
+            );
+            assert!(started.elapsed() < Duration::from_secs(5));
+        });
+    }
+
+    #[test]
+    fn a_negative_or_endless_duration_is_refused() {
+        for bad in [-1.0, f64::NAN, f64::INFINITY] {
+            assert!(Lifetime::new(Some(bad)).is_err(), "{bad} was accepted");
+        }
+    }
+
+    #[test]
+    fn sigint_and_sigterm_each_end_the_run() {
+        for signal in ["-INT", "-TERM"] {
+            runtime().block_on(async {
+                let mut life = Lifetime::new(None).unwrap();
+                assert_eq!(life.wait(Duration::from_millis(1)).await, Wake::Timer);
+                let sent = std::process::Command::new("kill")
+                    .args([signal, &std::process::id().to_string()])
+                    .status()
+                    .unwrap();
+                assert!(sent.success(), "kill {signal} failed");
+                let end = tokio::time::timeout(BOUND, life.wait(Duration::from_secs(3600))).await;
+                assert_eq!(end, Ok(Wake::Stop), "{signal} did not end the run");
+            });
+        }
     }
 }

@@ -29,6 +29,7 @@ use std::sync::{mpsc, Arc};
 use std::time::{Duration, Instant};
 
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
+use zstd::zstd_safe::{CCtx, CParameter};
 
 use crate::record::ReadError;
 
@@ -224,6 +225,10 @@ pub struct SegmentWriter {
     last_flush: Instant,
     counters: Arc<RecordCounters>,
     line: Vec<u8>,
+    /// The zstd context every closed segment is compressed with: made at
+    /// the first compression and kept, so its tables (a few MB at level 3)
+    /// are allocated once per writer, not once per segment.
+    compressor: Option<CCtx<'static>>,
 }
 
 impl SegmentWriter {
@@ -244,6 +249,7 @@ impl SegmentWriter {
             last_flush: Instant::now(),
             counters: Arc::new(RecordCounters::default()),
             line: Vec::with_capacity(512),
+            compressor: None,
         })
     }
 
@@ -380,7 +386,10 @@ impl SegmentWriter {
         drop(o.w);
         self.counters.segments.fetch_add(1, Ordering::Relaxed);
         if self.cfg.compress {
-            if let Err(e) = compress_segment(&self.dir, o.index, self.cfg.compress_level) {
+            let level = self.cfg.compress_level;
+            let done = compressor(&mut self.compressor, level)
+                .and_then(|c| compress_segment(&self.dir, o.index, c));
+            if let Err(e) = done {
                 // The plain segment stays: bigger, but nothing is lost.
                 self.fail("compressing a segment", &e);
             }
@@ -435,15 +444,32 @@ impl SegmentWriter {
     }
 }
 
+/// The writer's compression context, made at `level` on first use.
+fn compressor<'s>(
+    slot: &'s mut Option<CCtx<'static>>,
+    level: i32,
+) -> std::io::Result<&'s mut CCtx<'static>> {
+    let c = match slot.take() {
+        Some(c) => c,
+        None => {
+            let mut c = CCtx::create();
+            c.set_parameter(CParameter::CompressionLevel(level))
+                .map_err(|code| std::io::Error::other(zstd::zstd_safe::get_error_name(code)))?;
+            c
+        }
+    };
+    Ok(slot.insert(c))
+}
+
 /// `N.jsonl` -> `N.jsonl.zst` via a temporary file, then deletes `N.jsonl`.
-fn compress_segment(dir: &Path, index: u64, level: i32) -> std::io::Result<()> {
+fn compress_segment(dir: &Path, index: u64, cctx: &mut CCtx<'static>) -> std::io::Result<()> {
     let plain = segment_path(dir, index, false);
     let zst = segment_path(dir, index, true);
     let tmp = zst.with_extension("zst.tmp");
     let result = (|| {
         let mut input = File::open(&plain)?;
         let out = File::create(&tmp)?;
-        let mut enc = zstd::stream::write::Encoder::new(out, level)?;
+        let mut enc = zstd::stream::write::Encoder::with_context(out, cctx);
         std::io::copy(&mut input, &mut enc)?;
         let out = enc.finish()?;
         out.sync_all()?;
@@ -754,6 +780,39 @@ mod tests {
             assert!(rec.truncated.is_empty());
             assert_eq!(rec.segments, segs.len());
         }
+    }
+
+    #[test]
+    fn the_compression_context_is_kept_with_its_tables_from_segment_to_segment() {
+        let d = tmpdir("one-context");
+        let mut w = SegmentWriter::create(&d, small(true)).unwrap();
+        assert!(
+            w.compressor.is_none(),
+            "a context before any segment closed"
+        );
+        let mut sizes = Vec::new();
+        for n in 0..200 {
+            w.write(&ev(n));
+            sizes.push(w.compressor.as_ref().map(|c| c.sizeof()));
+        }
+        let kept: Vec<usize> = sizes
+            .iter()
+            .skip_while(|s| s.is_none())
+            .map(|s| s.unwrap_or(0))
+            .collect();
+        assert!(kept.len() > 100, "no segment closed early: {}", kept.len());
+        assert!(
+            kept[0] > 100_000,
+            "the context holds no tables: {} bytes",
+            kept[0]
+        );
+        assert!(
+            kept.iter().all(|&s| s == kept[0]),
+            "the context changed: {kept:?}"
+        );
+        let st = w.finish();
+        assert!(st.segments >= 5, "{st:?}");
+        assert_eq!(numbers(&d), (0..200).collect::<Vec<_>>());
     }
 
     #[test]
