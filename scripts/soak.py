@@ -11,9 +11,9 @@ JSON line: RSS and CPU per process (/proc), decision gaps and worst tick
 lateness (from the listener), recording bytes on disk, and the safety metric
 (crossing_core::safety via `sim-bridge score` on the wheelchair's own
 recording). The last line, `soak_result`, says whether the targets held:
-RSS flat within 10 % of its value at the first report after both the first
-minute and each agent recording's first closed segment (from which on a
-recorder holds its zstd context), 0 decision gaps, 0 unsafe CROSS,
+RSS flat within 10 %, read 5 times a second, of its value once both the
+first minute and each agent recording's first closed segment (from which
+on a recorder holds its zstd context) are past, 0 decision gaps, 0 unsafe CROSS,
 recordings within the retention limit.
 
 A gap in the tick numbers is excused only when this script itself saw the
@@ -197,8 +197,22 @@ def main():
         if abs(now - wall_minus_mono) > 100_000_000:
             host_steps.append([round(time.monotonic() - t0, 1), round((now - wall_minus_mono) / 1e6, 1)])
         wall_minus_mono = now
-    baseline = {}  # RSS at the first report after minute 1 and the first closed segments
+    baseline = {}  # RSS once minute 1 and the agents' first closed segments are past
     worst_growth = {}
+
+    def watch_rss():
+        """Takes each process's RSS baseline once minute 1 and the agents'
+        first closed segments are past, and its largest change from it
+        after (read with every pass of the main loop, 5 a second)."""
+        el = time.monotonic() - t0
+        ready = el >= 60 and first_segments_closed(out)
+        for name, p in procs.items():
+            st = proc_stats(p.pid)
+            if st is None or not (ready or name in baseline):
+                continue
+            rss = st[0]
+            base = baseline.setdefault(name, rss)
+            worst_growth[name] = max(worst_growth.get(name, 0.0), abs(rss / base - 1))
     cpu_prev = {}
     frames_prev = {}
     rows = []
@@ -242,12 +256,8 @@ def main():
                 frames_prev[name] = frames
                 per[name]["fps"] = round(n / max(el - prev[1], 1e-9), 1)
                 per[name]["cpu_ms_per_frame"] = round((cpu - prev[0]) / n * 1e3, 2) if n else None
-            if el >= 60 and name not in baseline and first_segments_closed(out):
-                baseline[name] = rss
             if name in baseline:
-                g = rss / baseline[name] - 1
-                worst_growth[name] = max(worst_growth.get(name, 0.0), abs(g))
-                per[name]["rss_vs_baseline"] = round(g, 3)
+                per[name]["rss_vs_baseline"] = round(rss / baseline[name] - 1, 3)
         rec = {k: dir_bytes(out / k) for k in ["wheelchair", "drone"]}
         row = {"event": "soak_final" if final else "soak_minute", "elapsed_s": round(el, 1),
                "procs": per, "listener_missing_ticks": listened["gaps"], "decisions_heard": listened["decisions"],
@@ -271,6 +281,7 @@ def main():
                     raise SystemExit(f"{name} exited with {p.returncode}; see {out}/{name}.log")
             read_listener()
             watch_host_clock()
+            watch_rss()
             if time.monotonic() >= next_report:
                 report()
                 next_report += a.every
