@@ -205,7 +205,7 @@ def main():
         first closed segments are past, and its largest change from it
         after (read with every pass of the main loop, 5 a second)."""
         el = time.monotonic() - t0
-        ready = el >= 60 and first_segments_closed(out)
+        ready = bool(baseline) or (el >= 60 and first_segments_closed(out))
         for name, p in procs.items():
             st = proc_stats(p.pid)
             if st is None or not (ready or name in baseline):

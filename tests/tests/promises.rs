@@ -270,22 +270,15 @@ fn zenoh_config_file_sets_the_session() {
     assert!(err.contains("bad.json5"), "{err}");
 }
 
-/// A wheelchair and a drone, once the wheelchair counts the drone's token.
-fn rig_with_the_drone_seen(label: &str) -> Rig {
-    let rig = Rig::start(label, &[]).unwrap();
+#[test]
+fn status_queryable_and_liveliness_loss_end_to_end() {
+    let _g = serial();
+    let mut rig = Rig::start("status", &[]).unwrap();
     let ep = rig.ep.clone();
     let up = wait_until(Duration::from_secs(10), || {
         query_status(&ep.wheelchair, &ep.prefix, "wheelchair", &[])["drone_tokens"] == 1
     });
     assert!(up, "the drone's liveliness token reached the wheelchair");
-    rig
-}
-
-#[test]
-fn status_queryable_and_liveliness_loss_end_to_end() {
-    let _g = serial();
-    let mut rig = rig_with_the_drone_seen("status");
-    let ep = rig.ep.clone();
     let st = query_status(&ep.wheelchair, &ep.prefix, "wheelchair", &[]);
     // The public status (issue 10): counters and modes, no refusal details.
     assert_eq!(st["id"], "wheelchair");

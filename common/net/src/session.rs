@@ -79,7 +79,7 @@ pub const DEFAULT_SETTINGS: [(&str, &str); 8] = [
     // MAX_ZENOH_MESSAGE_BYTES (1 MiB + 64 KiB), spelled out for a const.
     ("transport/link/rx/max_message_size", "1114112"),
     // REAL_TIME_QUEUE_BATCHES, spelled out for a const.
-    ("transport/link/tx/queue/size/real_time", "16"),
+    (REAL_TIME_QUEUE_KEY, "16"),
 ];
 
 /// Batches in each link's real-time send queue, at least: Zenoh's maximum
